@@ -1,0 +1,48 @@
+//! The command line: parse, call the library, print. Bad input exits with
+//! status 2 and a one-line message naming the key; nothing is written.
+
+pub mod bench;
+pub mod run;
+pub mod theory;
+
+use crate::error::Result;
+use clap::{Parser, Subcommand};
+
+/// Simulation of driven granular fluids and the fluctuation-induced force
+/// between intruders.
+#[derive(Parser, Debug)]
+#[command(name = "casimir", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scene and write summary.json, force.csv, force_histogram.csv and scene.toml.
+    Run(run::RunArgs),
+    /// Print a built-in scene (TOML), or a scene file resolved with every default.
+    Scene(run::SceneArgs),
+    /// Measure engine throughput.
+    Bench(bench::BenchArgs),
+    /// Mean-field state, structure factors and the predicted force.
+    Theory(theory::TheoryArgs),
+}
+
+/// Runs the command line; returns the process exit status.
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    let result: Result<()> = match &cli.command {
+        Command::Run(a) => run::run(a),
+        Command::Scene(a) => run::scene(a),
+        Command::Bench(a) => bench::run(a),
+        Command::Theory(a) => theory::run(a),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {e}");
+            e.exit_code()
+        }
+    }
+}

@@ -1,0 +1,498 @@
+//! The `casimir theory` command: the mean-field state, the Casimir
+//! prefactor and its sign-change density (`casimir theory [--json]`), the
+//! predicted force against separation (`casimir theory force`) and the
+//! structure factors against k (`casimir theory structure`).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::output::figure::{Series, line_plot};
+use crate::theory::force::{self, Geometry};
+use crate::theory::hydro::{self, Hydrodynamics};
+use crate::theory::ksum::{Cutoff, Part, PressureModel, Regularisation};
+use crate::theory::meanfield::{self, HomogeneousState};
+use crate::theory::{eos, transport};
+
+/// Most rows one `force` or `structure` call may ask for.
+const MAX_ROWS: usize = 100_000;
+
+/// `casimir theory`: predictions of the mean-field and fluctuating
+/// hydrodynamic theory (MODEL.md).
+#[derive(clap::Args, Debug, Clone)]
+pub struct TheoryArgs {
+    /// Grain number density n (d⁻²), in (0, 2/√3).
+    #[arg(
+        long,
+        global = true,
+        default_value_t = 0.366,
+        allow_negative_numbers = true
+    )]
+    pub density: f64,
+    /// Normal restitution α, in (0, 1]; α = 1 is the equilibrium gas at T = 1 without bath.
+    #[arg(
+        long,
+        global = true,
+        default_value_t = 0.8,
+        allow_negative_numbers = true
+    )]
+    pub restitution: f64,
+    /// Bath intensity Γ (energy per grain per unit time), > 0.
+    #[arg(
+        long,
+        global = true,
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    pub gamma: f64,
+    /// Print one JSON object instead of a table (state summary only).
+    #[arg(long)]
+    pub json: bool,
+    /// `force` or `structure`; without one, the state summary.
+    #[command(subcommand)]
+    pub command: Option<TheoryCommand>,
+}
+
+/// The subcommands of `casimir theory`.
+#[derive(clap::Subcommand, Debug, Clone)]
+pub enum TheoryCommand {
+    /// Predicted force F·D/T0 against intruder separation R.
+    Force(ForceArgs),
+    /// Structure factors S_nn, S_nT, S_TT, S_ll, S_tt against k.
+    Structure(StructureArgs),
+}
+
+/// Flags of `casimir theory force`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ForceArgs {
+    /// Box side(s) L (d), comma separated, e.g. `60,80`.
+    #[arg(
+        long = "box",
+        value_delimiter = ',',
+        required = true,
+        allow_negative_numbers = true
+    )]
+    pub boxes: Vec<f64>,
+    /// Intruder diameter D (d).
+    #[arg(long, default_value_t = 8.0, allow_negative_numbers = true)]
+    pub diameter: f64,
+    /// First separation R (d), > D.
+    #[arg(long, allow_negative_numbers = true)]
+    pub from: f64,
+    /// Last separation R (d), < L − D.
+    #[arg(long, allow_negative_numbers = true)]
+    pub to: f64,
+    /// Step in R (d), > 0.
+    #[arg(long, allow_negative_numbers = true)]
+    pub step: f64,
+    /// CSV file to write (stdout without it); the figure goes beside it as .svg.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// SVG figure path (default: --out with the extension .svg; none without either).
+    #[arg(long)]
+    pub figure: Option<PathBuf>,
+    /// Multiplies the cutoff k_c = 2π/max(d, l0).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub cutoff_scale: f64,
+}
+
+/// Flags of `casimir theory structure`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct StructureArgs {
+    /// Smallest k (d⁻¹), > 0.
+    #[arg(long, allow_negative_numbers = true)]
+    pub kmin: f64,
+    /// Largest k (d⁻¹), > kmin.
+    #[arg(long, allow_negative_numbers = true)]
+    pub kmax: f64,
+    /// Number of logarithmically spaced k values, ≥ 2.
+    #[arg(long, default_value_t = 100)]
+    pub points: usize,
+    /// CSV file to write (stdout without it); the figure goes beside it as .svg.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// SVG figure path (default: --out with the extension .svg; none without either).
+    #[arg(long)]
+    pub figure: Option<PathBuf>,
+}
+
+/// Runs `casimir theory` with `args`.
+pub fn run(args: &TheoryArgs) -> Result<()> {
+    let state = state_from_flags(args.density, args.restitution, args.gamma)?;
+    match &args.command {
+        None => summary(&state, args.json),
+        Some(TheoryCommand::Force(f)) => force_command(&state, f),
+        Some(TheoryCommand::Structure(s)) => structure_command(&state, s),
+    }
+}
+
+/// The homogeneous state named by the flags, with input errors that name them.
+pub fn state_from_flags(density: f64, restitution: f64, gamma: f64) -> Result<HomogeneousState> {
+    meanfield::check_density("--density", density)?;
+    if !(restitution > 0.0 && restitution <= 1.0) {
+        return Err(Error::input(
+            "--restitution",
+            format!("must be in (0, 1], got {restitution}"),
+        ));
+    }
+    if !(gamma > 0.0 && gamma.is_finite()) {
+        return Err(Error::input(
+            "--gamma",
+            format!("must be in (0, ∞) e0/t0, got {gamma}"),
+        ));
+    }
+    if restitution == 1.0 {
+        Ok(HomogeneousState::equilibrium(density, 1.0))
+    } else {
+        Ok(HomogeneousState::driven(density, restitution, gamma))
+    }
+}
+
+/// The state summary printed by `casimir theory`.
+#[derive(Debug, Clone, serde::Serialize)]
+struct Summary {
+    state: &'static str,
+    density: f64,
+    restitution: f64,
+    gamma: f64,
+    area_fraction: f64,
+    contact_value: f64,
+    temperature_mean_field: f64,
+    collision_frequency_mean_field: f64,
+    cooling_rate: f64,
+    mean_free_path: f64,
+    pressure: f64,
+    h: f64,
+    h1: f64,
+    h2: f64,
+    transport: transport::Transport,
+    prefactors: hydro::StructureFactors,
+    c_prefactor: f64,
+    c_sign_change_density: Option<f64>,
+    cutoff_wavenumber: f64,
+}
+
+/// The state summary of `casimir theory --json` as a JSON value.
+pub fn summary_json(state: &HomogeneousState) -> Result<serde_json::Value> {
+    serde_json::to_value(build_summary(state))
+        .map_err(|e| Error::Runtime(format!("cannot encode JSON: {e}")))
+}
+
+fn build_summary(state: &HomogeneousState) -> Summary {
+    let hydro = Hydrodynamics::new(*state);
+    let n = state.density;
+    Summary {
+        state: if state.is_driven() {
+            "driven"
+        } else {
+            "equilibrium"
+        },
+        density: n,
+        restitution: state.restitution,
+        gamma: state.gamma,
+        area_fraction: state.area_fraction(),
+        contact_value: state.contact_value(),
+        temperature_mean_field: state.temperature,
+        collision_frequency_mean_field: state.collision_frequency,
+        cooling_rate: state.cooling_rate,
+        mean_free_path: state.mean_free_path,
+        pressure: state.pressure(),
+        h: eos::h(n),
+        h1: eos::h1(n),
+        h2: eos::h2(n),
+        transport: hydro.transport,
+        prefactors: hydro.prefactors(),
+        c_prefactor: hydro.casimir_prefactor(),
+        c_sign_change_density: if state.is_driven() {
+            force::sign_change_density(state.restitution, state.gamma)
+        } else {
+            None
+        },
+        cutoff_wavenumber: hydro::cutoff_wavenumber(state),
+    }
+}
+
+fn summary(state: &HomogeneousState, json: bool) -> Result<()> {
+    let s = build_summary(state);
+    let mut out = std::io::stdout().lock();
+    let io = |e| Error::io("<stdout>", e);
+    if json {
+        let text = serde_json::to_string_pretty(&s)
+            .map_err(|e| Error::Runtime(format!("cannot encode JSON: {e}")))?;
+        writeln!(out, "{text}").map_err(io)?;
+        return Ok(());
+    }
+    let t = &s.transport;
+    let p = &s.prefactors;
+    let sign = match s.c_sign_change_density {
+        Some(x) => format!("{x:.4} d⁻²"),
+        None => "none".into(),
+    };
+    let rows: Vec<(&str, String)> = vec![
+        ("state", s.state.to_string()),
+        ("density n", format!("{:.4} d⁻²", s.density)),
+        ("restitution α", format!("{:.4}", s.restitution)),
+        ("bath Γ", format!("{:.4} e0/t0", s.gamma)),
+        ("area fraction φ", format!("{:.5}", s.area_fraction)),
+        ("contact value χ", format!("{:.5}", s.contact_value)),
+        (
+            "temperature T0",
+            format!("{:.4} e0", s.temperature_mean_field),
+        ),
+        (
+            "collision frequency ν0",
+            format!("{:.4} t0⁻¹", s.collision_frequency_mean_field),
+        ),
+        ("cooling rate ζ0", format!("{:.4} t0⁻¹", s.cooling_rate)),
+        ("mean free path l0", format!("{:.4} d", s.mean_free_path)),
+        ("pressure p0 = T0 H", format!("{:.4} e0/d²", s.pressure)),
+        ("H(n)", format!("{:.5} d⁻²", s.h)),
+        ("H1 = H'(n)", format!("{:.5}", s.h1)),
+        ("H2 = H''(n)/2", format!("{:.5} d²", s.h2)),
+        (
+            "shear viscosity η",
+            format!("{:.5} (m e0)^½/d", t.shear_viscosity),
+        ),
+        (
+            "bulk viscosity γ",
+            format!("{:.5} (m e0)^½/d", t.bulk_viscosity),
+        ),
+        (
+            "thermal conductivity κ",
+            format!("{:.5} (e0/m)^½/d", t.thermal_conductivity),
+        ),
+        (
+            "heat-flux coefficient μ",
+            format!("{:.5} e0^(3/2) d/m^½", t.mu),
+        ),
+        (
+            "cooling coefficient ζ_U",
+            format!("{:.5}", t.cooling_rate_divergence),
+        ),
+        ("S⁰_nn", format!("{:.6} d⁻⁴", p.nn)),
+        ("S⁰_nT", format!("{:.6} e0/d²", p.n_temp)),
+        ("S⁰_TT", format!("{:.6} e0²", p.temp_temp)),
+        ("S⁰_ll", format!("{:.6} e0", p.long)),
+        ("S⁰_tt", format!("{:.6} e0", p.trans)),
+        (
+            "C = H1 S⁰_nT + T0 H2 S⁰_nn",
+            format!("{:.6} e0/d²", s.c_prefactor),
+        ),
+        ("C changes sign at n", sign),
+        ("cutoff k_c", format!("{:.4} d⁻¹", s.cutoff_wavenumber)),
+    ];
+    let width = rows.iter().map(|r| r.0.chars().count()).max().unwrap_or(0);
+    for (name, value) in rows {
+        let pad = width - name.chars().count();
+        writeln!(out, "{name}{}  {value}", " ".repeat(pad)).map_err(io)?;
+    }
+    Ok(())
+}
+
+/// Where the figure goes: `--figure`, else `--out` with the extension .svg.
+fn figure_path(out: &Option<PathBuf>, figure: &Option<PathBuf>) -> Option<PathBuf> {
+    figure
+        .clone()
+        .or_else(|| out.as_ref().map(|p| p.with_extension("svg")))
+}
+
+/// A CSV writer on `--out` or on stdout.
+fn csv_writer(out: &Option<PathBuf>) -> Result<csv::Writer<Box<dyn Write>>> {
+    let sink: Box<dyn Write> = match out {
+        Some(path) => Box::new(std::io::BufWriter::new(
+            std::fs::File::create(path).map_err(|e| Error::io(path, e))?,
+        )),
+        None => Box::new(std::io::stdout()),
+    };
+    Ok(csv::Writer::from_writer(sink))
+}
+
+fn csv_error(out: &Option<PathBuf>, e: csv::Error) -> Error {
+    let path = out.clone().unwrap_or_else(|| PathBuf::from("<stdout>"));
+    match e.into_kind() {
+        csv::ErrorKind::Io(io) => Error::io(path, io),
+        other => Error::Runtime(format!("{}: {other:?}", path.display())),
+    }
+}
+
+/// The separations from, from + step, … ≤ to (with a 1e-9 step tolerance).
+fn separations(from: f64, to: f64, step: f64) -> Result<Vec<f64>> {
+    if !(step > 0.0 && step.is_finite()) {
+        return Err(Error::input(
+            "--step",
+            format!("must be in (0, ∞) d, got {step}"),
+        ));
+    }
+    if !(from.is_finite() && to.is_finite()) || from > to {
+        return Err(Error::input(
+            "--from",
+            format!("must be finite and ≤ --to = {to}, got {from}"),
+        ));
+    }
+    let count = ((to - from) / step + 1e-9).floor() + 1.0;
+    if count > MAX_ROWS as f64 {
+        return Err(Error::input(
+            "--step",
+            format!("gives {count} separations, more than {MAX_ROWS}: use a larger step"),
+        ));
+    }
+    Ok((0..count as usize)
+        .map(|i| from + step * i as f64)
+        .collect())
+}
+
+fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
+    if !(args.diameter > 0.0 && args.diameter.is_finite()) {
+        return Err(Error::input(
+            "--diameter",
+            format!("must be in (0, ∞) d, got {}", args.diameter),
+        ));
+    }
+    if !(args.cutoff_scale > 0.0 && args.cutoff_scale.is_finite()) {
+        return Err(Error::input(
+            "--cutoff-scale",
+            format!("must be in (0, ∞), got {}", args.cutoff_scale),
+        ));
+    }
+    let d = args.diameter;
+    let mut geometries = Vec::new();
+    for &l in &args.boxes {
+        let g = Geometry::new(l, d).map_err(|_| {
+            Error::input(
+                "--box",
+                format!("must exceed 2 × --diameter = {} d, got {l}", 2.0 * d),
+            )
+        })?;
+        geometries.push(g);
+    }
+    let rs = separations(args.from, args.to, args.step)?;
+    if args.from <= d {
+        return Err(Error::input(
+            "--from",
+            format!("must exceed --diameter = {d} d (R > D), got {}", args.from),
+        ));
+    }
+    let lmin = args.boxes.iter().copied().fold(f64::INFINITY, f64::min);
+    if args.to >= lmin - d {
+        return Err(Error::input(
+            "--to",
+            format!(
+                "must be below L − D = {} d (R < L − D), got {}",
+                lmin - d,
+                args.to
+            ),
+        ));
+    }
+    let hydro = Hydrodynamics::new(*state);
+    let model = PressureModel::new(hydro, Cutoff::for_state(&hydro).scaled(args.cutoff_scale))?;
+    let reg = Regularisation::SubtractLargeK;
+    let several = geometries.len() > 1;
+    let mut writer = csv_writer(&args.out)?;
+    let header: &[&str] = if several {
+        &["box", "separation", "force_full", "force_k2"]
+    } else {
+        &["separation", "force_full", "force_k2"]
+    };
+    writer
+        .write_record(header)
+        .map_err(|e| csv_error(&args.out, e))?;
+    let mut series = Vec::new();
+    for g in &geometries {
+        let mut full = Vec::with_capacity(rs.len());
+        let mut k2 = Vec::with_capacity(rs.len());
+        for &r in &rs {
+            let f = force::reduced_force(&model, g, r, Part::Full, reg)?;
+            let f2 = force::reduced_force(&model, g, r, Part::InverseSquare, reg)?;
+            let mut record = Vec::with_capacity(4);
+            if several {
+                record.push(g.box_size.to_string());
+            }
+            record.extend([r.to_string(), f.to_string(), f2.to_string()]);
+            writer
+                .write_record(&record)
+                .map_err(|e| csv_error(&args.out, e))?;
+            full.push((r, f));
+            k2.push((r, f2));
+        }
+        series.push(Series::new(format!("full S(k), L = {}", g.box_size), full));
+        series.push(Series::new(format!("k⁻² part, L = {}", g.box_size), k2));
+    }
+    writer
+        .flush()
+        .map_err(|e| Error::io(args.out.clone().unwrap_or_default(), e))?;
+    if let Some(path) = figure_path(&args.out, &args.figure) {
+        let title = format!(
+            "Predicted force, n = {}, α = {}, D = {d}",
+            state.density, state.restitution
+        );
+        line_plot(&path, &title, "R / d", "F D / T0", &series, false, false)?;
+    }
+    Ok(())
+}
+
+fn structure_command(state: &HomogeneousState, args: &StructureArgs) -> Result<()> {
+    if !(args.kmin > 0.0 && args.kmin.is_finite()) {
+        return Err(Error::input(
+            "--kmin",
+            format!("must be in (0, ∞) d⁻¹, got {}", args.kmin),
+        ));
+    }
+    if !(args.kmax > args.kmin && args.kmax.is_finite()) {
+        return Err(Error::input(
+            "--kmax",
+            format!(
+                "must be in (--kmin, ∞) = ({}, ∞) d⁻¹, got {}",
+                args.kmin, args.kmax
+            ),
+        ));
+    }
+    if !(2..=MAX_ROWS).contains(&args.points) {
+        return Err(Error::input(
+            "--points",
+            format!("must be in [2, {MAX_ROWS}], got {}", args.points),
+        ));
+    }
+    let hydro = Hydrodynamics::new(*state);
+    let ratio = (args.kmax / args.kmin).ln();
+    let mut writer = csv_writer(&args.out)?;
+    writer
+        .write_record(["k", "S_nn", "S_nT", "S_TT", "S_ll", "S_tt"])
+        .map_err(|e| csv_error(&args.out, e))?;
+    let names = ["S_nn", "|S_nT|", "S_TT", "S_ll", "S_tt"];
+    let mut curves: Vec<Vec<(f64, f64)>> = vec![Vec::new(); names.len()];
+    for i in 0..args.points {
+        let k = args.kmin * (ratio * i as f64 / (args.points - 1) as f64).exp();
+        let s = hydro
+            .structure(k)
+            .ok_or_else(|| Error::Runtime(format!("no stationary structure factor at k = {k}")))?;
+        let values = [s.nn, s.n_temp, s.temp_temp, s.long, s.trans];
+        let mut record = vec![k.to_string()];
+        record.extend(values.iter().map(|v| v.to_string()));
+        writer
+            .write_record(&record)
+            .map_err(|e| csv_error(&args.out, e))?;
+        for (curve, v) in curves.iter_mut().zip(values) {
+            curve.push((k, v.abs()));
+        }
+    }
+    writer
+        .flush()
+        .map_err(|e| Error::io(args.out.clone().unwrap_or_default(), e))?;
+    if let Some(path) = figure_path(&args.out, &args.figure) {
+        let series: Vec<Series> = names
+            .iter()
+            .zip(curves)
+            .map(|(name, points)| Series::new(*name, points))
+            .collect();
+        let title = format!(
+            "Structure factors, n = {}, α = {}",
+            state.density, state.restitution
+        );
+        write_structure_figure(&path, &title, &series)?;
+    }
+    Ok(())
+}
+
+fn write_structure_figure(path: &Path, title: &str, series: &[Series]) -> Result<()> {
+    line_plot(path, title, "k d", "S(k)", series, true, true)
+}

@@ -1,0 +1,167 @@
+//! The cell grid of the event engine: cells at least one grain diameter
+//! wide, so a grain can only touch grains in its own and the eight
+//! neighbouring cells until it crosses into another cell; doubly linked
+//! member lists for O(1) moves; and, per cell, the intruders a grain whose
+//! centre is in that cell can touch.
+
+use crate::scene::{Intruder, min_image_x};
+
+/// "No grain" in the member lists.
+pub const NONE: u32 = u32::MAX;
+
+/// Cell grid over a periodic Lx × Ly box.
+#[derive(Debug, Clone)]
+pub struct Cells {
+    /// Cells along x and y.
+    pub nx: usize,
+    /// Cells along y.
+    pub ny: usize,
+    /// Cell width and height (d).
+    pub wx: f64,
+    /// Cell height (d).
+    pub wy: f64,
+    head: Vec<u32>,
+    next: Vec<u32>,
+    prev: Vec<u32>,
+    /// Each grain's cell.
+    pub cell_of: Vec<u32>,
+    /// CSR lists of intruders reachable from each cell.
+    wall_start: Vec<u32>,
+    wall_ids: Vec<u16>,
+}
+
+impl Cells {
+    /// A grid with cells of at least `min_width` (≥ d) and `n` grains, all unplaced.
+    pub fn new(lx: f64, ly: f64, min_width: f64, n: usize, intruders: &[Intruder]) -> Self {
+        let nx = ((lx / min_width).floor() as usize).max(1);
+        let ny = ((ly / min_width).floor() as usize).max(1);
+        let (wx, wy) = (lx / nx as f64, ly / ny as f64);
+        // An intruder is listed in a cell if a grain centre in the cell's
+        // rectangle can be at contact distance (D + d)/2 from it.
+        let mut wall_start = Vec::with_capacity(nx * ny + 1);
+        let mut wall_ids = Vec::new();
+        for c in 0..nx * ny {
+            wall_start.push(wall_ids.len() as u32);
+            let (x0, y0) = ((c % nx) as f64 * wx, (c / nx) as f64 * wy);
+            for (k, w) in intruders.iter().enumerate() {
+                let dx = rect_distance(min_image_x(w.x - (x0 + 0.5 * wx), lx), 0.5 * wx);
+                let dy = rect_distance(min_image_x(w.y - (y0 + 0.5 * wy), ly), 0.5 * wy);
+                let reach = 0.5 * (w.diameter + 1.0) * (1.0 + 1e-12);
+                if dx * dx + dy * dy <= reach * reach {
+                    wall_ids.push(k as u16);
+                }
+            }
+        }
+        wall_start.push(wall_ids.len() as u32);
+        Cells {
+            nx,
+            ny,
+            wx,
+            wy,
+            head: vec![NONE; nx * ny],
+            next: vec![NONE; n],
+            prev: vec![NONE; n],
+            cell_of: vec![0; n],
+            wall_start,
+            wall_ids,
+        }
+    }
+
+    /// Bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        4 * (self.head.capacity()
+            + self.next.capacity()
+            + self.prev.capacity()
+            + self.cell_of.capacity()
+            + self.wall_start.capacity())
+            + 2 * self.wall_ids.capacity()
+    }
+
+    /// The cell containing point (x, y) in the box.
+    pub fn cell_at(&self, x: f64, y: f64) -> usize {
+        let cx = ((x / self.wx) as usize).min(self.nx - 1);
+        let cy = ((y / self.wy) as usize).min(self.ny - 1);
+        cy * self.nx + cx
+    }
+
+    /// Puts grain `i` into cell `c`.
+    #[inline]
+    pub fn insert(&mut self, i: usize, c: usize) {
+        let h = self.head[c];
+        self.next[i] = h;
+        self.prev[i] = NONE;
+        if h != NONE {
+            self.prev[h as usize] = i as u32;
+        }
+        self.head[c] = i as u32;
+        self.cell_of[i] = c as u32;
+    }
+
+    /// Takes grain `i` out of its cell.
+    #[inline]
+    pub fn remove(&mut self, i: usize) {
+        let (p, n) = (self.prev[i], self.next[i]);
+        if p != NONE {
+            self.next[p as usize] = n;
+        } else {
+            self.head[self.cell_of[i] as usize] = n;
+        }
+        if n != NONE {
+            self.prev[n as usize] = p;
+        }
+    }
+
+    /// Empties every cell.
+    pub fn clear(&mut self) {
+        self.head.fill(NONE);
+    }
+
+    /// The 9 cells around `c`, itself first, with periodic wrap. Computed
+    /// rather than stored: a table would cost more memory than the grains.
+    #[inline]
+    pub fn stencil(&self, c: usize) -> [u32; 9] {
+        let (nx, ny) = (self.nx, self.ny);
+        let (cx, cy) = (c % nx, c / nx);
+        let xs = [
+            cx,
+            if cx == 0 { nx - 1 } else { cx - 1 },
+            if cx + 1 == nx { 0 } else { cx + 1 },
+        ];
+        let ys = [
+            cy,
+            if cy == 0 { ny - 1 } else { cy - 1 },
+            if cy + 1 == ny { 0 } else { cy + 1 },
+        ];
+        let mut s = [0u32; 9];
+        for (a, &y) in ys.iter().enumerate() {
+            for (b, &x) in xs.iter().enumerate() {
+                s[3 * a + b] = (y * nx + x) as u32;
+            }
+        }
+        s
+    }
+
+    /// First grain of cell `c` (or [`NONE`]).
+    #[inline]
+    pub fn head(&self, c: usize) -> u32 {
+        self.head[c]
+    }
+
+    /// The grain after `i` in its cell (or [`NONE`]).
+    #[inline]
+    pub fn next(&self, i: usize) -> u32 {
+        self.next[i]
+    }
+
+    /// Intruders a grain in cell `c` can touch.
+    #[inline]
+    pub fn walls(&self, c: usize) -> &[u16] {
+        &self.wall_ids[self.wall_start[c] as usize..self.wall_start[c + 1] as usize]
+    }
+}
+
+/// Distance from a point at offset `d` from a slab's centre to the slab of
+/// half-width `h` (0 inside).
+fn rect_distance(d: f64, h: f64) -> f64 {
+    (d.abs() - h).max(0.0)
+}

@@ -1,0 +1,107 @@
+//! Event prediction: a grain's earliest event among leaving its cell, its
+//! next kick, and contacts with the grains of the 3 × 3 cells around it and
+//! the intruders its cell can reach. Contacts later than the cell crossing
+//! are not looked for: the grain is re-predicted when it crosses.
+
+use super::{Event, EventEngine, EventKind};
+use crate::physics::{Vec2, contact::contact_time};
+
+impl EventEngine {
+    /// Predicts with the loop that matches the scene's effects.
+    pub(super) fn predict_dispatch(&mut self, i: usize) {
+        match (self.bath.is_some(), !self.intruders.is_empty()) {
+            (false, false) => self.predict::<false, false>(i),
+            (false, true) => self.predict::<false, true>(i),
+            (true, false) => self.predict::<true, false>(i),
+            (true, true) => self.predict::<true, true>(i),
+        }
+    }
+
+    /// Computes grain `i`'s earliest event and files it in the queue. Grain
+    /// `i` must be at the current time.
+    #[inline]
+    pub(super) fn predict<const BATH: bool, const WALLS: bool>(&mut self, i: usize) {
+        let t = self.t;
+        debug_assert_eq!(self.tloc[i], t);
+        let p = self.pos[i];
+        let v = self.vel[i];
+        let c = self.cells.cell_of[i] as usize;
+        let mut best = self.crossing(i, c, p, v);
+        if BATH && self.next_kick[i] < best.t {
+            best = Event {
+                t: self.next_kick[i],
+                kind: EventKind::Kick,
+                other: 0,
+                other_count: 0,
+            };
+        }
+        for cell in self.cells.stencil(c) {
+            let mut j = self.cells.head(cell as usize);
+            while j != super::cells::NONE {
+                let ju = j as usize;
+                if ju != i {
+                    let pj = self.pos[ju] + self.vel[ju] * (t - self.tloc[ju]);
+                    let r = self.min_image(p - pj);
+                    if let Some(dt) = contact_time(r, v - self.vel[ju], 1.0)
+                        && t + dt < best.t
+                    {
+                        best = Event {
+                            t: t + dt,
+                            kind: EventKind::Collision,
+                            other: j,
+                            other_count: self.count[ju],
+                        };
+                    }
+                }
+                j = self.cells.next(ju);
+            }
+        }
+        if WALLS {
+            for &k in self.cells.walls(c) {
+                let w = self.intruders[k as usize];
+                let r = self.min_image(p - Vec2::new(w.x, w.y));
+                if let Some(dt) = contact_time(r, v, 0.5 * (w.diameter + 1.0))
+                    && t + dt < best.t
+                {
+                    best = Event {
+                        t: t + dt,
+                        kind: EventKind::Wall,
+                        other: k as u32,
+                        other_count: 0,
+                    };
+                }
+            }
+        }
+        self.events[i] = best;
+        self.queue.update(i, best.t);
+    }
+
+    /// When grain `i` (in cell `c`, at `p` moving with `v`) leaves its cell.
+    #[inline]
+    fn crossing(&self, _i: usize, c: usize, p: Vec2, v: Vec2) -> Event {
+        let nx = self.cells.nx;
+        let (cx, cy) = ((c % nx) as f64, (c / nx) as f64);
+        let (wx, wy) = (self.cells.wx, self.cells.wy);
+        let (tx, kx) = if v.x > 0.0 {
+            (((cx + 1.0) * wx - p.x) / v.x, EventKind::CrossXPlus)
+        } else if v.x < 0.0 {
+            ((cx * wx - p.x) / v.x, EventKind::CrossXMinus)
+        } else {
+            (f64::INFINITY, EventKind::CrossXPlus)
+        };
+        let (ty, ky) = if v.y > 0.0 {
+            (((cy + 1.0) * wy - p.y) / v.y, EventKind::CrossYPlus)
+        } else if v.y < 0.0 {
+            ((cy * wy - p.y) / v.y, EventKind::CrossYMinus)
+        } else {
+            (f64::INFINITY, EventKind::CrossYPlus)
+        };
+        let (dt, kind) = if tx <= ty { (tx, kx) } else { (ty, ky) };
+        Event {
+            t: self.t + dt.max(0.0),
+            kind,
+            other: 0,
+            other_count: 0,
+        }
+    }
+}

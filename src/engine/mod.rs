@@ -1,0 +1,93 @@
+//! Engines behind one trait: advance to a time while filling the shared
+//! observables' [`Tally`], report counters, and save or restore state. The
+//! engines know nothing about files or the command line.
+
+pub mod event;
+
+use crate::error::Result;
+use crate::observe::Tally;
+use crate::physics::Vec2;
+use crate::scene::{EngineKind, Scene};
+use serde::{Deserialize, Serialize};
+
+/// Counts of what an engine did (all replicas together).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct EventCounts {
+    /// Grain–grain collisions.
+    pub collisions: u64,
+    /// Grain–intruder collisions.
+    pub intruder_collisions: u64,
+    /// Bath kicks.
+    pub kicks: u64,
+    /// Cell crossings (event engine) or steps (GPU engine).
+    pub bookkeeping: u64,
+    /// Events found stale when they came due (event engine).
+    pub stale: u64,
+    /// Contacts made elastic by the collapse guard.
+    pub guarded: u64,
+    /// All events processed, stale ones included (event engine), or
+    /// grain-steps (GPU engine).
+    pub total: u64,
+}
+
+/// The dynamic state of one replica, enough to continue a run exactly.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReplicaState {
+    /// Grain positions (d), wrapped into the box.
+    pub positions: Vec<Vec2>,
+    /// Grain velocities (internal units).
+    pub velocities: Vec<Vec2>,
+    /// Kicks each grain has received (its random-stream counter).
+    pub kick_counts: Vec<u64>,
+    /// Time from the snapshot to each grain's next kick (event engine).
+    pub next_kick: Vec<f64>,
+    /// Steps taken (GPU engine's random-stream counter).
+    pub step: u64,
+}
+
+/// A serialisable snapshot of an engine, taken at a synchronised time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    /// Which engine wrote it.
+    pub engine: String,
+    /// Simulated time since the start (internal units).
+    pub time: f64,
+    /// Counters so far.
+    pub counts: EventCounts,
+    /// One state per replica.
+    pub replicas: Vec<ReplicaState>,
+}
+
+/// A simulation engine.
+pub trait Engine {
+    /// `"event"` or `"gpu"`.
+    fn name(&self) -> &'static str;
+    /// Simulated time since the start (internal units).
+    fn time(&self) -> f64;
+    /// Number of independent replicas advanced together.
+    fn replicas(&self) -> u32 {
+        1
+    }
+    /// Advances every replica to time `until`, adding to `tallies[r]`.
+    fn advance(&mut self, until: f64, tallies: &mut [Tally]) -> Result<()>;
+    /// Current kinetic energy of each replica (internal units).
+    fn kinetic_energy(&self) -> Vec<f64>;
+    /// What the engine did so far.
+    fn counts(&self) -> EventCounts;
+    /// Synchronises and returns the state; continuing afterwards gives the
+    /// same trajectory as restoring the snapshot into a fresh engine.
+    fn snapshot(&mut self) -> Snapshot;
+    /// Replaces the state with a snapshot of the same scene.
+    fn restore(&mut self, snapshot: &Snapshot) -> Result<()>;
+}
+
+/// Builds the engine the scene asks for, in its initial state.
+pub fn build(scene: &Scene) -> Result<Box<dyn Engine>> {
+    match scene.engine {
+        EngineKind::Event => Ok(Box::new(event::EventEngine::new(scene)?)),
+        EngineKind::Gpu => Err(crate::error::Error::input(
+            "run.engine",
+            "the GPU engine is not built into this version; use \"event\"",
+        )),
+    }
+}

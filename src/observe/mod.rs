@@ -1,0 +1,219 @@
+//! Observables, written once for both engines: an engine fills a [`Tally`]
+//! per measurement window (per replica), and the [`Recorder`] turns tallies
+//! into temperature, collision frequency, pressure, energy balance and the
+//! force on the intruders, with block-averaged errors. Nothing here knows
+//! how collisions were found.
+
+pub mod blocks;
+pub mod histogram;
+mod tally;
+
+pub use blocks::{SeriesStats, pooled_stats, series_stats};
+pub use tally::Tally;
+
+use crate::scene::{Intruder, Scene, Units};
+use serde::Serialize;
+
+/// What one window measured (reported units: t0, e0, d).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WindowRecord {
+    /// Replica the window belongs to.
+    pub replica: u32,
+    /// Window number within its replica, from 0.
+    pub index: u64,
+    /// Simulated time at the window's end, from the start of measurement (t0).
+    pub t_end: f64,
+    /// Time-averaged temperature (e0).
+    pub temperature: f64,
+    /// F12 = (P2x − P1x)/(2τ) (e0/d); NaN with fewer than two intruders.
+    pub force_x: f64,
+    /// The same for y (e0/d).
+    pub force_y: f64,
+    /// Mean force on each intruder over the window, [x, y] (e0/d).
+    pub intruder_force: Vec<[f64; 2]>,
+    /// Grain–grain collisions in the window.
+    pub collisions: u64,
+}
+
+/// Accumulates tallies of a run and computes its observables.
+#[derive(Debug, Clone)]
+pub struct Recorder {
+    grains: usize,
+    free_area: f64,
+    units: Units,
+    intruders: Vec<Intruder>,
+    replicas: u32,
+    /// Per replica, the sum over its measured intervals.
+    pub totals: Vec<Tally>,
+    /// Every completed window, in order of completion.
+    pub windows: Vec<WindowRecord>,
+}
+
+/// The observables of a run (reported units).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Observables {
+    /// Measured simulated time per replica (t0).
+    pub duration: f64,
+    /// Time-averaged temperature (e0).
+    pub temperature: f64,
+    /// Collisions per grain per unit time (1/t0).
+    pub collision_frequency: f64,
+    /// Virial pressure, kinetic plus collisional (e0/d²), over the free area.
+    pub pressure: f64,
+    /// p/(n T).
+    pub reduced_pressure: f64,
+    /// Energy injected by kicks per grain per unit time (e0/t0).
+    pub injection_rate: f64,
+    /// Energy dissipated per grain per unit time (e0/t0).
+    pub dissipation_rate: f64,
+    /// Energy balance residual relative to the energy injected (or to the
+    /// kinetic energy in an undriven run).
+    pub energy_balance_relative: f64,
+    /// F12 statistics over windows (e0/d), if there are two intruders and windows.
+    pub force: Option<SeriesStats>,
+    /// Statistics of the y analogue of F12 (e0/d).
+    pub force_y: Option<SeriesStats>,
+    /// Per intruder: statistics of the window force in x and y (e0/d).
+    pub intruder_force: Vec<[SeriesStats; 2]>,
+}
+
+impl Recorder {
+    /// A recorder for `scene`.
+    pub fn new(scene: &Scene) -> Self {
+        Recorder {
+            grains: scene.grains,
+            free_area: scene.free_area(),
+            units: scene.units,
+            intruders: scene.intruders.clone(),
+            replicas: scene.replicas,
+            totals: Vec::new(),
+            windows: Vec::new(),
+        }
+    }
+
+    /// Adds an interval of replica `replica`; `is_window` says it is a whole
+    /// force window (a trailing partial interval still counts in the totals).
+    pub fn record(&mut self, replica: u32, tally: &Tally, is_window: bool) {
+        let r = replica as usize;
+        if self.totals.len() <= r {
+            self.totals.resize_with(r + 1, || Tally {
+                kinetic_start: f64::NAN,
+                ..Default::default()
+            });
+        }
+        if self.totals[r].kinetic_start.is_nan() {
+            self.totals[r] = tally.clone();
+        } else {
+            self.totals[r].merge(tally);
+        }
+        if is_window {
+            let index = self.windows.iter().filter(|w| w.replica == replica).count() as u64;
+            self.windows.push(self.window_record(replica, index, tally));
+        }
+    }
+
+    fn window_record(&self, replica: u32, index: u64, t: &Tally) -> WindowRecord {
+        let tau = t.duration;
+        let f = self.units.force();
+        let per: Vec<[f64; 2]> = t
+            .intruder_momentum
+            .iter()
+            .map(|p| [p[0] / tau / f, p[1] / tau / f])
+            .collect();
+        let (fx, fy) = if per.len() >= 2 {
+            // F12 = (P2 − P1)/(2τ): positive is repulsion (MODEL.md).
+            (0.5 * (per[1][0] - per[0][0]), 0.5 * (per[1][1] - per[0][1]))
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+        WindowRecord {
+            replica,
+            index,
+            t_end: self.totals[replica as usize].duration / self.units.time,
+            temperature: t.kinetic_time_integral / (self.grains as f64 * tau) / self.units.energy,
+            force_x: fx,
+            force_y: fy,
+            intruder_force: per,
+            collisions: t.collisions,
+        }
+    }
+
+    /// Per-replica series of a window quantity.
+    fn series(&self, f: impl Fn(&WindowRecord) -> f64) -> Vec<Vec<f64>> {
+        let mut out = vec![Vec::new(); self.replicas as usize];
+        for w in &self.windows {
+            out[w.replica as usize].push(f(w));
+        }
+        out
+    }
+
+    /// All replicas' totals pooled: sums of every quantity, kinetic
+    /// energies included (so the pooled energy balance is the sum of each).
+    pub fn total(&self) -> Tally {
+        let mut p = Tally::start(self.intruders.len(), 0.0);
+        for t in &self.totals {
+            let (ks, ke) = (p.kinetic_start, p.kinetic_end);
+            let dur = p.duration;
+            p.merge(t);
+            p.kinetic_start = ks + t.kinetic_start;
+            p.kinetic_end = ke + t.kinetic_end;
+            p.duration = dur + t.duration;
+        }
+        p
+    }
+
+    /// The run's observables so far.
+    pub fn observables(&self) -> Observables {
+        let total = self.total();
+        let t = &total;
+        let u = self.units;
+        let ng = self.grains as f64 * self.replicas as f64;
+        let dur = t.duration.max(f64::MIN_POSITIVE);
+        let temp_int = t.kinetic_time_integral / (ng * dur);
+        // Virial pressure in 2D: p V = N T + (1/(2 t)) Σ r_ij·Δp_i
+        // (Allen and Tildesley, Computer Simulation of Liquids, §2.4 and
+        // §5.2 for hard bodies), V the area open to grains.
+        let p_int =
+            (ng * temp_int + t.virial / (2.0 * dur)) / (self.free_area * self.replicas as f64);
+        let n = self.grains as f64 / self.free_area;
+        let scale = if t.energy_injected > 0.0 {
+            t.energy_injected
+        } else {
+            t.kinetic_start
+                .abs()
+                .max(t.kinetic_end.abs())
+                .max(f64::MIN_POSITIVE)
+        };
+        let two = self.intruders.len() >= 2 && !self.windows.is_empty();
+        let intruder_force = (0..self.intruders.len())
+            .map(|k| {
+                [
+                    pooled_stats(&self.series(|w| w.intruder_force[k][0])),
+                    pooled_stats(&self.series(|w| w.intruder_force[k][1])),
+                ]
+            })
+            .collect();
+        Observables {
+            duration: t.duration / self.replicas as f64 / u.time,
+            temperature: temp_int / u.energy,
+            collision_frequency: 2.0 * t.collisions as f64 / (ng * dur) * u.time,
+            pressure: p_int / u.energy,
+            reduced_pressure: p_int / (n * temp_int),
+            injection_rate: t.energy_injected / (ng * dur) / u.energy * u.time,
+            dissipation_rate: t.energy_dissipated / (ng * dur) / u.energy * u.time,
+            energy_balance_relative: t.energy_residual() / scale,
+            force: two.then(|| pooled_stats(&self.series(|w| w.force_x))),
+            force_y: two.then(|| pooled_stats(&self.series(|w| w.force_y))),
+            intruder_force,
+        }
+    }
+
+    /// The F12 values of all windows (e0/d).
+    pub fn force_samples(&self) -> Vec<f64> {
+        self.windows
+            .iter()
+            .map(|w| w.force_x)
+            .filter(|f| f.is_finite())
+            .collect()
+    }
+}

@@ -1,0 +1,77 @@
+//! The raw sums an engine accumulates over an interval. Both engines fill
+//! the same [`Tally`]; every observable is computed from it in one place
+//! ([`super::Recorder`]), so the engines cannot disagree on a formula.
+
+use serde::{Deserialize, Serialize};
+
+/// Raw sums over one interval of simulated time (internal units).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Tally {
+    /// Length of the interval.
+    pub duration: f64,
+    /// ∫ E_kin dt over the interval.
+    pub kinetic_time_integral: f64,
+    /// Kinetic energy at the start of the interval.
+    pub kinetic_start: f64,
+    /// Kinetic energy at the end of the interval.
+    pub kinetic_end: f64,
+    /// Grain–grain collisions.
+    pub collisions: u64,
+    /// Grain–intruder collisions.
+    pub intruder_collisions: u64,
+    /// Bath kicks.
+    pub kicks: u64,
+    /// Contacts made elastic by the collapse guard.
+    pub guarded_contacts: u64,
+    /// Collisional virial Σ r_ij · Δp_i over grain–grain collisions.
+    pub virial: f64,
+    /// Energy the bath injected.
+    pub energy_injected: f64,
+    /// Energy dissipated in contacts.
+    pub energy_dissipated: f64,
+    /// Energy removed with the centre-of-mass drift (if the scene asks).
+    pub energy_drift_removed: f64,
+    /// Momentum received by each intruder, [x, y].
+    pub intruder_momentum: Vec<[f64; 2]>,
+}
+
+impl Tally {
+    /// An empty tally for `intruders` intruders, starting at kinetic energy `ke`.
+    pub fn start(intruders: usize, ke: f64) -> Self {
+        Tally {
+            kinetic_start: ke,
+            kinetic_end: ke,
+            intruder_momentum: vec![[0.0; 2]; intruders],
+            ..Default::default()
+        }
+    }
+
+    /// Adds a later interval to this one.
+    pub fn merge(&mut self, o: &Tally) {
+        self.duration += o.duration;
+        self.kinetic_time_integral += o.kinetic_time_integral;
+        self.kinetic_end = o.kinetic_end;
+        self.collisions += o.collisions;
+        self.intruder_collisions += o.intruder_collisions;
+        self.kicks += o.kicks;
+        self.guarded_contacts += o.guarded_contacts;
+        self.virial += o.virial;
+        self.energy_injected += o.energy_injected;
+        self.energy_dissipated += o.energy_dissipated;
+        self.energy_drift_removed += o.energy_drift_removed;
+        if self.intruder_momentum.len() < o.intruder_momentum.len() {
+            self.intruder_momentum
+                .resize(o.intruder_momentum.len(), [0.0; 2]);
+        }
+        for (a, b) in self.intruder_momentum.iter_mut().zip(&o.intruder_momentum) {
+            a[0] += b[0];
+            a[1] += b[1];
+        }
+    }
+
+    /// Energy balance residual: ΔE_kin − (injected − dissipated − drift removed).
+    pub fn energy_residual(&self) -> f64 {
+        (self.kinetic_end - self.kinetic_start)
+            - (self.energy_injected - self.energy_dissipated - self.energy_drift_removed)
+    }
+}

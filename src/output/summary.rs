@@ -1,0 +1,350 @@
+//! `summary.json`: the run's results with their units, and the one-screen
+//! human summary. Field names are part of the interface other tools read.
+
+use crate::engine::EventCounts;
+use crate::observe::{Observables, SeriesStats};
+use crate::scene::Scene;
+use crate::simulation::RunOutcome;
+use crate::theory::eos;
+use crate::theory::meanfield::HomogeneousState;
+use serde::Serialize;
+
+/// Format version of `summary.json`.
+pub const SUMMARY_VERSION: u32 = 1;
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Format version.
+    pub version: u32,
+    /// `"event"` or `"gpu"`.
+    pub engine: String,
+    /// Random seed.
+    pub seed: u64,
+    /// Grains per replica.
+    pub grains: usize,
+    /// Replicas.
+    pub replicas: u32,
+    /// Box [Lx, Ly] (d).
+    #[serde(rename = "box")]
+    pub box_: [f64; 2],
+    /// Number density over the free area (d⁻²).
+    pub density: f64,
+    /// Restitution α.
+    pub restitution: f64,
+    /// Measured simulated time per replica (t0).
+    pub duration: f64,
+    /// Planned measured time (t0).
+    pub duration_planned: f64,
+    /// Whether the run reached its planned duration.
+    pub complete: bool,
+    /// Time-averaged temperature (e0).
+    pub temperature: f64,
+    /// Mean-field T0 (e0), null without a bath or with α = 1.
+    pub temperature_mean_field: Option<f64>,
+    /// Collisions per grain per unit time (1/t0).
+    pub collision_frequency: f64,
+    /// Enskog collision frequency at the measured temperature (1/t0).
+    pub collision_frequency_enskog: f64,
+    /// Virial pressure (e0/d²).
+    pub pressure: f64,
+    /// p/(n T).
+    pub pressure_reduced: f64,
+    /// Henderson's equilibrium value of p/(n T), 1 + 2φχ.
+    pub pressure_reduced_henderson: f64,
+    /// Energy balance.
+    pub energy: EnergySummary,
+    /// Event counts.
+    pub events: EventSummary,
+    /// F12 statistics; null without two intruders and force windows.
+    pub force: Option<ForceSummary>,
+    /// Per intruder.
+    pub intruders: Vec<IntruderSummary>,
+    /// Wall-clock seconds.
+    pub wall_seconds: f64,
+    /// Grain–grain collisions per wall-clock second.
+    pub collisions_per_second: f64,
+    /// Events (of all kinds) per wall-clock second.
+    pub events_per_second: f64,
+    /// The unit of each field.
+    pub units: Units,
+}
+
+/// Energy balance (per grain, e0/t0).
+#[derive(Debug, Clone, Serialize)]
+pub struct EnergySummary {
+    /// Energy injected per grain per unit time.
+    pub injection_rate: f64,
+    /// Energy dissipated per grain per unit time.
+    pub dissipation_rate: f64,
+    /// (ΔE_kin − injected + dissipated) / injected (or / E_kin undriven).
+    pub balance_relative: f64,
+}
+
+/// Event counts.
+#[derive(Debug, Clone, Serialize)]
+pub struct EventSummary {
+    /// Grain–grain collisions.
+    pub collisions: u64,
+    /// Grain–intruder collisions.
+    pub intruder_collisions: u64,
+    /// Bath kicks.
+    pub kicks: u64,
+    /// Contacts made elastic by the collapse guard.
+    pub collapse_guarded: u64,
+    /// Cell crossings (event) or steps (GPU).
+    pub bookkeeping: u64,
+    /// Stale events discarded.
+    pub stale: u64,
+    /// All events.
+    pub total: u64,
+}
+
+/// F12 = (P2x − P1x)/(2τ) over windows.
+#[derive(Debug, Clone, Serialize)]
+pub struct ForceSummary {
+    /// Mean F (e0/d).
+    pub mean: f64,
+    /// Block-averaged standard error of the mean (e0/d).
+    pub stderr: f64,
+    /// Standard deviation of F12 over windows (e0/d).
+    pub std: f64,
+    /// Windows used.
+    pub windows: usize,
+    /// Block length (windows) behind `stderr`.
+    pub block: usize,
+    /// Mean of the y analogue (e0/d); zero within error.
+    pub mean_y: f64,
+    /// Its standard error (e0/d).
+    pub stderr_y: f64,
+    /// F·D/T, T = mean-field T0 when defined, else the measured temperature.
+    pub mean_reduced: f64,
+    /// Standard error of F·D/T.
+    pub stderr_reduced: f64,
+    /// σ_F·D/T.
+    pub std_reduced: f64,
+}
+
+/// One intruder.
+#[derive(Debug, Clone, Serialize)]
+pub struct IntruderSummary {
+    /// Centre (d).
+    pub position: [f64; 2],
+    /// Diameter (d).
+    pub diameter: f64,
+    /// Mean force in x (e0/d).
+    pub force_x: f64,
+    /// Its standard error (e0/d).
+    pub force_x_stderr: f64,
+    /// Mean force in y (e0/d).
+    pub force_y: f64,
+    /// Its standard error (e0/d).
+    pub force_y_stderr: f64,
+}
+
+/// Units of the fields.
+#[derive(Debug, Clone, Serialize)]
+pub struct Units {
+    /// Length unit.
+    pub length: &'static str,
+    /// Time unit.
+    pub time: &'static str,
+    /// Energy unit.
+    pub energy: &'static str,
+    /// What sets them.
+    pub defined_by: &'static str,
+}
+
+/// Mean-field T0 (e0) of a driven inelastic scene.
+pub fn mean_field_temperature(scene: &Scene) -> Option<f64> {
+    let b = scene.bath?;
+    (scene.restitution < 1.0).then(|| {
+        HomogeneousState::driven(scene.density, scene.restitution, b.gamma).temperature
+            / scene.units.energy
+    })
+}
+
+impl Summary {
+    /// Builds the summary of a run.
+    pub fn new(scene: &Scene, out: &RunOutcome) -> Self {
+        let o: Observables = out.recorder.observables();
+        let c: EventCounts = out.counts;
+        let t_mf = mean_field_temperature(scene);
+        let t_ref = t_mf.unwrap_or(o.temperature);
+        let d = scene.intruders.first().map_or(f64::NAN, |i| i.diameter);
+        let force = o
+            .force
+            .zip(o.force_y)
+            .map(|(f, fy): (SeriesStats, SeriesStats)| ForceSummary {
+                mean: f.mean,
+                stderr: f.stderr,
+                std: f.std,
+                windows: f.count,
+                block: f.block,
+                mean_y: fy.mean,
+                stderr_y: fy.stderr,
+                mean_reduced: f.mean * d / t_ref,
+                stderr_reduced: f.stderr * d / t_ref,
+                std_reduced: f.std * d / t_ref,
+            });
+        let phi = eos::area_fraction(scene.density);
+        let wall = out.wall_seconds.max(1e-12);
+        Summary {
+            version: SUMMARY_VERSION,
+            engine: scene.engine.name().into(),
+            seed: scene.seed,
+            grains: scene.grains,
+            replicas: scene.replicas,
+            box_: [scene.lx, scene.ly],
+            density: scene.density,
+            restitution: scene.restitution,
+            duration: o.duration,
+            duration_planned: scene.duration / scene.units.time,
+            complete: out.complete,
+            temperature: o.temperature,
+            temperature_mean_field: t_mf,
+            collision_frequency: o.collision_frequency,
+            collision_frequency_enskog: eos::collision_frequency(scene.density, o.temperature),
+            pressure: o.pressure,
+            pressure_reduced: o.reduced_pressure,
+            pressure_reduced_henderson: 1.0 + 2.0 * phi * eos::contact_value(phi),
+            energy: EnergySummary {
+                injection_rate: o.injection_rate,
+                dissipation_rate: o.dissipation_rate,
+                balance_relative: o.energy_balance_relative,
+            },
+            events: EventSummary {
+                collisions: c.collisions,
+                intruder_collisions: c.intruder_collisions,
+                kicks: c.kicks,
+                collapse_guarded: c.guarded,
+                bookkeeping: c.bookkeeping,
+                stale: c.stale,
+                total: c.total,
+            },
+            force,
+            intruders: scene
+                .intruders
+                .iter()
+                .zip(&o.intruder_force)
+                .map(|(i, f)| IntruderSummary {
+                    position: [i.x, i.y],
+                    diameter: i.diameter,
+                    force_x: f[0].mean,
+                    force_x_stderr: f[0].stderr,
+                    force_y: f[1].mean,
+                    force_y_stderr: f[1].stderr,
+                })
+                .collect(),
+            wall_seconds: out.wall_seconds,
+            collisions_per_second: c.collisions as f64 / wall,
+            events_per_second: c.total as f64 / wall,
+            units: Units {
+                length: "d (grain diameter)",
+                time: "t0",
+                energy: "e0",
+                defined_by: if scene.bath.is_some() {
+                    "bath: t0 = (m d²/Γ)^(1/3), e0 = (m d² Γ²)^(1/3)"
+                } else {
+                    "initial temperature: e0 = T_init, t0 = d (m/T_init)^(1/2)"
+                },
+            },
+        }
+    }
+
+    /// The one-screen human summary.
+    pub fn human(&self) -> String {
+        let mut s = String::new();
+        use std::fmt::Write;
+        let _ = writeln!(
+            s,
+            "casimir {} engine · seed {} · {} grains{} · box {} × {} d · n = {:.4} d⁻² · α = {}",
+            self.engine,
+            self.seed,
+            self.grains,
+            if self.replicas > 1 {
+                format!(" × {} replicas", self.replicas)
+            } else {
+                String::new()
+            },
+            self.box_[0],
+            self.box_[1],
+            self.density,
+            self.restitution
+        );
+        let _ = writeln!(
+            s,
+            "measured {:.1} of {:.1} t0{}",
+            self.duration,
+            self.duration_planned,
+            if self.complete {
+                ""
+            } else {
+                "  (INCOMPLETE: stopped early)"
+            }
+        );
+        let _ = writeln!(
+            s,
+            "temperature          {:>12.5} e0{}",
+            self.temperature,
+            self.temperature_mean_field
+                .map(|t| format!("   (mean field T0 = {t:.4} e0)"))
+                .unwrap_or_default()
+        );
+        let _ = writeln!(
+            s,
+            "collision frequency  {:>12.5} /t0   (Enskog at this T: {:.4} /t0)",
+            self.collision_frequency, self.collision_frequency_enskog
+        );
+        let _ = writeln!(
+            s,
+            "pressure             {:>12.5} e0/d²  p/(nT) = {:.4}  (Henderson {:.4})",
+            self.pressure, self.pressure_reduced, self.pressure_reduced_henderson
+        );
+        let _ = writeln!(
+            s,
+            "energy per grain     injected {:.5} e0/t0, dissipated {:.5} e0/t0, balance {:.1e}",
+            self.energy.injection_rate, self.energy.dissipation_rate, self.energy.balance_relative
+        );
+        if let Some(f) = &self.force {
+            let _ = writeln!(
+                s,
+                "force F12            {:>+12.5} ± {:.5} e0/d  (σ = {:.4}, {} windows, block {})",
+                f.mean, f.stderr, f.std, f.windows, f.block
+            );
+            let _ = writeln!(
+                s,
+                "  reduced F·D/T      {:>+12.4} ± {:.4}   y-force {:+.5} ± {:.5} e0/d",
+                f.mean_reduced, f.stderr_reduced, f.mean_y, f.stderr_y
+            );
+        }
+        for (k, i) in self.intruders.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "intruder {k} at ({:.2}, {:.2}) D = {}: Fx {:+.5} ± {:.5}, Fy {:+.5} ± {:.5} e0/d",
+                i.position[0],
+                i.position[1],
+                i.diameter,
+                i.force_x,
+                i.force_x_stderr,
+                i.force_y,
+                i.force_y_stderr
+            );
+        }
+        let _ = writeln!(
+            s,
+            "events               {} collisions, {} with intruders, {} kicks, {} guarded, {} total",
+            self.events.collisions,
+            self.events.intruder_collisions,
+            self.events.kicks,
+            self.events.collapse_guarded,
+            self.events.total
+        );
+        let _ = write!(
+            s,
+            "speed                {:.3e} collisions/s, {:.3e} events/s, {:.1} s wall",
+            self.collisions_per_second, self.events_per_second, self.wall_seconds
+        );
+        s
+    }
+}

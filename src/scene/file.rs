@@ -1,0 +1,143 @@
+//! The TOML schema of a scene file, version 1. Every field is optional here
+//! so that presets and `--set` overrides can be layered; [`super::resolve`]
+//! fills defaults and checks values. Unknown keys are errors.
+
+use serde::{Deserialize, Serialize};
+
+/// The scene file's schema version this program reads and writes.
+pub const SCENE_VERSION: u32 = 1;
+
+/// A scene file as written by a user (all sections optional but `version`).
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Schema version; must be 1.
+    pub version: Option<u32>,
+    /// Periodic box (d).
+    #[serde(rename = "box")]
+    pub box_: Option<BoxSection>,
+    /// The grains.
+    pub grains: Option<GrainsSection>,
+    /// The contact rule.
+    pub collisions: Option<CollisionsSection>,
+    /// The thermal bath; absent means an undriven (cooling or elastic) gas.
+    pub bath: Option<BathSection>,
+    /// Immobile intruders; absent means none.
+    pub intruders: Option<IntrudersSection>,
+    /// The initial state.
+    pub initial: Option<InitialSection>,
+    /// Run length, windows, seed and engine.
+    pub run: Option<RunSection>,
+    /// Settings of the GPU engine.
+    pub gpu: Option<GpuSection>,
+}
+
+/// `[box]`: a periodic Lx × Ly box in units of d. `size` sets both sides.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSection {
+    /// Width Lx (d).
+    pub lx: Option<f64>,
+    /// Height Ly (d).
+    pub ly: Option<f64>,
+    /// Side of a square box (d); exclusive with `lx`/`ly`.
+    pub size: Option<f64>,
+}
+
+/// `[grains]`: number density (d⁻², over the area not covered by
+/// intruders) or an explicit count.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GrainsSection {
+    /// Number density n (d⁻²).
+    pub density: Option<f64>,
+    /// Number of grains; overrides `density`.
+    pub count: Option<u64>,
+}
+
+/// `[collisions]`: constant normal restitution and the collapse guard.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CollisionsSection {
+    /// Normal restitution α in (0, 1].
+    pub restitution: Option<f64>,
+    /// Relative normal speed below which a contact is elastic, in units of
+    /// √(e0/m) (the TC-model-like guard against inelastic collapse).
+    pub collapse_speed: Option<f64>,
+}
+
+/// `[bath]`: Poisson kicks with mean waiting time `tau` and intensity `gamma`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BathSection {
+    /// Γ = P²/(m τ_bath): energy injected per grain per unit time.
+    pub gamma: Option<f64>,
+    /// Mean time between a grain's kicks (t0).
+    pub tau: Option<f64>,
+    /// Remove the centre-of-mass drift the kicks cause (default false).
+    pub remove_drift: Option<bool>,
+}
+
+/// `[intruders]`: either the symmetric pair shorthand (`diameter`,
+/// `separation`) or an explicit `list`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct IntrudersSection {
+    /// Diameter D of the pair (d).
+    pub diameter: Option<f64>,
+    /// Centre-to-centre distance R of the pair along x (d).
+    pub separation: Option<f64>,
+    /// Explicit intruders, any number.
+    pub list: Option<Vec<IntruderEntry>>,
+}
+
+/// One explicit intruder.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct IntruderEntry {
+    /// Centre x (d).
+    pub x: f64,
+    /// Centre y (d).
+    pub y: f64,
+    /// Diameter (d).
+    pub diameter: f64,
+}
+
+/// `[initial]`: the initial state.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection {
+    /// Initial temperature (e0); defaults to the mean-field T0 with a bath,
+    /// to 1 without (it then sets the energy unit).
+    pub temperature: Option<f64>,
+}
+
+/// `[run]`: what to run and for how long.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// Measured duration (t0).
+    pub duration: Option<f64>,
+    /// Unmeasured equilibration before it (t0).
+    pub equilibration: Option<f64>,
+    /// Force window τ (t0); absent means no force windows.
+    pub window: Option<f64>,
+    /// Random seed.
+    pub seed: Option<u64>,
+    /// `"event"` or `"gpu"`.
+    pub engine: Option<String>,
+    /// Independent copies run together (GPU engine).
+    pub replicas: Option<u32>,
+}
+
+/// `[gpu]`: the time-stepped engine.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GpuSection {
+    /// Time step (t0).
+    pub dt: Option<f64>,
+    /// `"white"` or `"poisson"` bath kicks.
+    pub bath_mode: Option<String>,
+    /// Steps per GPU submission.
+    pub steps_per_submit: Option<u32>,
+}

@@ -1,0 +1,218 @@
+//! Scenes: the TOML input (versioned schema, presets, `--set` overrides),
+//! its validation into a [`Scene`] with every default filled, and units.
+//! Errors name the key and the allowed range.
+
+mod file;
+mod overrides;
+mod presets;
+mod resolve;
+mod units;
+
+pub use file::*;
+pub use overrides::{Override, apply as apply_overrides};
+pub use presets::{PRESET_NAMES, preset_text};
+pub use resolve::{min_image_x, resolve};
+pub use units::Units;
+
+use crate::error::{Error, Result};
+use serde::Serialize;
+use std::path::Path;
+
+/// Highest number density (d⁻²) a scene may ask for: the initial triangular
+/// lattice reaches it with room to spare (close packing is 2/√3 ≈ 1.1547).
+pub const MAX_DENSITY: f64 = 0.9;
+
+/// A validated scene in the engines' internal units (d = m = 1; see [`Units`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scene {
+    /// Box width and height (d).
+    pub lx: f64,
+    /// Box height (d).
+    pub ly: f64,
+    /// Number of grains.
+    pub grains: usize,
+    /// Number density over the free area (d⁻²), from the count.
+    pub density: f64,
+    /// Normal restitution α.
+    pub restitution: f64,
+    /// Relative normal speed below which contacts are elastic (internal units).
+    pub collapse_speed: f64,
+    /// The bath, if any.
+    pub bath: Option<Bath>,
+    /// The intruders (possibly none).
+    pub intruders: Vec<Intruder>,
+    /// Initial temperature (internal energy units).
+    pub initial_temperature: f64,
+    /// Measured duration (internal time).
+    pub duration: f64,
+    /// Unmeasured equilibration (internal time).
+    pub equilibration: f64,
+    /// Force/measurement window (internal time), if any.
+    pub window: Option<f64>,
+    /// Random seed.
+    pub seed: u64,
+    /// Which engine runs the scene.
+    pub engine: EngineKind,
+    /// Independent replicas (GPU engine).
+    pub replicas: u32,
+    /// GPU engine settings.
+    pub gpu: GpuSettings,
+    /// Reported units in internal units.
+    pub units: Units,
+    /// The scene as a file with every default written out.
+    #[serde(skip)]
+    pub resolved_file: SceneFile,
+}
+
+/// Poisson bath (internal units).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Bath {
+    /// Γ: energy injected per grain per unit time.
+    pub gamma: f64,
+    /// Mean waiting time between a grain's kicks.
+    pub tau: f64,
+    /// Whether the centre-of-mass drift is removed.
+    pub remove_drift: bool,
+}
+
+impl Bath {
+    /// Variance P² = m Γ τ of each momentum component of a kick.
+    pub fn kick_variance(&self) -> f64 {
+        self.gamma * self.tau
+    }
+}
+
+/// An immobile intruder (d).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Intruder {
+    /// Centre x.
+    pub x: f64,
+    /// Centre y.
+    pub y: f64,
+    /// Diameter D.
+    pub diameter: f64,
+}
+
+/// The engine a scene runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EngineKind {
+    /// Exact event-driven engine (CPU).
+    Event,
+    /// Time-stepped engine (GPU).
+    Gpu,
+}
+
+impl EngineKind {
+    /// The name used in scene files and outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            EngineKind::Event => "event",
+            EngineKind::Gpu => "gpu",
+        }
+    }
+}
+
+/// How the GPU engine applies the bath.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BathMode {
+    /// A Gaussian kick of variance m Γ dt per component every step.
+    White,
+    /// A kick of variance m Γ τ with probability 1 − exp(−dt/τ) per step.
+    Poisson,
+}
+
+/// GPU engine settings (internal units).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GpuSettings {
+    /// Time step.
+    pub dt: f64,
+    /// Bath mode.
+    pub bath_mode: BathMode,
+    /// Steps per GPU submission.
+    pub steps_per_submit: u32,
+}
+
+impl Scene {
+    /// Box area Lx Ly (d²).
+    pub fn area(&self) -> f64 {
+        self.lx * self.ly
+    }
+
+    /// Area not covered by intruders (d²): the grains' volume.
+    pub fn free_area(&self) -> f64 {
+        free_area(self.lx, self.ly, &self.intruders)
+    }
+
+    /// The resolved scene as TOML text, every default written out.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(&self.resolved_file).expect("a resolved scene always serialises")
+    }
+}
+
+/// Area of an Lx × Ly box outside the intruders (d²).
+pub fn free_area(lx: f64, ly: f64, intruders: &[Intruder]) -> f64 {
+    lx * ly
+        - intruders
+            .iter()
+            .map(|i| std::f64::consts::PI * i.diameter * i.diameter / 4.0)
+            .sum::<f64>()
+}
+
+/// Parses scene text (`origin` names it in errors), applies overrides and
+/// validates.
+pub fn parse(text: &str, origin: &str, overrides: &[Override]) -> Result<Scene> {
+    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+        let msg = e.message().replace('\n', " ");
+        let at = e
+            .span()
+            .map(|s| {
+                let line = text[..s.start].matches('\n').count() + 1;
+                format!(" (line {line})")
+            })
+            .unwrap_or_default();
+        Error::input(origin, format!("not valid TOML{at}: {msg}"))
+    })?;
+    apply_overrides(&mut table, overrides)?;
+    let file = from_table(table)?;
+    resolve(&file)
+}
+
+/// Deserialises a table into the schema; an error names the dotted key.
+fn from_table(table: toml::Table) -> Result<SceneFile> {
+    let text = toml::to_string(&table).expect("a parsed table serialises");
+    let de = toml::Deserializer::parse(&text)
+        .map_err(|e| Error::input("scene", e.message().replace('\n', " ")))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let msg = inner.message().replace('\n', " ");
+        let key = if path == "." || path.is_empty() {
+            "scene".to_string()
+        } else {
+            path
+        };
+        Error::input(key, msg)
+    })
+}
+
+/// Loads a scene file.
+pub fn load(path: &Path, overrides: &[Override]) -> Result<Scene> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    parse(&text, &path.display().to_string(), overrides)
+}
+
+/// A built-in scene.
+pub fn preset(name: &str, overrides: &[Override]) -> Result<Scene> {
+    let text = preset_text(name).ok_or_else(|| {
+        Error::input(
+            "--preset",
+            format!(
+                "unknown preset `{name}`; known: {}",
+                PRESET_NAMES.join(", ")
+            ),
+        )
+    })?;
+    parse(&text, name, overrides)
+}
