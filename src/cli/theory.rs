@@ -4,7 +4,7 @@
 //! structure factors against k (`casimir theory structure`).
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use crate::error::{Error, Result};
 use crate::output::figure::{Series, line_plot};
@@ -488,11 +488,7 @@ fn structure_command(state: &HomogeneousState, args: &StructureArgs) -> Result<(
             "Structure factors, n = {}, α = {}",
             state.density, state.restitution
         );
-        write_structure_figure(&path, &title, &series)?;
+        line_plot(&path, &title, "k d", "S(k)", &series, true, true)?;
     }
     Ok(())
-}
-
-fn write_structure_figure(path: &Path, title: &str, series: &[Series]) -> Result<()> {
-    line_plot(path, title, "k d", "S(k)", series, true, true)
 }

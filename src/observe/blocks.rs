@@ -1,8 +1,11 @@
 //! Error of the mean of a correlated series by block averaging (Flyvbjerg
 //! and Petersen, J. Chem. Phys. 91, 461 (1989)): blocks are doubled until
 //! they are longer than the correlation time, and the standard error is read
-//! where it stops growing. The largest estimate over levels that still have
-//! at least [`MIN_BLOCKS`] blocks is reported, which errs on the honest side.
+//! where it stops growing: at the first level whose successor is no larger
+//! than it by more than the successor's own statistical error
+//! (σ/√(2(n_b − 1)), Flyvbjerg and Petersen eq. 28). If it never stops
+//! growing before fewer than [`MIN_BLOCKS`] blocks remain, the last level's
+//! (largest) value is used, and the error is then itself uncertain.
 
 /// Fewest blocks a level may have to be used.
 pub const MIN_BLOCKS: usize = 8;
@@ -53,10 +56,13 @@ pub fn series_stats(x: &[f64]) -> SeriesStats {
         level = level.chunks_exact(2).map(|p| 0.5 * (p[0] + p[1])).collect();
         block *= 2;
         let (_, v) = mean_var(&level);
-        let se = (v / level.len() as f64).sqrt();
-        if se > best.0 {
-            best = (se, block);
+        let nb = level.len() as f64;
+        let se = (v / nb).sqrt();
+        let se_err = se / (2.0 * (nb - 1.0)).sqrt();
+        if se <= best.0 + se_err {
+            break;
         }
+        best = (se, block);
     }
     SeriesStats {
         count: x.len(),
@@ -94,36 +100,58 @@ pub fn pooled_stats(series: &[Vec<f64>]) -> SeriesStats {
 mod tests {
     use super::*;
 
+    /// Standard normals from xorshift64 and Box–Muller (self-contained).
+    fn normals(n: usize, mut s: u64) -> Vec<f64> {
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            ((s >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|_| {
+                let (u1, u2) = (next(), next());
+                (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+            })
+            .collect()
+    }
+
     /// AR(1) with coefficient ρ has integrated correlation (1 + ρ)/(1 − ρ):
     /// the true standard error is √((1+ρ)/(1−ρ)) times the naive one.
     #[test]
     fn block_error_recovers_ar1_correlation_factor() {
         let rho: f64 = 0.8;
-        let mut x = Vec::with_capacity(1 << 16);
         let mut state = 0.0;
-        let mut s: u64 = 12345;
-        for _ in 0..(1 << 16) {
-            // xorshift + Box–Muller, self-contained.
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            let u1 = ((s >> 11) as f64 + 1.0) / (1u64 << 53) as f64;
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            let u2 = (s >> 11) as f64 / (1u64 << 53) as f64;
-            let g = (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
-            state = rho * state + (1.0 - rho * rho).sqrt() * g;
-            x.push(state);
-        }
+        let x: Vec<f64> = normals(1 << 16, 12345)
+            .into_iter()
+            .map(|g| {
+                state = rho * state + (1.0 - rho * rho).sqrt() * g;
+                state
+            })
+            .collect();
         let st = series_stats(&x);
         let naive = st.std / (x.len() as f64).sqrt();
         let ratio = st.stderr / naive;
         let expected = ((1.0 + rho) / (1.0 - rho)).sqrt();
-        // The top levels have few blocks, so the estimate scatters ~20%.
+        // The plateau is read at a level with hundreds of blocks, where the
+        // estimate scatters by a few percent; the plateau rule stops slightly
+        // before the asymptote, so allow 15%.
         assert!(
-            (ratio / expected - 1.0).abs() < 0.3,
+            (ratio / expected - 1.0).abs() < 0.15,
             "ratio {ratio} vs {expected}"
+        );
+    }
+
+    /// Uncorrelated data: the naive error σ/√n is kept (within 10%).
+    #[test]
+    fn block_error_of_white_noise_is_the_naive_error() {
+        let x = normals(4096, 777);
+        let st = series_stats(&x);
+        let naive = st.std / 64.0;
+        assert!(
+            (st.stderr / naive - 1.0).abs() < 0.1,
+            "{} vs {naive}",
+            st.stderr
         );
     }
 }

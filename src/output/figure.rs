@@ -154,6 +154,8 @@ where
         .configure_mesh()
         .x_desc(labels.x_label)
         .y_desc(labels.y_label)
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
         .draw()
         .map_err(|e| plot_error(path, e))?;
     for (i, s) in series.iter().enumerate() {
@@ -183,6 +185,7 @@ where
     }
     chart
         .configure_series_labels()
+        .label_font(("sans-serif", 14))
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()

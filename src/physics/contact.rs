@@ -116,7 +116,7 @@ mod tests {
     #[test]
     fn inelastic_contact_conserves_momentum_and_scales_normal_speed() {
         let (vi, vj) = (Vec2::new(0.3, -1.2), Vec2::new(-0.7, 0.4));
-        let n = Vec2::new(0.6, -0.8);
+        let n = Vec2::new(-0.6, 0.8);
         let c = grain_grain(vi, vj, n, 0.8, 0.0).unwrap();
         let (vi2, vj2) = (vi + c.impulse, vj - c.impulse);
         let before = (vi - vj).dot(n);

@@ -47,7 +47,7 @@ fn clear_of_intruders(p: Vec2, scene: &Scene) -> bool {
     scene.intruders.iter().all(|i: &Intruder| {
         let dx = crate::scene::min_image_x(p.x - i.x, scene.lx);
         let dy = crate::scene::min_image_x(p.y - i.y, scene.ly);
-        let s = 0.5 * (i.diameter + 1.0);
+        let s = 0.5 * (i.diameter + 1.0) + LATTICE_GAP;
         dx * dx + dy * dy > s * s
     })
 }
@@ -97,45 +97,47 @@ fn random_insertion(scene: &Scene, rng: &mut ChaCha8Rng) -> Option<Vec<Vec2>> {
     Some(pos)
 }
 
-/// A triangular lattice (rows of spacing ay, columns ax, alternate rows
-/// shifted by ax/2, periodic), the one with the largest nearest-neighbour
-/// distance that still has enough sites clear of the intruders; then a
-/// random choice of N of those sites.
+/// Smallest gap (d) left between lattice neighbours: touching grains
+/// would collide at once in an endless cascade of zero-time contacts.
+const LATTICE_GAP: f64 = 1e-6;
+
+/// A triangular lattice (ny rows of spacing ay, nx columns of spacing ax,
+/// alternate rows shifted by ax/2, periodic with ny even) with just enough
+/// sites clear of the intruders, so neighbours are as far apart as the
+/// density allows; then a random choice of N of those sites.
 fn lattice(scene: &Scene, rng: &mut ChaCha8Rng) -> Result<Vec<Vec2>> {
     let (lx, ly) = (scene.lx, scene.ly);
-    let mut candidates: Vec<(f64, usize, usize)> = Vec::new();
-    let max_rows = (ly / (3f64.sqrt() / 2.0) * 1.0001).floor() as usize;
-    for ny in (2..=max_rows.max(2)).step_by(2) {
-        let ay = ly / ny as f64;
-        // Nearest distances: ax along a row, √(ax²/4 + ay²) across rows.
-        let ax_min = 1f64.max(2.0 * (1.0 - ay * ay).max(0.0).sqrt());
-        let nx = (lx / ax_min * (1.0 + 1e-12)).floor() as usize;
-        if nx == 0 {
-            continue;
-        }
-        let ax = lx / nx as f64;
-        let dmin = ax.min((0.25 * ax * ax + ay * ay).sqrt()).min(ly);
-        if dmin >= 1.0 + 1e-9 || (dmin - 1.0).abs() < 1e-9 {
-            candidates.push((dmin, nx, ny));
-        }
-    }
-    candidates.sort_by(|a, b| b.0.total_cmp(&a.0));
-    for &(_, nx, ny) in &candidates {
-        if nx * ny < scene.grains {
-            continue;
-        }
+    let fail = || {
+        Error::input(
+            "grains.density",
+            format!(
+                "{} grains do not fit on a lattice with gaps in the free area of the {lx} × {ly} d box",
+                scene.grains
+            ),
+        )
+    };
+    // Sites wanted over the whole box, grown until enough are clear.
+    let mut wanted = scene.grains as f64 * scene.area() / scene.free_area();
+    for _ in 0..200 {
+        let a = (2.0 * scene.area() / (3f64.sqrt() * wanted)).sqrt();
+        let ny = ((ly / (0.5 * 3f64.sqrt() * a) / 2.0).round() as usize * 2).max(2);
+        let nx = ((wanted / ny as f64).ceil() as usize).max(1);
         let (ax, ay) = (lx / nx as f64, ly / ny as f64);
+        let dmin = ax.min((0.25 * ax * ax + ay * ay).sqrt());
+        if dmin < 1.0 + LATTICE_GAP {
+            return Err(fail());
+        }
         let mut sites: Vec<Vec2> = (0..ny)
             .flat_map(|j| {
                 (0..nx).map(move |i| {
                     let shift = if j % 2 == 1 { 0.5 * ax } else { 0.0 };
-                    Vec2::new((i as f64 + 0.25) * ax + shift, (j as f64 + 0.5) * ay)
+                    Vec2::new(((i as f64 + 0.25) * ax + shift) % lx, (j as f64 + 0.5) * ay)
                 })
             })
-            .map(|p| Vec2::new(p.x % lx, p.y))
             .filter(|&p| clear_of_intruders(p, scene))
             .collect();
         if sites.len() < scene.grains {
+            wanted *= 1.01;
             continue;
         }
         // Partial Fisher–Yates: a uniformly random subset of N sites.
@@ -146,13 +148,7 @@ fn lattice(scene: &Scene, rng: &mut ChaCha8Rng) -> Result<Vec<Vec2>> {
         sites.truncate(scene.grains);
         return Ok(sites);
     }
-    Err(Error::input(
-        "grains.density",
-        format!(
-            "{} grains do not fit on a lattice in the free area of the {lx} × {ly} d box",
-            scene.grains
-        ),
-    ))
+    Err(fail())
 }
 
 /// Maxwellian velocities at temperature `t` (m = 1), zero total momentum,

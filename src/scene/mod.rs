@@ -199,7 +199,13 @@ fn from_table(table: toml::Table) -> Result<SceneFile> {
 
 /// Loads a scene file.
 pub fn load(path: &Path, overrides: &[Override]) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    // An unreadable scene file is bad input (exit status 2), like a bad key.
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        Error::input(
+            path.display().to_string(),
+            format!("cannot read the scene file: {e}"),
+        )
+    })?;
     parse(&text, &path.display().to_string(), overrides)
 }
 

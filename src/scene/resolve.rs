@@ -356,6 +356,15 @@ fn resolve_intruders(sec: Option<&IntrudersSection>, lx: f64, ly: f64) -> Result
         }
         (None, dia, sep) => {
             let d = positive("intruders.diameter", dia, "d")?;
+            if 2.0 * d >= lx || d + 1.0 >= ly {
+                return Err(Error::input(
+                    "intruders.diameter",
+                    format!(
+                        "must be < min(Lx/2, Ly − d) = {} d so that the pair fits the box, got {d}",
+                        (0.5 * lx).min(ly - 1.0)
+                    ),
+                ));
+            }
             let r = positive("intruders.separation", sep, "d")?;
             if r <= d || lx - r <= d {
                 return Err(Error::input(

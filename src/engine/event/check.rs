@@ -59,7 +59,9 @@ pub fn max_overlap(e: &EventEngine) -> f64 {
 }
 
 /// The next physical event found by brute force over all pairs, all
-/// grain–intruder pairs and all kicks, as (absolute time, event).
+/// grain–intruder pairs and all kicks, as (absolute time, event). Every
+/// periodic image is tried, not only the nearest: in a small box a pair can
+/// approach through an image that is not the nearest one yet.
 pub fn brute_force_next(e: &EventEngine) -> Option<(f64, Physical)> {
     let p = e.positions_now();
     let n = p.len();
@@ -69,16 +71,25 @@ pub fn brute_force_next(e: &EventEngine) -> Option<(f64, Physical)> {
             best = Some((t, ev));
         }
     };
+    let images: Vec<Vec2> = [-1.0, 0.0, 1.0]
+        .iter()
+        .flat_map(|&a| [-1.0, 0.0, 1.0].map(|b| Vec2::new(a * e.lx, b * e.ly)))
+        .collect();
+    let earliest = |r: Vec2, v: Vec2, sigma: f64| {
+        images
+            .iter()
+            .filter_map(|&s| contact_time(r + s, v, sigma))
+            .fold(None, |m: Option<f64>, t| Some(m.map_or(t, |m| m.min(t))))
+    };
     for i in 0..n {
         for j in i + 1..n {
-            let r = e.min_image(p[i] - p[j]);
-            if let Some(dt) = contact_time(r, e.vel[i] - e.vel[j], 1.0) {
+            if let Some(dt) = earliest(p[i] - p[j], e.vel[i] - e.vel[j], 1.0) {
                 offer(e.t + dt, Physical::Collision(i, j));
             }
         }
         for (k, w) in e.intruders.iter().enumerate() {
-            let r = e.min_image(p[i] - Vec2::new(w.x, w.y));
-            if let Some(dt) = contact_time(r, e.vel[i], 0.5 * (w.diameter + 1.0)) {
+            let r = p[i] - Vec2::new(w.x, w.y);
+            if let Some(dt) = earliest(r, e.vel[i], 0.5 * (w.diameter + 1.0)) {
                 offer(e.t + dt, Physical::Wall(i, k));
             }
         }

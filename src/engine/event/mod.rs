@@ -269,6 +269,7 @@ impl EventEngine {
                 let j = ev.other as usize;
                 if self.count[j] != ev.other_count {
                     self.counts.stale += 1;
+                    self.drift(i, te);
                     self.predict::<BATH, WALLS>(i);
                     return;
                 }

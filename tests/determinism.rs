@@ -1,0 +1,97 @@
+//! Reproducibility: a seed fixes the run, and a snapshot continues it exactly.
+
+mod common;
+
+use casimir::engine::Engine;
+use casimir::observe::Tally;
+use std::process::Command;
+
+fn summary_without_wall_fields(dir: &std::path::Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    for k in ["wall_seconds", "collisions_per_second", "events_per_second"] {
+        v.as_object_mut().unwrap().remove(k).expect("field present");
+    }
+    v
+}
+
+/// Same seed, same scene: summary.json identical but for wall-clock fields.
+#[test]
+fn same_seed_gives_bit_identical_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |name: &str| {
+        let dir = tmp.path().join(name);
+        let status = Command::new(env!("CARGO_BIN_EXE_casimir"))
+            .args([
+                "run",
+                "--preset",
+                "paper-l60",
+                "--quiet",
+                "--set",
+                "run.duration=100.2",
+            ])
+            .args(["--set", "run.equilibration=5", "--out"])
+            .arg(&dir)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        dir
+    };
+    let (a, b) = (run("a"), run("b"));
+    let (sa, sb) = (
+        summary_without_wall_fields(&a),
+        summary_without_wall_fields(&b),
+    );
+    assert_eq!(sa, sb);
+    assert_eq!(
+        std::fs::read(a.join("force.csv")).unwrap(),
+        std::fs::read(b.join("force.csv")).unwrap()
+    );
+    // A different seed gives a different run.
+    let c = tmp.path().join("c");
+    let status = Command::new(env!("CARGO_BIN_EXE_casimir"))
+        .args([
+            "run",
+            "--preset",
+            "paper-l60",
+            "--quiet",
+            "--set",
+            "run.duration=100.2",
+        ])
+        .args([
+            "--set",
+            "run.equilibration=5",
+            "--set",
+            "run.seed=2",
+            "--out",
+        ])
+        .arg(&c)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert_ne!(
+        summary_without_wall_fields(&c)["temperature"],
+        sa["temperature"]
+    );
+}
+
+/// A snapshot (through JSON) restored into a fresh engine continues the
+/// run bit for bit.
+#[test]
+fn restored_snapshot_continues_bit_identically() {
+    let scene = common::preset("paper-l60", &[]);
+    let mut a = common::engine(&scene);
+    let mut ta = vec![Tally::start(2, 0.0)];
+    a.advance(10.0, &mut ta).unwrap();
+    let snap = a.snapshot();
+    let json = serde_json::to_string(&snap).unwrap();
+    a.advance(20.0, &mut ta).unwrap();
+
+    let mut b = common::engine(&scene);
+    b.restore(&serde_json::from_str(&json).unwrap()).unwrap();
+    let mut tb = vec![Tally::start(2, 0.0)];
+    b.advance(20.0, &mut tb).unwrap();
+    let (sa, sb) = (a.snapshot(), b.snapshot());
+    assert_eq!(sa.replicas, sb.replicas);
+    assert_eq!(sa.time.to_bits(), sb.time.to_bits());
+}
