@@ -2,7 +2,6 @@
 
 mod common;
 
-use casimir::engine::Engine;
 use casimir::observe::Tally;
 use std::process::Command;
 

@@ -54,8 +54,10 @@ pub struct Recorder {
 pub struct Observables {
     /// Measured simulated time per replica (t0).
     pub duration: f64,
-    /// Time-averaged temperature (e0).
+    /// Time-averaged temperature in the centre-of-mass frame (e0).
     pub temperature: f64,
+    /// Time-averaged kinetic energy of the centre-of-mass motion per grain (e0).
+    pub drift_energy: f64,
     /// Collisions per grain per unit time (1/t0).
     pub collision_frequency: f64,
     /// Virial pressure, kinetic plus collisional (e0/d²), over the free area.
@@ -130,7 +132,7 @@ impl Recorder {
             replica,
             index,
             t_end: self.totals[replica as usize].duration / self.units.time,
-            temperature: t.kinetic_time_integral / (self.grains as f64 * tau) / self.units.energy,
+            temperature: t.temperature(self.grains) / self.units.energy,
             force_x: fx,
             force_y: fy,
             intruder_force: per,
@@ -169,7 +171,11 @@ impl Recorder {
         let u = self.units;
         let ng = self.grains as f64 * self.replicas as f64;
         let dur = t.duration.max(f64::MIN_POSITIVE);
-        let temp_int = t.kinetic_time_integral / (ng * dur);
+        // Replicas pool by summing their integrals; each has N grains.
+        let temp_int = (t.kinetic_time_integral
+            - 0.5 * t.momentum2_time_integral / self.grains as f64)
+            / (ng * dur);
+        let drift_int = 0.5 * t.momentum2_time_integral / self.grains as f64 / (ng * dur);
         // Virial pressure in 2D: p V = N T + (1/(2 t)) Σ r_ij·Δp_i
         // (Allen and Tildesley, Computer Simulation of Liquids, §2.4 and
         // §5.2 for hard bodies), V the area open to grains.
@@ -196,6 +202,7 @@ impl Recorder {
         Observables {
             duration: t.duration / self.replicas as f64 / u.time,
             temperature: temp_int / u.energy,
+            drift_energy: drift_int / u.energy,
             collision_frequency: 2.0 * t.collisions as f64 / (ng * dur) * u.time,
             pressure: p_int / u.energy,
             reduced_pressure: p_int / (n * temp_int),

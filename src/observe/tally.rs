@@ -11,6 +11,12 @@ pub struct Tally {
     pub duration: f64,
     /// ∫ E_kin dt over the interval.
     pub kinetic_time_integral: f64,
+    /// ∫ |Σ p|² dt: the squared total grain momentum, integrated. The bath's
+    /// kicks make the centre of mass random-walk (collisions conserve
+    /// momentum, so nothing damps it without intruders); its kinetic energy
+    /// |Σp|²/(2Nm) is flow, not heat, and is taken out of the temperature.
+    #[serde(default)]
+    pub momentum2_time_integral: f64,
     /// Kinetic energy at the start of the interval.
     pub kinetic_start: f64,
     /// Kinetic energy at the end of the interval.
@@ -50,6 +56,7 @@ impl Tally {
     pub fn merge(&mut self, o: &Tally) {
         self.duration += o.duration;
         self.kinetic_time_integral += o.kinetic_time_integral;
+        self.momentum2_time_integral += o.momentum2_time_integral;
         self.kinetic_end = o.kinetic_end;
         self.collisions += o.collisions;
         self.intruder_collisions += o.intruder_collisions;
@@ -67,6 +74,14 @@ impl Tally {
             a[0] += b[0];
             a[1] += b[1];
         }
+    }
+
+    /// Time-averaged temperature of `grains` grains in the centre-of-mass
+    /// frame (internal units): (⟨E_kin⟩ − ⟨|Σp|²⟩/(2N m)) / N, which is
+    /// MODEL.md's T = (1/N) Σ m v²/2 when the total momentum is zero.
+    pub fn temperature(&self, grains: usize) -> f64 {
+        let n = grains as f64;
+        (self.kinetic_time_integral - 0.5 * self.momentum2_time_integral / n) / (n * self.duration)
     }
 
     /// Energy balance residual: ΔE_kin − (injected − dissipated − drift removed).

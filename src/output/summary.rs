@@ -40,6 +40,9 @@ pub struct Summary {
     pub complete: bool,
     /// Time-averaged temperature (e0).
     pub temperature: f64,
+    /// Kinetic energy per grain of the centre-of-mass motion (e0), not
+    /// counted in `temperature`.
+    pub drift_energy: f64,
     /// Mean-field T0 (e0), null without a bath or with α = 1.
     pub temperature_mean_field: Option<f64>,
     /// Collisions per grain per unit time (1/t0).
@@ -202,6 +205,7 @@ impl Summary {
             duration_planned: scene.duration / scene.units.time,
             complete: out.complete,
             temperature: o.temperature,
+            drift_energy: o.drift_energy,
             temperature_mean_field: t_mf,
             collision_frequency: o.collision_frequency,
             collision_frequency_enskog: eos::collision_frequency(scene.density, o.temperature),
@@ -285,11 +289,12 @@ impl Summary {
         );
         let _ = writeln!(
             s,
-            "temperature          {:>12.5} e0{}",
+            "temperature          {:>12.5} e0{}   (centre-of-mass drift {:.3e} e0 per grain, not included)",
             self.temperature,
             self.temperature_mean_field
                 .map(|t| format!("   (mean field T0 = {t:.4} e0)"))
-                .unwrap_or_default()
+                .unwrap_or_default(),
+            self.drift_energy
         );
         let _ = writeln!(
             s,

@@ -2,12 +2,26 @@
 //! wide, so a grain can only touch grains in its own and the eight
 //! neighbouring cells until it crosses into another cell; doubly linked
 //! member lists for O(1) moves; and, per cell, the intruders a grain whose
-//! centre is in that cell can touch.
+//! centre is in that cell can touch. Neighbours are reached through explicit
+//! periodic image shifts (from the cell offsets) rather than the minimum
+//! image convention, which picks the wrong image when a pair that will touch
+//! is still more than half a box apart along an axis (small boxes, large
+//! intruders).
 
-use crate::scene::{Intruder, min_image_x};
+use crate::physics::Vec2;
+use crate::scene::Intruder;
 
 /// "No grain" in the member lists.
 pub const NONE: u32 = u32::MAX;
+
+/// An image of an intruder: its index and the shift of its centre.
+#[derive(Debug, Clone, Copy)]
+pub struct WallImage {
+    /// Intruder index.
+    pub id: u16,
+    /// Periodic shift (multiples of Lx, Ly) of the intruder's centre.
+    pub shift: Vec2,
+}
 
 /// Cell grid over a periodic Lx × Ly box.
 #[derive(Debug, Clone)]
@@ -25,9 +39,11 @@ pub struct Cells {
     prev: Vec<u32>,
     /// Each grain's cell.
     pub cell_of: Vec<u32>,
-    /// CSR lists of intruders reachable from each cell.
+    /// CSR lists of intruder images reachable from each cell.
     wall_start: Vec<u32>,
-    wall_ids: Vec<u16>,
+    wall_ids: Vec<WallImage>,
+    lx: f64,
+    ly: f64,
 }
 
 impl Cells {
@@ -36,19 +52,27 @@ impl Cells {
         let nx = ((lx / min_width).floor() as usize).max(1);
         let ny = ((ly / min_width).floor() as usize).max(1);
         let (wx, wy) = (lx / nx as f64, ly / ny as f64);
-        // An intruder is listed in a cell if a grain centre in the cell's
-        // rectangle can be at contact distance (D + d)/2 from it.
+        // An intruder image is listed in a cell if a grain centre in the
+        // cell's rectangle can be at contact distance (D + d)/2 from it.
         let mut wall_start = Vec::with_capacity(nx * ny + 1);
         let mut wall_ids = Vec::new();
         for c in 0..nx * ny {
             wall_start.push(wall_ids.len() as u32);
-            let (x0, y0) = ((c % nx) as f64 * wx, (c / nx) as f64 * wy);
+            let (xc, yc) = (((c % nx) as f64 + 0.5) * wx, ((c / nx) as f64 + 0.5) * wy);
             for (k, w) in intruders.iter().enumerate() {
-                let dx = rect_distance(min_image_x(w.x - (x0 + 0.5 * wx), lx), 0.5 * wx);
-                let dy = rect_distance(min_image_x(w.y - (y0 + 0.5 * wy), ly), 0.5 * wy);
                 let reach = 0.5 * (w.diameter + 1.0) * (1.0 + 1e-12);
-                if dx * dx + dy * dy <= reach * reach {
-                    wall_ids.push(k as u16);
+                for sy in [-1.0, 0.0, 1.0] {
+                    for sx in [-1.0, 0.0, 1.0] {
+                        let shift = Vec2::new(sx * lx, sy * ly);
+                        let dx = rect_distance(w.x + shift.x - xc, 0.5 * wx);
+                        let dy = rect_distance(w.y + shift.y - yc, 0.5 * wy);
+                        if dx * dx + dy * dy <= reach * reach {
+                            wall_ids.push(WallImage {
+                                id: k as u16,
+                                shift,
+                            });
+                        }
+                    }
                 }
             }
         }
@@ -64,6 +88,8 @@ impl Cells {
             cell_of: vec![0; n],
             wall_start,
             wall_ids,
+            lx,
+            ly,
         }
     }
 
@@ -74,7 +100,7 @@ impl Cells {
             + self.prev.capacity()
             + self.cell_of.capacity()
             + self.wall_start.capacity())
-            + 2 * self.wall_ids.capacity()
+            + std::mem::size_of::<WallImage>() * self.wall_ids.capacity()
     }
 
     /// The cell containing point (x, y) in the box.
@@ -116,26 +142,44 @@ impl Cells {
         self.head.fill(NONE);
     }
 
-    /// The 9 cells around `c`, itself first, with periodic wrap. Computed
-    /// rather than stored: a table would cost more memory than the grains.
+    /// The 9 cells around `c`, itself first, each with the shift to add to
+    /// the positions of its grains to see them from cell `c` (periodic wrap).
+    /// Computed rather than stored: a table would cost more memory than the
+    /// grains.
     #[inline]
-    pub fn stencil(&self, c: usize) -> [u32; 9] {
+    pub fn stencil(&self, c: usize) -> [(u32, Vec2); 9] {
         let (nx, ny) = (self.nx, self.ny);
         let (cx, cy) = (c % nx, c / nx);
         let xs = [
-            cx,
-            if cx == 0 { nx - 1 } else { cx - 1 },
-            if cx + 1 == nx { 0 } else { cx + 1 },
+            (cx, 0.0),
+            if cx == 0 {
+                (nx - 1, -self.lx)
+            } else {
+                (cx - 1, 0.0)
+            },
+            if cx + 1 == nx {
+                (0, self.lx)
+            } else {
+                (cx + 1, 0.0)
+            },
         ];
         let ys = [
-            cy,
-            if cy == 0 { ny - 1 } else { cy - 1 },
-            if cy + 1 == ny { 0 } else { cy + 1 },
+            (cy, 0.0),
+            if cy == 0 {
+                (ny - 1, -self.ly)
+            } else {
+                (cy - 1, 0.0)
+            },
+            if cy + 1 == ny {
+                (0, self.ly)
+            } else {
+                (cy + 1, 0.0)
+            },
         ];
-        let mut s = [0u32; 9];
-        for (a, &y) in ys.iter().enumerate() {
-            for (b, &x) in xs.iter().enumerate() {
-                s[3 * a + b] = (y * nx + x) as u32;
+        let mut s = [(0u32, Vec2::ZERO); 9];
+        for (a, &(y, sy)) in ys.iter().enumerate() {
+            for (b, &(x, sx)) in xs.iter().enumerate() {
+                s[3 * a + b] = ((y * nx + x) as u32, Vec2::new(sx, sy));
             }
         }
         s
@@ -153,9 +197,9 @@ impl Cells {
         self.next[i]
     }
 
-    /// Intruders a grain in cell `c` can touch.
+    /// Intruder images a grain in cell `c` can touch.
     #[inline]
-    pub fn walls(&self, c: usize) -> &[u16] {
+    pub fn walls(&self, c: usize) -> &[WallImage] {
         &self.wall_ids[self.wall_start[c] as usize..self.wall_start[c + 1] as usize]
     }
 }

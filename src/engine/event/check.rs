@@ -39,7 +39,7 @@ pub fn max_overlap(e: &EventEngine) -> f64 {
     } else {
         for i in 0..n {
             let c = e.cells.cell_of[i] as usize;
-            for cell in e.cells.stencil(c) {
+            for (cell, _) in e.cells.stencil(c) {
                 let mut j = e.cells.head(cell as usize);
                 while j != super::cells::NONE {
                     if (j as usize) > i {
@@ -83,13 +83,13 @@ pub fn brute_force_next(e: &EventEngine) -> Option<(f64, Physical)> {
     };
     for i in 0..n {
         for j in i + 1..n {
-            if let Some(dt) = earliest(p[i] - p[j], e.vel[i] - e.vel[j], 1.0) {
+            if let Some(dt) = earliest(p[i] - p[j], e.g[i].vel - e.g[j].vel, 1.0) {
                 offer(e.t + dt, Physical::Collision(i, j));
             }
         }
         for (k, w) in e.intruders.iter().enumerate() {
             let r = p[i] - Vec2::new(w.x, w.y);
-            if let Some(dt) = earliest(r, e.vel[i], 0.5 * (w.diameter + 1.0)) {
+            if let Some(dt) = earliest(r, e.g[i].vel, 0.5 * (w.diameter + 1.0)) {
                 offer(e.t + dt, Physical::Wall(i, k));
             }
         }
@@ -112,7 +112,7 @@ impl EventEngine {
             }
             let ev = self.events[i];
             let found = match ev.kind {
-                EventKind::Collision if self.count[ev.other as usize] == ev.other_count => {
+                EventKind::Collision if self.g[ev.other as usize].count == ev.other_count => {
                     let j = ev.other as usize;
                     Some(Physical::Collision(i.min(j), i.max(j)))
                 }

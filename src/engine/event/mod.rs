@@ -28,7 +28,9 @@ use queue::EventQueue;
 /// runs of 10¹⁰ events: with |t| < 2⁷ the f64 clock resolves 3·10⁻¹⁴.
 const REBASE_AFTER: f64 = 128.0;
 
-/// Smallest cell side, in grain diameters.
+/// Smallest cell side, in grain diameters. Measured on elastic-disks and
+/// paper-l80: cells of 1.2, 1.5 and 2 d were 15%, 25% and 40% slower (fewer
+/// crossings do not pay for the larger neighbour scans).
 const MIN_CELL: f64 = 1.0;
 
 /// What a grain's pending event is.
@@ -61,6 +63,19 @@ struct Event {
     other_count: u32,
 }
 
+/// One grain's dynamic state.
+#[derive(Debug, Clone, Copy, Default)]
+struct Grain {
+    /// Position at the grain's own clock `t`.
+    pos: Vec2,
+    /// Velocity.
+    vel: Vec2,
+    /// The grain's clock: it was at `pos` at time `t`.
+    t: f64,
+    /// Course changes (wrapping; only compared for equality).
+    count: u32,
+}
+
 /// The exact event-driven engine.
 pub struct EventEngine {
     lx: f64,
@@ -74,18 +89,17 @@ pub struct EventEngine {
     t: f64,
     /// Absolute time of `t = 0`.
     origin: f64,
-    pos: Vec<Vec2>,
-    vel: Vec<Vec2>,
-    /// Each grain's own clock: its position is `pos` at time `tloc`.
-    tloc: Vec<f64>,
-    /// Course changes of each grain (wrapping; only compared for equality).
-    count: Vec<u32>,
+    /// The grains' dynamic state, one record each so that a neighbour scan
+    /// touches one cache line per neighbour.
+    g: Vec<Grain>,
     kick_count: Vec<u64>,
     next_kick: Vec<f64>,
     events: Vec<Event>,
     queue: EventQueue,
     cells: Cells,
     kinetic: f64,
+    /// Total grain momentum (changed by kicks and intruders only).
+    momentum: Vec2,
     counts: EventCounts,
 }
 
@@ -113,10 +127,16 @@ impl EventEngine {
             streams: Streams::new(scene.seed),
             t: 0.0,
             origin: 0.0,
-            pos: st.positions,
-            vel: st.velocities,
-            tloc: vec![0.0; n],
-            count: vec![0; n],
+            g: st
+                .positions
+                .iter()
+                .zip(&st.velocities)
+                .map(|(&pos, &vel)| Grain {
+                    pos,
+                    vel,
+                    ..Default::default()
+                })
+                .collect(),
             kick_count: vec![0; n],
             next_kick: vec![f64::INFINITY; n],
             events: vec![
@@ -131,6 +151,7 @@ impl EventEngine {
             queue: EventQueue::new(n),
             cells: Cells::new(scene.lx, scene.ly, MIN_CELL, n, &scene.intruders),
             kinetic: 0.0,
+            momentum: Vec2::ZERO,
             counts: EventCounts::default(),
         };
         if let Some(b) = e.bath {
@@ -146,16 +167,23 @@ impl EventEngine {
     /// synchronised state (all grains at time `t`).
     fn rebuild(&mut self) {
         self.cells.clear();
-        for i in 0..self.pos.len() {
-            let c = self.cells.cell_at(self.pos[i].x, self.pos[i].y);
+        for i in 0..self.g.len() {
+            let c = self.cells.cell_at(self.g[i].pos.x, self.g[i].pos.y);
             self.cells.insert(i, c);
         }
-        self.kinetic = self.vel.iter().map(|v| 0.5 * v.norm2()).sum();
+        self.recount();
         self.predict_all();
     }
 
+    /// Recomputes kinetic energy and momentum from the velocities (the
+    /// running values drift by rounding).
+    fn recount(&mut self) {
+        self.kinetic = self.g.iter().map(|g| 0.5 * g.vel.norm2()).sum();
+        self.momentum = self.g.iter().fold(Vec2::ZERO, |s, g| s + g.vel);
+    }
+
     fn predict_all(&mut self) {
-        for i in 0..self.pos.len() {
+        for i in 0..self.g.len() {
             self.predict_dispatch(i);
         }
     }
@@ -163,19 +191,19 @@ impl EventEngine {
     /// Brings grain `i` to time `t`.
     #[inline]
     fn drift(&mut self, i: usize, t: f64) {
-        let dt = t - self.tloc[i];
-        self.pos[i] += self.vel[i] * dt;
-        self.tloc[i] = t;
+        let g = &mut self.g[i];
+        g.pos += g.vel * (t - g.t);
+        g.t = t;
     }
 
     /// Brings every grain to the current time and folds the clock into the
     /// origin; positions are wrapped into the box.
     fn synchronise(&mut self) {
         let t = self.t;
-        for i in 0..self.pos.len() {
+        for i in 0..self.g.len() {
             self.drift(i, t);
-            self.tloc[i] = 0.0;
-            let p = &mut self.pos[i];
+            self.g[i].t = 0.0;
+            let p = &mut self.g[i].pos;
             p.x = p.x.rem_euclid(self.lx);
             p.y = p.y.rem_euclid(self.ly);
             if p.x >= self.lx {
@@ -199,14 +227,14 @@ impl EventEngine {
 
     /// Number of grains.
     pub fn grains(&self) -> usize {
-        self.pos.len()
+        self.g.len()
     }
 
     /// Grain positions at the current time (d), wrapped into the box.
     pub fn positions_now(&self) -> Vec<Vec2> {
-        (0..self.pos.len())
+        (0..self.g.len())
             .map(|i| {
-                let p = self.pos[i] + self.vel[i] * (self.t - self.tloc[i]);
+                let p = self.g[i].pos + self.g[i].vel * (self.t - self.g[i].t);
                 Vec2::new(p.x.rem_euclid(self.lx), p.y.rem_euclid(self.ly))
             })
             .collect()
@@ -215,16 +243,16 @@ impl EventEngine {
     /// Bytes the engine holds for its state, cells and queue.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
-        let n = self.pos.capacity();
-        n * (2 * size_of::<Vec2>() + 2 * size_of::<f64>() + size_of::<u32>() + size_of::<u64>())
+        let n = self.g.capacity();
+        n * (size_of::<Grain>() + size_of::<f64>() + size_of::<u64>())
             + self.events.capacity() * size_of::<Event>()
             + self.queue.memory_bytes()
             + self.cells.memory_bytes()
     }
 
     /// Grain velocities (internal units).
-    pub fn velocities(&self) -> &[Vec2] {
-        &self.vel
+    pub fn velocities(&self) -> Vec<Vec2> {
+        self.g.iter().map(|g| g.vel).collect()
     }
 
     /// Processes events up to absolute time `until`.
@@ -246,6 +274,7 @@ impl EventEngine {
             self.process::<BATH, WALLS>(te, i, tally);
         }
         tally.kinetic_time_integral += self.kinetic * (until - self.t);
+        tally.momentum2_time_integral += self.momentum.norm2() * (until - self.t);
         tally.duration += until - self.t;
         self.t = until;
     }
@@ -260,14 +289,16 @@ impl EventEngine {
     ) {
         let ev = self.events[i];
         self.counts.total += 1;
-        // Kinetic energy is constant between events: integrate it piecewise.
+        // Kinetic energy and total momentum are constant between events:
+        // integrate them piecewise.
         tally.kinetic_time_integral += self.kinetic * (te - self.t);
+        tally.momentum2_time_integral += self.momentum.norm2() * (te - self.t);
         tally.duration += te - self.t;
         self.t = te;
         match ev.kind {
             EventKind::Collision => {
                 let j = ev.other as usize;
-                if self.count[j] != ev.other_count {
+                if self.g[j].count != ev.other_count {
                     self.counts.stale += 1;
                     self.drift(i, te);
                     self.predict::<BATH, WALLS>(i);
@@ -275,18 +306,18 @@ impl EventEngine {
                 }
                 self.drift(i, te);
                 self.drift(j, te);
-                let r = self.min_image(self.pos[i] - self.pos[j]);
+                let r = self.min_image(self.g[i].pos - self.g[j].pos);
                 let dist = r.norm2().sqrt();
                 let n = r * (1.0 / dist);
                 if let Some(c) = contact::grain_grain(
-                    self.vel[i],
-                    self.vel[j],
+                    self.g[i].vel,
+                    self.g[j].vel,
                     n,
                     self.alpha,
                     self.collapse_speed,
                 ) {
-                    self.vel[i] += c.impulse;
-                    self.vel[j] -= c.impulse;
+                    self.g[i].vel += c.impulse;
+                    self.g[j].vel -= c.impulse;
                     self.kinetic -= c.dissipated;
                     tally.collisions += 1;
                     tally.energy_dissipated += c.dissipated;
@@ -295,8 +326,8 @@ impl EventEngine {
                     self.counts.collisions += 1;
                     self.counts.guarded += c.guarded as u64;
                 }
-                self.count[i] = self.count[i].wrapping_add(1);
-                self.count[j] = self.count[j].wrapping_add(1);
+                self.g[i].count = self.g[i].count.wrapping_add(1);
+                self.g[j].count = self.g[j].count.wrapping_add(1);
                 self.predict::<BATH, WALLS>(i);
                 self.predict::<BATH, WALLS>(j);
             }
@@ -304,23 +335,24 @@ impl EventEngine {
                 let k = ev.other as usize;
                 self.drift(i, te);
                 let w = self.intruders[k];
-                let r = self.min_image(self.pos[i] - Vec2::new(w.x, w.y));
+                let r = self.min_image(self.g[i].pos - Vec2::new(w.x, w.y));
                 let n = r * (1.0 / r.norm2().sqrt());
                 if let Some(c) =
-                    contact::grain_wall(self.vel[i], n, self.alpha, self.collapse_speed)
+                    contact::grain_wall(self.g[i].vel, n, self.alpha, self.collapse_speed)
                 {
-                    self.vel[i] += c.impulse;
+                    self.g[i].vel += c.impulse;
                     self.kinetic -= c.dissipated;
                     tally.intruder_collisions += 1;
                     tally.energy_dissipated += c.dissipated;
                     tally.guarded_contacts += c.guarded as u64;
+                    self.momentum += c.impulse;
                     let p = &mut tally.intruder_momentum[k];
                     p[0] -= c.impulse.x;
                     p[1] -= c.impulse.y;
                     self.counts.intruder_collisions += 1;
                     self.counts.guarded += c.guarded as u64;
                 }
-                self.count[i] = self.count[i].wrapping_add(1);
+                self.g[i].count = self.g[i].count.wrapping_add(1);
                 self.predict::<BATH, WALLS>(i);
             }
             EventKind::Kick => {
@@ -328,17 +360,18 @@ impl EventEngine {
                 self.drift(i, te);
                 let k = self.kick_count[i];
                 let dp = bath::kick(&self.streams, i as u32, k, b.tau, b.kick_variance()).dp;
-                let v = self.vel[i];
+                let v = self.g[i].vel;
                 let de = v.dot(dp) + 0.5 * dp.norm2();
-                self.vel[i] = v + dp;
+                self.g[i].vel = v + dp;
                 self.kinetic += de;
+                self.momentum += dp;
                 tally.energy_injected += de;
                 tally.kicks += 1;
                 self.counts.kicks += 1;
                 self.kick_count[i] = k + 1;
                 self.next_kick[i] =
                     te + bath::kick(&self.streams, i as u32, k + 1, b.tau, 0.0).wait;
-                self.count[i] = self.count[i].wrapping_add(1);
+                self.g[i].count = self.g[i].count.wrapping_add(1);
                 self.predict::<BATH, WALLS>(i);
             }
             cross => {
@@ -361,13 +394,13 @@ impl EventEngine {
                 cx += 1;
                 if cx == nx {
                     cx = 0;
-                    self.pos[i].x -= self.lx;
+                    self.g[i].pos.x -= self.lx;
                 }
             }
             EventKind::CrossXMinus => {
                 if cx == 0 {
                     cx = nx - 1;
-                    self.pos[i].x += self.lx;
+                    self.g[i].pos.x += self.lx;
                 } else {
                     cx -= 1;
                 }
@@ -376,13 +409,13 @@ impl EventEngine {
                 cy += 1;
                 if cy == ny {
                     cy = 0;
-                    self.pos[i].y -= self.ly;
+                    self.g[i].pos.y -= self.ly;
                 }
             }
             EventKind::CrossYMinus => {
                 if cy == 0 {
                     cy = ny - 1;
-                    self.pos[i].y += self.ly;
+                    self.g[i].pos.y += self.ly;
                 } else {
                     cy -= 1;
                 }
@@ -414,16 +447,14 @@ impl EventEngine {
     /// recording the kinetic energy it takes away. Done at synchronisation
     /// points, where every grain is at the current time.
     fn remove_drift(&mut self, tally: &mut Tally) {
-        let n = self.vel.len() as f64;
-        let mean = self.vel.iter().fold(Vec2::ZERO, |s, &v| s + v) * (1.0 / n);
+        let n = self.g.len() as f64;
+        let mean = self.g.iter().fold(Vec2::ZERO, |s, g| s + g.vel) * (1.0 / n);
         let before = self.kinetic;
-        for v in &mut self.vel {
-            *v -= mean;
+        for g in &mut self.g {
+            g.vel -= mean;
+            g.count = g.count.wrapping_add(1);
         }
-        for c in &mut self.count {
-            *c = c.wrapping_add(1);
-        }
-        self.kinetic = self.vel.iter().map(|v| 0.5 * v.norm2()).sum();
+        self.recount();
         tally.energy_drift_removed += before - self.kinetic;
     }
 
@@ -454,11 +485,10 @@ impl Engine for EventEngine {
             self.remove_drift(tally);
             self.rebuild();
         }
-        // Exact kinetic energy at the end; the running value only drifts by
-        // rounding, which would otherwise accumulate over long runs.
-        let exact: f64 = self.vel.iter().map(|v| 0.5 * v.norm2()).sum();
-        tally.kinetic_end = exact;
-        self.kinetic = exact;
+        // Exact kinetic energy and momentum at the end; the running values
+        // drift by rounding, which would otherwise accumulate over long runs.
+        self.recount();
+        tally.kinetic_end = self.kinetic;
         debug_assert!(
             check::max_overlap(self) < 1e-8,
             "overlap {} at t = {}",
@@ -469,7 +499,7 @@ impl Engine for EventEngine {
     }
 
     fn kinetic_energy(&self) -> Vec<f64> {
-        vec![self.vel.iter().map(|v| 0.5 * v.norm2()).sum()]
+        vec![self.g.iter().map(|g| 0.5 * g.vel.norm2()).sum()]
     }
 
     fn counts(&self) -> EventCounts {
@@ -483,8 +513,8 @@ impl Engine for EventEngine {
             time: self.absolute_time(),
             counts: self.counts,
             replicas: vec![ReplicaState {
-                positions: self.pos.clone(),
-                velocities: self.vel.clone(),
+                positions: self.g.iter().map(|g| g.pos).collect(),
+                velocities: self.velocities(),
                 kick_counts: self.kick_count.clone(),
                 next_kick: self.next_kick.clone(),
                 step: 0,
@@ -493,7 +523,7 @@ impl Engine for EventEngine {
     }
 
     fn restore(&mut self, s: &Snapshot) -> Result<()> {
-        let n = self.pos.len();
+        let n = self.g.len();
         let ok = s.engine == "event"
             && s.replicas.len() == 1
             && s.replicas[0].positions.len() == n
@@ -509,10 +539,13 @@ impl Engine for EventEngine {
         let r = &s.replicas[0];
         self.origin = s.time;
         self.t = 0.0;
-        self.pos.clone_from(&r.positions);
-        self.vel.clone_from(&r.velocities);
-        self.tloc.fill(0.0);
-        self.count.fill(0);
+        for (g, (&pos, &vel)) in self.g.iter_mut().zip(r.positions.iter().zip(&r.velocities)) {
+            *g = Grain {
+                pos,
+                vel,
+                ..Default::default()
+            };
+        }
         self.kick_count.clone_from(&r.kick_counts);
         self.next_kick.clone_from(&r.next_kick);
         self.counts = s.counts;

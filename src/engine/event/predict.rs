@@ -22,9 +22,9 @@ impl EventEngine {
     #[inline]
     pub(super) fn predict<const BATH: bool, const WALLS: bool>(&mut self, i: usize) {
         let t = self.t;
-        debug_assert_eq!(self.tloc[i], t);
-        let p = self.pos[i];
-        let v = self.vel[i];
+        debug_assert_eq!(self.g[i].t, t);
+        let p = self.g[i].pos;
+        let v = self.g[i].vel;
         let c = self.cells.cell_of[i] as usize;
         let mut best = self.crossing(i, c, p, v);
         if BATH && self.next_kick[i] < best.t {
@@ -35,31 +35,42 @@ impl EventEngine {
                 other_count: 0,
             };
         }
-        for cell in self.cells.stencil(c) {
+        for (cell, shift) in self.cells.stencil(c) {
             let mut j = self.cells.head(cell as usize);
             while j != super::cells::NONE {
                 let ju = j as usize;
                 if ju != i {
-                    let pj = self.pos[ju] + self.vel[ju] * (t - self.tloc[ju]);
-                    let r = self.min_image(p - pj);
-                    if let Some(dt) = contact_time(r, v - self.vel[ju], 1.0)
-                        && t + dt < best.t
-                    {
-                        best = Event {
-                            t: t + dt,
-                            kind: EventKind::Collision,
-                            other: j,
-                            other_count: self.count[ju],
-                        };
+                    let gj = self.g[ju];
+                    let r = p - (gj.pos + gj.vel * (t - gj.t) + shift);
+                    let dv = v - gj.vel;
+                    // Cheap rejections before the root: receding pairs, and
+                    // pairs whose contact time is bounded below by
+                    // c/(−2b) ≥ the best time so far (the root is
+                    // c/(−b + √disc) with √disc ≤ −b).
+                    let b = r.dot(dv);
+                    if b < 0.0 {
+                        let cc = r.norm2() - 1.0;
+                        if (cc <= 0.0 || t + cc / (-2.0 * b) < best.t)
+                            && let Some(dt) = contact_time(r, dv, 1.0)
+                            && t + dt < best.t
+                        {
+                            best = Event {
+                                t: t + dt,
+                                kind: EventKind::Collision,
+                                other: j,
+                                other_count: gj.count,
+                            };
+                        }
                     }
                 }
                 j = self.cells.next(ju);
             }
         }
         if WALLS {
-            for &k in self.cells.walls(c) {
+            for &wi in self.cells.walls(c) {
+                let k = wi.id;
                 let w = self.intruders[k as usize];
-                let r = self.min_image(p - Vec2::new(w.x, w.y));
+                let r = p - (Vec2::new(w.x, w.y) + wi.shift);
                 if let Some(dt) = contact_time(r, v, 0.5 * (w.diameter + 1.0))
                     && t + dt < best.t
                 {
