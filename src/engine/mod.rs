@@ -3,6 +3,7 @@
 //! engines know nothing about files or the command line.
 
 pub mod event;
+pub mod gpu;
 
 use crate::error::Result;
 use crate::observe::Tally;
@@ -85,9 +86,6 @@ pub trait Engine {
 pub fn build(scene: &Scene) -> Result<Box<dyn Engine>> {
     match scene.engine {
         EngineKind::Event => Ok(Box::new(event::EventEngine::new(scene)?)),
-        EngineKind::Gpu => Err(crate::error::Error::input(
-            "run.engine",
-            "the GPU engine is not built into this version; use \"event\"",
-        )),
+        EngineKind::Gpu => Ok(Box::new(gpu::GpuEngine::new(scene)?)),
     }
 }

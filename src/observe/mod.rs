@@ -169,8 +169,10 @@ impl Recorder {
         let total = self.total();
         let t = &total;
         let u = self.units;
+        // Pooled sums over R replicas: N·R grains, each for the per-replica
+        // duration (the pooled duration is R times it).
         let ng = self.grains as f64 * self.replicas as f64;
-        let dur = t.duration.max(f64::MIN_POSITIVE);
+        let dur = (t.duration / self.replicas as f64).max(f64::MIN_POSITIVE);
         // Replicas pool by summing their integrals; each has N grains.
         let temp_int = (t.kinetic_time_integral
             - 0.5 * t.momentum2_time_integral / self.grains as f64)

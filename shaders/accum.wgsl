@@ -1,0 +1,119 @@
+// Deterministic accumulation of the observables. WGSL has no float atomics,
+// so every contribution is converted to a 64-bit fixed-point integer
+// (round(x·2³²), two's complement, as (lo, hi) words), summed per workgroup
+// in shared 96-bit integer atomics and flushed once per workgroup into the
+// replica's 96-bit global accumulators. Integer addition is associative, so
+// the sum does not depend on thread scheduling and equals the CPU twin's
+// exactly. Counts are added as plain integers. Keep the slot numbers in sync
+// with src/engine/gpu/layout.rs.
+
+const Q_KE_INTEGRAL: u32 = 0u;
+const Q_KE_END: u32 = 1u;
+const Q_COLLISIONS: u32 = 2u;
+const Q_WALL_HITS: u32 = 3u;
+const Q_KICKS: u32 = 4u;
+const Q_GUARDED: u32 = 5u;
+const Q_VIRIAL: u32 = 6u;
+const Q_INJECTED: u32 = 7u;
+const Q_DISSIPATED: u32 = 8u;
+const Q_MOMENTUM: u32 = 9u;
+const Q_MAX: u32 = 25u;
+
+// Quantities of this scene: 9 + 2 × intruders.
+override QUANTITIES: u32 = 9u;
+
+@group(0) @binding(12) var<storage, read_write> acc: array<atomic<u32>>;
+var<workgroup> wacc: array<atomic<u32>, 75>;
+
+// round(x·2³²) as a two's-complement 64-bit integer (lo, hi); |x| < 2³¹.
+// The scaling is exact; the split of |y| is exact because y mod 2³² only
+// has bits inside y's 24-bit mantissa.
+fn to_fixed(x: f32) -> vec2<u32> {
+    let y = round(x * 4294967296.0);
+    let a = abs(y);
+    let hi = floor(a * (1.0 / 4294967296.0));
+    let lo = a - hi * 4294967296.0;
+    var l = u32(lo);
+    var h = u32(hi);
+    if (y < 0.0) {
+        l = ~l + 1u;
+        h = ~h + select(0u, 1u, l == 0u);
+    }
+    return vec2<u32>(l, h);
+}
+
+// Adds the signed 64-bit (lo, hi) to workgroup accumulator q. The carries
+// are found from each atomic's old value, so concurrent adds stay exact.
+fn wg_add(q: u32, lo: u32, hi: u32) {
+    let b = 3u * q;
+    var c2 = select(0u, 0xFFFFFFFFu, (hi >> 31u) == 1u);
+    if (lo != 0u) {
+        let o0 = atomicAdd(&wacc[b], lo);
+        if (o0 + lo < o0) {
+            let o1b = atomicAdd(&wacc[b + 1u], 1u);
+            if (o1b == 0xFFFFFFFFu) {
+                c2 = c2 + 1u;
+            }
+        }
+    }
+    if (hi != 0u) {
+        let o1 = atomicAdd(&wacc[b + 1u], hi);
+        if (o1 + hi < o1) {
+            c2 = c2 + 1u;
+        }
+    }
+    if (c2 != 0u) {
+        atomicAdd(&wacc[b + 2u], c2);
+    }
+}
+
+fn acc_fixed(q: u32, x: f32) {
+    if (x != 0.0) {
+        let f = to_fixed(x);
+        wg_add(q, f.x, f.y);
+    }
+}
+
+fn acc_count(q: u32, n: u32) {
+    if (n != 0u) {
+        wg_add(q, n, 0u);
+    }
+}
+
+// Adds the 96-bit (w0, w1, w2) to global accumulator word `b`.
+fn global_add(b: u32, w0: u32, w1: u32, w2: u32) {
+    var c2 = w2;
+    if (w0 != 0u) {
+        let o0 = atomicAdd(&acc[b], w0);
+        if (o0 + w0 < o0) {
+            let o1b = atomicAdd(&acc[b + 1u], 1u);
+            if (o1b == 0xFFFFFFFFu) {
+                c2 = c2 + 1u;
+            }
+        }
+    }
+    if (w1 != 0u) {
+        let o1 = atomicAdd(&acc[b + 1u], w1);
+        if (o1 + w1 < o1) {
+            c2 = c2 + 1u;
+        }
+    }
+    if (c2 != 0u) {
+        atomicAdd(&acc[b + 2u], c2);
+    }
+}
+
+// Flushes the workgroup's sums into replica `replica`'s accumulators. Must be
+// called by every invocation of the workgroup (it holds a barrier).
+fn acc_flush(lid: u32, replica: u32) {
+    workgroupBarrier();
+    if (lid < QUANTITIES) {
+        let b = 3u * lid;
+        let w0 = atomicLoad(&wacc[b]);
+        let w1 = atomicLoad(&wacc[b + 1u]);
+        let w2 = atomicLoad(&wacc[b + 2u]);
+        if ((w0 | w1 | w2) != 0u) {
+            global_add(3u * (replica * QUANTITIES + lid), w0, w1, w2);
+        }
+    }
+}

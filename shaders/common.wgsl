@@ -1,0 +1,70 @@
+// Declarations every kernel shares: the uniform structs, the workgroup sizes
+// and the periodic-box helpers. Keep in sync with src/engine/gpu/layout.rs.
+
+const GRAIN_WG: u32 = 64u;
+const CELL_WG: u32 = 256u;
+const MAX_INTRUDERS: u32 = 8u;
+
+struct Params {
+    grains: u32,
+    replicas: u32,
+    nx: u32,
+    ny: u32,
+    cells: u32,
+    total_cells: u32,
+    blocks: u32,
+    key0: u32,
+    key1: u32,
+    lx: f32,
+    ly: f32,
+    cell_x: f32,
+    cell_y: f32,
+    alpha: f32,
+    collapse: f32,
+    dt: f32,
+    skin: f32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+}
+
+struct StepUniform {
+    h: f32,
+    kick_sigma: f32,
+    kick_prob: f32,
+    pad: f32,
+}
+
+struct Clock {
+    step_lo: u32,
+    step_hi: u32,
+    too_fast: atomic<u32>,
+    pad: u32,
+}
+
+struct Walls {
+    w: array<vec4<f32>, MAX_INTRUDERS>,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+
+// Minimum-image separation in the periodic box. round() ties to even, so
+// min_image(-d) == -min_image(d) bit for bit.
+fn min_image(d: vec2<f32>) -> vec2<f32> {
+    let l = vec2<f32>(params.lx, params.ly);
+    return d - l * round(d / l);
+}
+
+// Cell coordinates of a position in [0, L); the clamp keeps a position that
+// rounding put at L in the last cell.
+fn cell_coords(x: vec2<f32>) -> vec2<u32> {
+    let cx = min(u32(max(x.x * params.cell_x, 0.0)), params.nx - 1u);
+    let cy = min(u32(max(x.y * params.cell_y, 0.0)), params.ny - 1u);
+    return vec2<u32>(cx, cy);
+}
+
+// Linear index of a cell within a workgroup grid that may be 2D (more than
+// 65535 workgroups along x).
+fn linear_workgroup(wid: vec3<u32>, nwg: vec3<u32>) -> u32 {
+    return wid.y * nwg.x + wid.x;
+}

@@ -1,0 +1,64 @@
+//! Throughput of the GPU engine: grain-steps and collisions per second of
+//! wall-clock time on a scene from its random start.
+
+use super::GpuEngine;
+use crate::engine::Engine;
+use crate::error::Result;
+use crate::observe::Tally;
+use crate::scene::Scene;
+use std::time::Instant;
+
+/// One GPU measurement.
+#[derive(Debug, Clone)]
+pub struct GpuBenchResult {
+    /// Grains per replica.
+    pub grains: usize,
+    /// Replicas.
+    pub replicas: u32,
+    /// Steps timed.
+    pub steps: u64,
+    /// Grain–grain collisions in the timed part (all replicas).
+    pub collisions: u64,
+    /// Wall-clock seconds of the timed part.
+    pub seconds: f64,
+    /// The adapter.
+    pub adapter: String,
+}
+
+impl GpuBenchResult {
+    /// Grain-steps (all replicas) per second.
+    pub fn grain_steps_per_second(&self) -> f64 {
+        self.grains as f64 * self.replicas as f64 * self.steps as f64 / self.seconds
+    }
+
+    /// Collisions per second.
+    pub fn collisions_per_second(&self) -> f64 {
+        self.collisions as f64 / self.seconds
+    }
+}
+
+/// Times `steps` steps of the GPU engine on `scene` after a short warm-up
+/// (pipeline compilation and first submissions are not timed). The steps
+/// run as one interval, so the only readback is at its end.
+pub fn bench(scene: &Scene, steps: u64) -> Result<GpuBenchResult> {
+    let mut e = GpuEngine::new(scene)?;
+    let nint = scene.intruders.len();
+    let k = scene.replicas as usize;
+    let mut tallies: Vec<Tally> = (0..k).map(|_| Tally::start(nint, 0.0)).collect();
+    let dt = scene.gpu.dt;
+    let warm = (steps / 10).clamp(1, 100);
+    e.advance(warm as f64 * dt, &mut tallies)?;
+    let before = e.counts().collisions;
+    let t_start = e.time();
+    let start = Instant::now();
+    e.advance(t_start + steps as f64 * dt, &mut tallies)?;
+    let seconds = start.elapsed().as_secs_f64();
+    Ok(GpuBenchResult {
+        grains: scene.grains,
+        replicas: scene.replicas,
+        steps,
+        collisions: e.counts().collisions - before,
+        seconds,
+        adapter: e.context().describe(),
+    })
+}

@@ -1,0 +1,945 @@
+//! The GPU soft-step engine (WGSL through wgpu): inelastic hard disks
+//! advanced in time steps, K independent replicas in the same dispatches.
+//!
+//! One step of length h (dt, or a final shorter step that makes an interval
+//! end exactly at `until`):
+//! 1. bath kicks (white or Poisson, Philox4x32-10 keyed by the seed, counter
+//!    (stream, r·N + i, step)), only when the scene has a bath;
+//! 2. cell list by counting (atomics), a two-level prefix sum, scatter, and a
+//!    sort of each cell by grain index (deterministic);
+//! 3. [`JACOBI_PASSES`] passes of swept contact detection and resolution
+//!    with the exact inelastic rule against grains and intruders;
+//! 4. streaming with the final velocities plus the contact-time corrections,
+//!    and the per-step observables.
+//!
+//! Observables are 96-bit fixed-point integer sums (see shaders/accum.wgsl),
+//! cleared at the start of each [`Engine::advance`] and read back once at its
+//! end, so they are exact sums of the f32 per-grain contributions
+//! (quantised to 2⁻³²) and do not depend on scheduling.
+//!
+//! Approximations, all of order dt or rounding:
+//! - state in f32: positions resolve L·2⁻²⁴ (5·10⁻⁶ d at L = 80 d),
+//!   velocities 6·10⁻⁸ relative;
+//! - a grain with several contacts in one step gets the sum of impulses
+//!   computed from the same input velocities (a Jacobi pass), and a second
+//!   pass resolves pairs that the first pass left approaching; the contact
+//!   times of the second pass are computed as if the new velocities held
+//!   from the start of the step. Binary collisions are exact. The energy
+//!   this scheme makes or loses shows up as the energy-balance residual;
+//! - momentum: the two grains of a pair get bit-identical opposite impulses,
+//!   so momentum is conserved up to the f32 rounding of the velocity sums;
+//! - pairs that overlap (from the Jacobi scheme or rounding) and approach
+//!   collide at once; overlapping pairs that recede are left to separate;
+//! - ∫E dt is the sum over steps of the end-of-step kinetic energy times h
+//!   (the rectangle rule: kicks and contacts move energy within a step);
+//! - Poisson mode: at most one kick per grain per step, with probability
+//!   1 − exp(−h/τ) (the 24-bit uniform quantises it to 6·10⁻⁸), so the
+//!   injected power is Γ τ (1 − e^{−h/τ})/h ≈ Γ (1 − h/2τ);
+//! - white mode: a Gaussian kick of variance Γ h per component each step;
+//! - a step never finds a contact with a grain more than 1 + 2·[`SKIN`] d
+//!   away, so grains faster than SKIN/dt would miss contacts: `gpu.dt` is
+//!   limited by [`max_dt`] and an interval in which any grain exceeded
+//!   SKIN/dt is refused with an error;
+//! - an `until` within 10⁻⁹ dt of a whole number of steps counts as reached.
+
+pub mod bench;
+pub mod context;
+pub mod layout;
+pub mod pipelines;
+pub mod twin;
+
+pub use bench::{GpuBenchResult, bench};
+pub use context::{GpuContext, test_device};
+
+use crate::engine::{Engine, EventCounts, ReplicaState, Snapshot};
+use crate::error::{Error, Result};
+use crate::observe::Tally;
+use crate::physics::{Vec2, init, rng::Streams};
+use crate::scene::{BathMode, Scene};
+use crate::theory::meanfield::HomogeneousState;
+use layout::*;
+use pipelines::{Kernel, Specialisation, binding};
+use std::collections::HashMap;
+use wgpu::util::DeviceExt;
+
+/// Largest distance a grain may move in one step (d): cells are
+/// 1 + 2·SKIN wide, so every contact within a step is found.
+pub const SKIN: f64 = 0.25;
+/// Largest rms displacement per step at the reference temperature (d): a
+/// grain 20 times faster than the rms speed still moves at most [`SKIN`].
+pub const RMS_STEP: f64 = SKIN / 20.0;
+/// Rounds of contact search and resolution per step (even, so the
+/// trajectories end in buffer X): a grain can take part in up to this many
+/// contacts, in time order, within one step.
+pub const CONTACT_ROUNDS: usize = 2;
+/// Fraction of dt below which a remaining time counts as reached.
+const TIME_EPS: f64 = 1e-9;
+
+/// The reference temperature that limits dt: the initial temperature, or
+/// the mean-field driven temperature T0 if the bath keeps it higher.
+pub fn reference_temperature(scene: &Scene) -> f64 {
+    let mut t = scene.initial_temperature;
+    if let Some(b) = scene.bath {
+        if scene.restitution < 1.0 {
+            let t0 =
+                HomogeneousState::driven(scene.density, scene.restitution, b.gamma).temperature;
+            t = t.max(t0);
+        }
+    }
+    t
+}
+
+/// Largest accepted `gpu.dt` (internal time): the rms speed √(2T) at the
+/// [`reference_temperature`] times dt is at most [`RMS_STEP`].
+pub fn max_dt(scene: &Scene) -> f64 {
+    RMS_STEP / (2.0 * reference_temperature(scene)).sqrt()
+}
+
+/// Everything the GPU holds.
+struct Buffers {
+    params: wgpu::Buffer,
+    step: wgpu::Buffer,
+    clock: wgpu::Buffer,
+    walls: wgpu::Buffer,
+    state: wgpu::Buffer,
+    traj_x: wgpu::Buffer,
+    traj_y: wgpu::Buffer,
+    tloc: wgpu::Buffer,
+    earliest: wgpu::Buffer,
+    counts: wgpu::Buffer,
+    local_start: wgpu::Buffer,
+    lens: wgpu::Buffer,
+    block_off: wgpu::Buffer,
+    sorted: wgpu::Buffer,
+    acc: wgpu::Buffer,
+}
+
+impl Buffers {
+    /// The buffer at `binding` for `kernel` (the second contact round reads
+    /// trajectories Y and writes X).
+    fn at(&self, kernel: Kernel, b: u32) -> &wgpu::Buffer {
+        let swap = matches!(kernel, Kernel::SearchY | Kernel::ResolveYx);
+        match b {
+            binding::PARAMS => &self.params,
+            binding::STEP => &self.step,
+            binding::CLOCK => &self.clock,
+            binding::WALLS => &self.walls,
+            binding::STATE => &self.state,
+            binding::TRAJ if swap => &self.traj_y,
+            binding::TRAJ => &self.traj_x,
+            binding::TRAJ_OUT if swap => &self.traj_x,
+            binding::TRAJ_OUT => &self.traj_y,
+            binding::TLOC => &self.tloc,
+            binding::EARLIEST => &self.earliest,
+            binding::COUNTS => &self.counts,
+            binding::LOCAL_START => &self.local_start,
+            binding::LENS => &self.lens,
+            binding::BLOCK_OFF => &self.block_off,
+            binding::SORTED => &self.sorted,
+            binding::ACC => &self.acc,
+            _ => unreachable!("binding {b} is not used"),
+        }
+    }
+}
+
+/// A compiled kernel and its bind group.
+struct Compiled {
+    pipeline: wgpu::ComputePipeline,
+    group: wgpu::BindGroup,
+}
+
+/// A cell list read back from the GPU.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CellList {
+    /// First slot of each cell in `sorted`.
+    pub start: Vec<u32>,
+    /// Grains in each cell.
+    pub len: Vec<u32>,
+    /// Global grain indices, cell by cell, ascending within a cell.
+    pub sorted: Vec<u32>,
+}
+
+/// The GPU engine.
+pub struct GpuEngine {
+    ctx: GpuContext,
+    bufs: Buffers,
+    kernels: HashMap<Kernel, Compiled>,
+    params: Params,
+    walls: Walls,
+    grains: u32,
+    replicas: u32,
+    intruders: usize,
+    quantities: usize,
+    dt: f64,
+    bath: Option<crate::scene::Bath>,
+    bath_mode: BathMode,
+    steps_per_submit: u32,
+    time: f64,
+    step: u64,
+    kinetic: Vec<f64>,
+    counts: EventCounts,
+}
+
+/// Converts a state to the GPU layout, wrapping positions into [0, L) in f32.
+fn to_grains(pos: &[Vec2], vel: &[Vec2], lx: f32, ly: f32) -> Vec<Grain> {
+    let wrap = |x: f64, l: f32| {
+        let v = (x as f32).rem_euclid(l);
+        if v >= l { 0.0 } else { v }
+    };
+    pos.iter()
+        .zip(vel)
+        .map(|(p, v)| [wrap(p.x, lx), wrap(p.y, ly), v.x as f32, v.y as f32])
+        .collect()
+}
+
+/// Kinetic energy of grains in f64.
+fn kinetic(grains: &[Grain]) -> f64 {
+    grains
+        .iter()
+        .map(|g| 0.5 * ((g[2] as f64).powi(2) + (g[3] as f64).powi(2)))
+        .sum()
+}
+
+/// Decodes a 96-bit two's-complement accumulator.
+fn decode96(w: &[u32]) -> i128 {
+    let raw = (w[0] as u128) | ((w[1] as u128) << 32) | ((w[2] as u128) << 64);
+    if w[2] & 0x8000_0000 != 0 {
+        raw as i128 - (1i128 << 96)
+    } else {
+        raw as i128
+    }
+}
+
+impl GpuEngine {
+    /// The engine in the scene's initial state on the preferred adapter.
+    pub fn new(scene: &Scene) -> Result<Self> {
+        Self::check(scene)?;
+        Self::with_context(scene, GpuContext::new()?)
+    }
+
+    /// Checks what the GPU engine can run, with errors naming the key.
+    pub fn check(scene: &Scene) -> Result<()> {
+        let dt = scene.gpu.dt;
+        let max = max_dt(scene);
+        let t0 = scene.units.time;
+        if !(dt > 0.0 && dt <= max * (1.0 + 1e-12)) {
+            return Err(Error::input(
+                "gpu.dt",
+                format!(
+                    "{} t0 is outside the allowed range (0, {:.6}] t0: the rms displacement per step \
+                     √(2T)·dt at T = {:.4} e0 must be at most {RMS_STEP} d so that grains up to 20× \
+                     the rms speed move at most {SKIN} d per step",
+                    dt / t0,
+                    max / t0,
+                    reference_temperature(scene) / scene.units.energy
+                ),
+            ));
+        }
+        if scene.intruders.len() > MAX_INTRUDERS {
+            return Err(Error::input(
+                "intruders",
+                format!(
+                    "the GPU engine supports at most {MAX_INTRUDERS} intruders, got {}",
+                    scene.intruders.len()
+                ),
+            ));
+        }
+        let side = 1.0 + 2.0 * SKIN;
+        if scene.lx < 3.0 * side || scene.ly < 3.0 * side {
+            return Err(Error::input(
+                "box.lx",
+                format!(
+                    "the GPU engine needs both sides >= {} d (three cells of {side} d), got {} × {}",
+                    3.0 * side,
+                    scene.lx,
+                    scene.ly
+                ),
+            ));
+        }
+        let wg = (scene.grains as u64).div_ceil(GRAIN_WG as u64);
+        if scene.grains == 0 || wg > 65_535 {
+            return Err(Error::input(
+                "grains.density",
+                format!(
+                    "the GPU engine needs 1 to {} grains per replica, got {}",
+                    65_535 * GRAIN_WG as u64,
+                    scene.grains
+                ),
+            ));
+        }
+        if scene.replicas > 65_535
+            || scene.grains as u64 * scene.replicas as u64 > u32::MAX as u64 / 2
+        {
+            return Err(Error::input(
+                "run.replicas",
+                format!(
+                    "at most 65535 replicas and 2³¹ grains in all, got {} × {}",
+                    scene.replicas, scene.grains
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The engine in the scene's initial state on an open device.
+    pub fn with_context(scene: &Scene, ctx: GpuContext) -> Result<Self> {
+        Self::check(scene)?;
+        let n = scene.grains as u32;
+        let k = scene.replicas;
+        let (lx, ly) = (scene.lx as f32, scene.ly as f32);
+        let side = 1.0 + 2.0 * SKIN;
+        let nx = (scene.lx / side).floor() as u32;
+        let ny = (scene.ly / side).floor() as u32;
+        let cells = nx * ny;
+        let total_cells = cells as u64 * k as u64;
+        if total_cells > u32::MAX as u64 / 2 {
+            return Err(Error::input(
+                "run.replicas",
+                format!("{total_cells} cells in all is too many for the GPU engine"),
+            ));
+        }
+        let total_cells = total_cells as u32;
+        let blocks = total_cells.div_ceil(CELL_WG);
+        let key = Streams::new(scene.seed).key();
+        let params = Params {
+            grains: n,
+            replicas: k,
+            nx,
+            ny,
+            cells,
+            total_cells,
+            blocks,
+            key0: key[0],
+            key1: key[1],
+            lx,
+            ly,
+            cell_x: nx as f32 / lx,
+            cell_y: ny as f32 / ly,
+            alpha: scene.restitution as f32,
+            collapse: scene.collapse_speed as f32,
+            dt: scene.gpu.dt as f32,
+            skin: SKIN as f32,
+            _pad: [0; 3],
+        };
+        let mut walls = Walls {
+            w: [[0.0; 4]; MAX_INTRUDERS],
+        };
+        for (w, i) in walls.w.iter_mut().zip(&scene.intruders) {
+            let s = 0.5 * (i.diameter + 1.0);
+            *w = [i.x as f32, i.y as f32, s as f32, (s * s) as f32];
+        }
+        let intruders = scene.intruders.len();
+        let quantities = layout::quantities(intruders);
+
+        let mut grains: Vec<Grain> = Vec::with_capacity((n * k) as usize);
+        let mut kin = Vec::with_capacity(k as usize);
+        for r in 0..k {
+            let st = init::initial_state(scene, r)?;
+            let g = to_grains(&st.positions, &st.velocities, lx, ly);
+            kin.push(kinetic(&g));
+            grains.extend(g);
+        }
+
+        let d = &ctx.device;
+        let storage = wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC;
+        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        let init_buf = |label: &str, bytes: &[u8], usage| {
+            d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage,
+            })
+        };
+        let zeroed = |label: &str, size: u64| {
+            d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16),
+                usage: storage,
+                mapped_at_creation: false,
+            })
+        };
+        let ng = (n as u64) * (k as u64);
+        let tc = total_cells as u64;
+        let bufs = Buffers {
+            params: init_buf("params", bytemuck::bytes_of(&params), uniform),
+            step: init_buf(
+                "step",
+                bytemuck::bytes_of(&StepUniform {
+                    h: 0.0,
+                    kick_sigma: 0.0,
+                    kick_prob: 0.0,
+                    _pad: 0.0,
+                }),
+                uniform,
+            ),
+            clock: zeroed("clock", std::mem::size_of::<Clock>() as u64),
+            walls: init_buf("walls", bytemuck::bytes_of(&walls), uniform),
+            state: init_buf("state", bytemuck::cast_slice(&grains), storage),
+            traj_x: zeroed("traj_x", ng * 16),
+            traj_y: zeroed("traj_y", ng * 16),
+            tloc: zeroed("tloc", ng * 4),
+            earliest: zeroed("earliest", ng * 8),
+            counts: zeroed("counts", tc * 4),
+            local_start: zeroed("local_start", tc * 4),
+            lens: zeroed("lens", tc * 4),
+            block_off: zeroed("block_off", blocks as u64 * 4),
+            sorted: zeroed("sorted", ng * 4),
+            acc: zeroed(
+                "acc",
+                (k as u64) * (quantities as u64) * (ACC_WORDS as u64) * 4,
+            ),
+        };
+        let spec = Specialisation {
+            quantities: quantities as u32,
+            intruders: intruders as u32,
+            elastic: scene.restitution >= 1.0,
+            white: scene.gpu.bath_mode == BathMode::White,
+        };
+        let mut kernels = HashMap::new();
+        for kernel in Kernel::ALL {
+            let pipeline = pipelines::create(d, kernel, &spec);
+            let layout = pipeline.get_bind_group_layout(0);
+            let entries: Vec<wgpu::BindGroupEntry> = kernel
+                .bindings()
+                .iter()
+                .map(|&b| wgpu::BindGroupEntry {
+                    binding: b,
+                    resource: bufs.at(kernel, b).as_entire_binding(),
+                })
+                .collect();
+            let group = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(&format!("{kernel:?}")),
+                layout: &layout,
+                entries: &entries,
+            });
+            kernels.insert(kernel, Compiled { pipeline, group });
+        }
+        let mut engine = GpuEngine {
+            ctx,
+            bufs,
+            kernels,
+            params,
+            walls,
+            grains: n,
+            replicas: k,
+            intruders,
+            quantities,
+            dt: scene.gpu.dt,
+            bath: scene.bath,
+            bath_mode: scene.gpu.bath_mode,
+            steps_per_submit: scene.gpu.steps_per_submit,
+            time: 0.0,
+            step: 0,
+            kinetic: kin,
+            counts: EventCounts::default(),
+        };
+        engine.kinetic = engine.measure_kinetic();
+        Ok(engine)
+    }
+
+    /// The run's constant parameters, as the kernels see them.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The intruders, as the kernels see them.
+    pub fn walls(&self) -> &Walls {
+        &self.walls
+    }
+
+    /// The device this engine runs on.
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// Steps taken so far (the kicks' random counter).
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// The step uniform for a step of length `h`.
+    pub fn step_uniform(&self, h: f64) -> StepUniform {
+        let (sigma, prob) = match (self.bath, self.bath_mode) {
+            (None, _) => (0.0, 0.0),
+            (Some(b), BathMode::White) => ((b.gamma * h).sqrt(), 1.0),
+            (Some(b), BathMode::Poisson) => (b.kick_variance().sqrt(), -(-h / b.tau).exp_m1()),
+        };
+        StepUniform {
+            h: h as f32,
+            kick_sigma: sigma as f32,
+            kick_prob: prob as f32,
+            _pad: 0.0,
+        }
+    }
+
+    /// Records the dispatch of `kernel` into `pass`.
+    fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, kernel: Kernel) {
+        let c = &self.kernels[&kernel];
+        pass.set_pipeline(&c.pipeline);
+        pass.set_bind_group(0, &c.group, &[]);
+        let (x, y) = if kernel.per_grain() {
+            pipelines::grain_dispatch(self.grains, self.replicas)
+        } else if kernel == Kernel::ScanTop {
+            (1, 1)
+        } else if kernel == Kernel::PhiloxTest {
+            (self.grains.div_ceil(GRAIN_WG), 1)
+        } else {
+            pipelines::cell_dispatch(self.params.total_cells)
+        };
+        pass.dispatch_workgroups(x, y, 1);
+    }
+
+    /// The kernels of one step, in order.
+    fn step_kernels(&self, last: bool) -> Vec<Kernel> {
+        let mut ks = Vec::with_capacity(10);
+        if self.bath.is_some() {
+            ks.push(Kernel::Kick);
+        }
+        ks.extend([
+            Kernel::Bin,
+            Kernel::ScanBlocks,
+            Kernel::ScanTop,
+            Kernel::Scatter,
+            Kernel::Sort,
+        ]);
+        for round in 0..CONTACT_ROUNDS {
+            ks.extend(if round % 2 == 0 {
+                [Kernel::SearchX, Kernel::ResolveXy]
+            } else {
+                [Kernel::SearchY, Kernel::ResolveYx]
+            });
+        }
+        ks.push(if last {
+            Kernel::FinishLast
+        } else {
+            Kernel::Finish
+        });
+        ks
+    }
+
+    /// Submits `steps` steps of length `h` in batches of `steps_per_submit`;
+    /// the very last one sums the end energy if `last`.
+    fn submit_steps(&mut self, steps: u64, h: f64, last: bool) {
+        if steps == 0 {
+            return;
+        }
+        let su = self.step_uniform(h);
+        self.ctx
+            .queue
+            .write_buffer(&self.bufs.step, 0, bytemuck::bytes_of(&su));
+        let mut done = 0u64;
+        let normal = self.step_kernels(false);
+        let final_ks = self.step_kernels(last);
+        while done < steps {
+            let batch = (steps - done).min(self.steps_per_submit as u64);
+            let mut enc = self
+                .ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("steps"),
+                });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("steps"),
+                    timestamp_writes: None,
+                });
+                for s in 0..batch {
+                    let ks = if done + s + 1 == steps {
+                        &final_ks
+                    } else {
+                        &normal
+                    };
+                    for &kernel in ks {
+                        self.dispatch(&mut pass, kernel);
+                    }
+                }
+            }
+            self.ctx.queue.submit([enc.finish()]);
+            done += batch;
+        }
+        self.step += steps;
+    }
+
+    /// Runs the given kernels once each, in order, with step length `h`
+    /// (for tests of single kernels against their CPU twins).
+    pub fn run_kernels(&mut self, kernels: &[Kernel], h: f64) {
+        let su = self.step_uniform(h);
+        self.ctx
+            .queue
+            .write_buffer(&self.bufs.step, 0, bytemuck::bytes_of(&su));
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("kernels"),
+            });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("kernels"),
+                timestamp_writes: None,
+            });
+            for &k in kernels {
+                self.dispatch(&mut pass, k);
+            }
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        if kernels.contains(&Kernel::Finish) || kernels.contains(&Kernel::FinishLast) {
+            self.step += 1;
+        }
+    }
+
+    /// Reads `size` bytes of `buffer` back to the host (waits for the GPU).
+    fn read(&self, buffer: &wgpu::Buffer, size: u64) -> Vec<u8> {
+        let d = &self.ctx.device;
+        let staging = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback"),
+        });
+        enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        self.ctx.queue.submit([enc.finish()]);
+        let slice = staging.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |r| {
+            r.expect("mapping a readback buffer");
+        });
+        d.poll(wgpu::PollType::wait_indefinitely())
+            .expect("waiting for the GPU");
+        let out = slice
+            .get_mapped_range()
+            .expect("a mapped readback buffer")
+            .to_vec();
+        staging.unmap();
+        out
+    }
+
+    fn grain_bytes(&self) -> u64 {
+        self.grains as u64 * self.replicas as u64 * 16
+    }
+
+    /// All grains of all replicas (replica-major) at the start of the next
+    /// step.
+    pub fn read_grains(&self) -> Vec<Grain> {
+        bytemuck::cast_slice(&self.read(&self.bufs.state, self.grain_bytes())).to_vec()
+    }
+
+    /// The step's trajectories (p, v) from buffer X (`y` = false) or Y.
+    pub fn read_trajectories(&self, y: bool) -> Vec<Grain> {
+        let b = if y {
+            &self.bufs.traj_y
+        } else {
+            &self.bufs.traj_x
+        };
+        bytemuck::cast_slice(&self.read(b, self.grain_bytes())).to_vec()
+    }
+
+    /// Each grain's local time on its trajectory.
+    pub fn read_local_times(&self) -> Vec<f32> {
+        bytemuck::cast_slice(&self.read(&self.bufs.tloc, self.grain_bytes() / 4)).to_vec()
+    }
+
+    /// Each grain's earliest contact (time bits, partner id).
+    pub fn read_earliest(&self) -> Vec<[u32; 2]> {
+        bytemuck::cast_slice(&self.read(&self.bufs.earliest, self.grain_bytes() / 2)).to_vec()
+    }
+
+    /// Replaces all grains (replica-major) and measures their energy.
+    pub fn write_grains(&mut self, grains: &[Grain]) {
+        self.write_raw(grains);
+        self.kinetic = self.measure_kinetic();
+    }
+
+    /// Replaces the contents of the state buffer without touching anything
+    /// else (for the test kernels, which use it as plain input).
+    pub fn write_raw(&mut self, words: &[Grain]) {
+        assert_eq!(words.len() as u64 * 16, self.grain_bytes());
+        self.ctx
+            .queue
+            .write_buffer(&self.bufs.state, 0, bytemuck::cast_slice(words));
+    }
+
+    /// Each replica's kinetic energy summed on the GPU exactly as at the end
+    /// of an interval (so a restored engine reports the same numbers): the
+    /// cell list and a step of length 0, which moves nothing; the step
+    /// counter is put back.
+    fn measure_kinetic(&mut self) -> Vec<f64> {
+        self.clear_accumulators();
+        self.run_kernels(
+            &[
+                Kernel::Bin,
+                Kernel::ScanBlocks,
+                Kernel::ScanTop,
+                Kernel::Scatter,
+                Kernel::Sort,
+                Kernel::FinishLast,
+            ],
+            0.0,
+        );
+        self.step -= 1;
+        self.write_clock(self.step);
+        let acc = self.read_accumulators();
+        (0..self.replicas as usize)
+            .map(|r| acc[r * self.quantities + Q_KE_END] as f64 / FIXED_SCALE)
+            .collect()
+    }
+
+    /// The cell list as the GPU last built it.
+    pub fn read_cells(&self) -> CellList {
+        let tc = self.params.total_cells as u64 * 4;
+        let local: Vec<u32> = bytemuck::cast_slice(&self.read(&self.bufs.local_start, tc)).to_vec();
+        let len: Vec<u32> = bytemuck::cast_slice(&self.read(&self.bufs.lens, tc)).to_vec();
+        let off: Vec<u32> =
+            bytemuck::cast_slice(&self.read(&self.bufs.block_off, self.params.blocks as u64 * 4))
+                .to_vec();
+        let sorted: Vec<u32> = bytemuck::cast_slice(&self.read(
+            &self.bufs.sorted,
+            self.grains as u64 * self.replicas as u64 * 4,
+        ))
+        .to_vec();
+        let start = local
+            .iter()
+            .enumerate()
+            .map(|(c, &l)| l + off[c / CELL_WG as usize])
+            .collect();
+        CellList { start, len, sorted }
+    }
+
+    /// The accumulators, `[replica][quantity]` flattened, as signed integers
+    /// (fixed-point quantities are value·2³²).
+    pub fn read_accumulators(&self) -> Vec<i128> {
+        let size = (self.replicas as u64) * (self.quantities as u64) * (ACC_WORDS as u64) * 4;
+        let words: Vec<u32> = bytemuck::cast_slice(&self.read(&self.bufs.acc, size)).to_vec();
+        words.chunks(ACC_WORDS).map(decode96).collect()
+    }
+
+    /// Zeroes the accumulators.
+    pub fn clear_accumulators(&mut self) {
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("clear"),
+            });
+        enc.clear_buffer(&self.bufs.acc, 0, None);
+        self.ctx.queue.submit([enc.finish()]);
+    }
+
+    /// The GPU's clock.
+    pub fn read_clock(&self) -> Clock {
+        *bytemuck::from_bytes(&self.read(&self.bufs.clock, std::mem::size_of::<Clock>() as u64))
+    }
+
+    fn write_clock(&self, step: u64) {
+        let c = Clock {
+            step_lo: step as u32,
+            step_hi: (step >> 32) as u32,
+            too_fast: 0,
+            _pad: 0,
+        };
+        self.ctx
+            .queue
+            .write_buffer(&self.bufs.clock, 0, bytemuck::bytes_of(&c));
+    }
+
+    /// Accumulated quantities per intruder count (for tests).
+    pub fn quantities(&self) -> usize {
+        self.quantities
+    }
+
+    /// Removes each replica's centre-of-mass velocity on the host, adding the
+    /// energy it removes to the tallies; returns the new kinetic energies.
+    fn remove_drift(&mut self, tallies: &mut [Tally]) -> Vec<f64> {
+        let mut g = self.read_grains();
+        let per = self.grains as usize;
+        for chunk in g.chunks_mut(per) {
+            let (mut mx, mut my) = (0.0f64, 0.0f64);
+            for x in chunk.iter() {
+                mx += x[2] as f64;
+                my += x[3] as f64;
+            }
+            let (mx, my) = (mx / per as f64, my / per as f64);
+            for x in chunk.iter_mut() {
+                x[2] = (x[2] as f64 - mx) as f32;
+                x[3] = (x[3] as f64 - my) as f32;
+            }
+        }
+        let before = self.kinetic.clone();
+        self.write_grains(&g);
+        for (r, tally) in tallies.iter_mut().enumerate().take(self.replicas as usize) {
+            tally.energy_drift_removed += before[r] - self.kinetic[r];
+        }
+        self.kinetic.clone()
+    }
+}
+
+impl Engine for GpuEngine {
+    fn name(&self) -> &'static str {
+        "gpu"
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn replicas(&self) -> u32 {
+        self.replicas
+    }
+
+    fn advance(&mut self, until: f64, tallies: &mut [Tally]) -> Result<()> {
+        if tallies.len() < self.replicas as usize {
+            return Err(Error::Runtime(format!(
+                "advance needs {} tallies, got {}",
+                self.replicas,
+                tallies.len()
+            )));
+        }
+        let span = until - self.time;
+        if span <= TIME_EPS * self.dt {
+            return Ok(());
+        }
+        let mut full = (span / self.dt).floor() as u64;
+        let mut rem = span - full as f64 * self.dt;
+        if rem > self.dt * (1.0 - TIME_EPS) {
+            full += 1;
+            rem = 0.0;
+        } else if rem < self.dt * TIME_EPS {
+            rem = 0.0;
+        }
+        self.clear_accumulators();
+        // Reset the speed-limit flag only (the step counter is the GPU's).
+        self.ctx.queue.write_buffer(&self.bufs.clock, 8, &[0u8; 4]);
+        self.submit_steps(full, self.dt, rem == 0.0);
+        if rem > 0.0 {
+            self.submit_steps(1, rem, true);
+        }
+        let steps = full + (rem > 0.0) as u64;
+        let acc = self.read_accumulators();
+        let clock = self.read_clock();
+        debug_assert_eq!(clock.step(), self.step);
+        if clock.too_fast > 0 {
+            return Err(Error::Runtime(format!(
+                "{} grain-steps exceeded the speed {:.3} (a displacement of {SKIN} d per step) \
+                 before t = {until}: contacts may have been missed; lower gpu.dt",
+                clock.too_fast,
+                SKIN / self.dt
+            )));
+        }
+        let q = self.quantities;
+        let fixed = |v: i128| v as f64 / FIXED_SCALE;
+        for (r, tally) in tallies.iter_mut().take(self.replicas as usize).enumerate() {
+            let a = &acc[r * q..(r + 1) * q];
+            tally.duration += until - self.time;
+            tally.kinetic_time_integral += fixed(a[Q_KE_INTEGRAL]);
+            tally.kinetic_end = fixed(a[Q_KE_END]);
+            tally.collisions += a[Q_COLLISIONS] as u64;
+            tally.intruder_collisions += a[Q_WALL_HITS] as u64;
+            tally.kicks += a[Q_KICKS] as u64;
+            tally.guarded_contacts += a[Q_GUARDED] as u64;
+            tally.virial += fixed(a[Q_VIRIAL]);
+            tally.energy_injected += fixed(a[Q_INJECTED]);
+            tally.energy_dissipated += fixed(a[Q_DISSIPATED]);
+            if tally.intruder_momentum.len() < self.intruders {
+                tally.intruder_momentum.resize(self.intruders, [0.0; 2]);
+            }
+            for (m, p) in tally
+                .intruder_momentum
+                .iter_mut()
+                .enumerate()
+                .take(self.intruders)
+            {
+                p[0] += fixed(a[Q_MOMENTUM + 2 * m]);
+                p[1] += fixed(a[Q_MOMENTUM + 2 * m + 1]);
+            }
+            self.kinetic[r] = tally.kinetic_end;
+            self.counts.collisions += a[Q_COLLISIONS] as u64;
+            self.counts.intruder_collisions += a[Q_WALL_HITS] as u64;
+            self.counts.kicks += a[Q_KICKS] as u64;
+            self.counts.guarded += a[Q_GUARDED] as u64;
+        }
+        self.counts.bookkeeping += steps;
+        self.counts.total += steps * self.grains as u64 * self.replicas as u64;
+        self.time = until;
+        if self.bath.is_some_and(|b| b.remove_drift) {
+            // Needs the kinetic energies just read.
+            let ke = self.remove_drift(tallies);
+            for (r, t) in tallies.iter_mut().take(self.replicas as usize).enumerate() {
+                t.kinetic_end = ke[r];
+            }
+        }
+        Ok(())
+    }
+
+    fn kinetic_energy(&self) -> Vec<f64> {
+        self.kinetic.clone()
+    }
+
+    fn counts(&self) -> EventCounts {
+        self.counts
+    }
+
+    fn snapshot(&mut self) -> Snapshot {
+        let g = self.read_grains();
+        let per = self.grains as usize;
+        let replicas = g
+            .chunks(per)
+            .map(|c| ReplicaState {
+                positions: c
+                    .iter()
+                    .map(|x| Vec2::new(x[0] as f64, x[1] as f64))
+                    .collect(),
+                velocities: c
+                    .iter()
+                    .map(|x| Vec2::new(x[2] as f64, x[3] as f64))
+                    .collect(),
+                kick_counts: Vec::new(),
+                next_kick: Vec::new(),
+                step: self.step,
+            })
+            .collect();
+        Snapshot {
+            engine: "gpu".into(),
+            time: self.time,
+            counts: self.counts,
+            replicas,
+        }
+    }
+
+    fn restore(&mut self, s: &Snapshot) -> Result<()> {
+        let n = self.grains as usize;
+        let ok = s.engine == "gpu"
+            && s.replicas.len() == self.replicas as usize
+            && s.replicas
+                .iter()
+                .all(|r| r.positions.len() == n && r.velocities.len() == n)
+            && s.replicas.iter().all(|r| r.step == s.replicas[0].step);
+        if !ok {
+            return Err(Error::input(
+                "snapshot",
+                format!(
+                    "does not match this scene's GPU engine with {} replicas of {n} grains",
+                    self.replicas
+                ),
+            ));
+        }
+        let mut g = Vec::with_capacity(n * self.replicas as usize);
+        for r in &s.replicas {
+            g.extend(to_grains(
+                &r.positions,
+                &r.velocities,
+                self.params.lx,
+                self.params.ly,
+            ));
+        }
+        self.step = s.replicas[0].step;
+        self.write_clock(self.step);
+        self.write_grains(&g);
+        self.time = s.time;
+        self.counts = s.counts;
+        Ok(())
+    }
+}

@@ -1,0 +1,303 @@
+//! Each GPU kernel against its CPU twin (src/engine/gpu/twin.rs) on small
+//! systems: integer kernels bit for bit, floating-point ones to rounding.
+
+mod gpu_support;
+
+use casimir::engine::Engine;
+use casimir::engine::gpu::layout::*;
+use casimir::engine::gpu::pipelines::Kernel;
+use casimir::engine::gpu::twin::{self, Accumulators, TwinConfig};
+use casimir::physics::rng::philox4x32_10;
+use gpu_support::*;
+
+fn words_to_grains(w: &[[u32; 4]]) -> Vec<Grain> {
+    w.iter().map(|x| x.map(f32::from_bits)).collect()
+}
+
+#[test]
+fn philox_gpu_is_bit_equal_to_cpu_and_random123() {
+    let Some(ctx) = device() else { return };
+    // Random123 kat_vectors: counter and key 0, and the π-digits vector.
+    let kat: [([u32; 4], u64, [u32; 4]); 2] = [
+        ([0; 4], 0, [0x6627e8d5, 0xe169c58d, 0xbc57ac4c, 0x9b00dbd8]),
+        (
+            [0x243f6a88, 0x85a308d3, 0x13198a2e, 0x03707344],
+            0x299f31d0_a4093822,
+            [0xd16cfe09, 0x94fdcceb, 0x5001e420, 0x24126ea1],
+        ),
+    ];
+    for (counter, seed, expect) in kat {
+        let s = elastic(10.0, 0.3, &[&format!("run.seed={seed}")]);
+        let mut e = engine(&ctx, &s);
+        let n = s.grains;
+        let mut words = vec![[0u32; 4]; n];
+        words[0] = counter;
+        for (i, w) in words.iter_mut().enumerate().skip(1) {
+            *w = [
+                2,
+                i as u32 * 7919,
+                i as u32 ^ 0xdead_beef,
+                u32::MAX - i as u32,
+            ];
+        }
+        e.write_raw(&words_to_grains(&words));
+        e.run_kernels(&[Kernel::PhiloxTest], 0.0);
+        let out: Vec<[u32; 4]> = e
+            .read_grains()
+            .iter()
+            .map(|g| g.map(f32::to_bits))
+            .collect();
+        assert_eq!(out[0], expect, "known answer for seed {seed:#x}");
+        let key = [seed as u32, (seed >> 32) as u32];
+        for (w, o) in words.iter().zip(&out) {
+            assert_eq!(*o, philox4x32_10(*w, key));
+        }
+    }
+}
+
+#[test]
+fn accumulated_sums_equal_exact_cpu_sums() {
+    let Some(ctx) = device() else { return };
+    // Two replicas and two intruders (13 quantities), mixed signs and
+    // magnitudes from 10⁻⁹ to 10⁶ so that carries cross all three words.
+    let s = driven(24.0, 0.3, 0.8, true, &["run.replicas=2"]);
+    let mut e = engine(&ctx, &s);
+    let n = s.grains;
+    let q = e.quantities();
+    let mut vals = Vec::new();
+    let mut cpu = Accumulators::new(2, q);
+    let mut x = 0x1234_5678u32;
+    for g in 0..2 * n {
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        let (r, i) = (g / n, g % n);
+        let qi = i % q;
+        let mag = 10f32.powi((x % 16) as i32 - 9);
+        let sign = if x & 0x100 != 0 { -1.0 } else { 1.0 };
+        let v = sign * mag * (1.0 + (x >> 12) as f32 / 1_048_576.0);
+        if is_count(qi) {
+            let c = x % 1000;
+            vals.push([c as f32, 1.0, 0.0, 0.0]);
+            cpu.count(r, qi, c);
+        } else {
+            vals.push([v, 0.0, 0.0, 0.0]);
+            cpu.fixed(r, qi, v);
+        }
+    }
+    e.write_raw(&vals);
+    e.clear_accumulators();
+    e.run_kernels(&[Kernel::AccumTest], 0.0);
+    assert_eq!(e.read_accumulators(), cpu.values);
+    // A second dispatch adds to the same sums.
+    e.run_kernels(&[Kernel::AccumTest], 0.0);
+    let twice: Vec<i128> = cpu.values.iter().map(|v| 2 * v).collect();
+    assert_eq!(e.read_accumulators(), twice);
+}
+
+fn config(e: &casimir::engine::gpu::GpuEngine, s: &casimir::scene::Scene) -> TwinConfig {
+    let _ = e;
+    TwinConfig {
+        intruders: s.intruders.len(),
+        elastic: s.restitution >= 1.0,
+        white: s.gpu.bath_mode == casimir::scene::BathMode::White,
+    }
+}
+
+fn assert_close(gpu: &[Grain], cpu: &[Grain], tol: f32, what: &str) {
+    assert_eq!(gpu.len(), cpu.len());
+    for (i, (a, b)) in gpu.iter().zip(cpu).enumerate() {
+        for k in 0..4 {
+            assert!(
+                (a[k] - b[k]).abs() <= tol * (1.0 + b[k].abs()),
+                "{what}: grain {i} component {k}: gpu {} cpu {}",
+                a[k],
+                b[k]
+            );
+        }
+    }
+}
+
+/// Fixed-point sums agree to the rounding of their f32 terms: 10⁻⁵
+/// relative plus 10⁻⁶ absolute per term, generously.
+fn assert_acc_close(gpu: &[i128], cpu: &[i128], q: usize) {
+    for (i, (a, b)) in gpu.iter().zip(cpu).enumerate() {
+        if is_count(i % q) {
+            assert_eq!(a, b, "count slot {i}");
+        } else {
+            let (x, y) = (*a as f64 / FIXED_SCALE, *b as f64 / FIXED_SCALE);
+            assert!(
+                (x - y).abs() <= 1e-5 * y.abs() + 1e-4,
+                "slot {i}: gpu {x} cpu {y}"
+            );
+        }
+    }
+}
+
+#[test]
+fn kick_matches_twin_in_both_bath_modes() {
+    let Some(ctx) = device() else { return };
+    for mode in ["poisson", "white"] {
+        let s = driven(
+            12.0,
+            0.4,
+            0.8,
+            false,
+            &["run.replicas=2", &format!("gpu.bath_mode=\"{mode}\"")],
+        );
+        let mut e = engine(&ctx, &s);
+        let cfg = config(&e, &s);
+        let mut cpu = e.read_grains();
+        let su = e.step_uniform(s.gpu.dt);
+        let mut acc = Accumulators::new(2, e.quantities());
+        e.clear_accumulators();
+        let cells = [
+            Kernel::Kick,
+            Kernel::Bin,
+            Kernel::ScanBlocks,
+            Kernel::ScanTop,
+            Kernel::Scatter,
+            Kernel::Sort,
+            Kernel::Finish,
+        ];
+        for step in 0..3u64 {
+            // Kick, then a step without contacts (advances the counter).
+            e.run_kernels(&cells, s.gpu.dt);
+            twin::kick(e.params(), &su, &cfg, step, &mut cpu, &mut acc);
+            let traj = cpu.clone();
+            twin::finish(e.params(), &su, &mut cpu, &traj, &mut acc, false);
+        }
+        let gpu = e.read_grains();
+        assert_close(&gpu, &cpu, 1e-5, mode);
+        assert_acc_close(&e.read_accumulators(), &acc.values, e.quantities());
+        assert!(acc.values[Q_KICKS] > 0, "{mode}: some kicks");
+    }
+}
+
+#[test]
+fn cell_list_is_bit_equal_to_twin() {
+    let Some(ctx) = device() else { return };
+    // 3 replicas × 676 cells: 8 scan blocks.
+    let s = driven(40.0, 0.5, 0.8, false, &["run.replicas=3"]);
+    let mut e = engine(&ctx, &s);
+    assert!(e.params().blocks > 1);
+    let cells = [
+        Kernel::Bin,
+        Kernel::ScanBlocks,
+        Kernel::ScanTop,
+        Kernel::Scatter,
+        Kernel::Sort,
+    ];
+    for _ in 0..2 {
+        e.run_kernels(&cells, s.gpu.dt);
+        let cpu = twin::cell_list(e.params(), &e.read_grains());
+        assert_eq!(e.read_cells(), cpu);
+        // Move the grains and rebuild: the counts must have returned to zero.
+        e.run_kernels(&[Kernel::Finish], 0.3);
+    }
+}
+
+#[test]
+fn contact_search_and_resolution_match_twin() {
+    let Some(ctx) = device() else { return };
+    // Dense and inelastic with intruders, and elastic; long steps so that
+    // many grains have contacts, some several.
+    for (s, h) in [
+        (driven(14.0, 0.8, 0.5, true, &["run.replicas=2"]), 0.02),
+        (elastic(12.0, 0.6, &[]), 0.05),
+    ] {
+        let mut e = engine(&ctx, &s);
+        let cfg = config(&e, &s);
+        // Melt the initial lattice first.
+        let mut ts: Vec<casimir::observe::Tally> = (0..s.replicas)
+            .map(|_| casimir::observe::Tally::start(s.intruders.len(), 0.0))
+            .collect();
+        e.advance(1.0, &mut ts).unwrap();
+        let state = e.read_grains();
+        e.clear_accumulators();
+        e.run_kernels(
+            &[
+                Kernel::Bin,
+                Kernel::ScanBlocks,
+                Kernel::ScanTop,
+                Kernel::Scatter,
+                Kernel::Sort,
+                Kernel::SearchX,
+            ],
+            h,
+        );
+        let cells = e.read_cells();
+        let su = e.step_uniform(h);
+        let (traj, mut tloc) = twin::start_trajectories(&state);
+        let early = twin::search(
+            e.params(),
+            &su,
+            e.walls(),
+            &cfg,
+            &cells,
+            &state,
+            &traj,
+            &tloc,
+        );
+        let gpu_early = e.read_earliest();
+        let mut found = 0;
+        for (a, b) in gpu_early.iter().zip(&early) {
+            assert_eq!(a[1], b[1], "partner");
+            let (ta, tb) = (f32::from_bits(a[0]), f32::from_bits(b[0]));
+            assert!((ta - tb).abs() <= 1e-5, "time {ta} vs {tb}");
+            found += (b[1] != twin::NO_PARTNER) as usize;
+        }
+        assert!(found > 10, "the test sees contacts ({found})");
+        e.run_kernels(&[Kernel::ResolveXy], h);
+        let mut acc = Accumulators::new(s.replicas as usize, e.quantities());
+        let out = twin::resolve(
+            e.params(),
+            e.walls(),
+            &cfg,
+            &traj,
+            &mut tloc,
+            &gpu_early,
+            &mut acc,
+        );
+        assert_close(&e.read_trajectories(true), &out, 1e-5, "trajectories");
+        for (a, b) in e.read_local_times().iter().zip(&tloc) {
+            assert!((a - b).abs() <= 1e-6);
+        }
+        assert_acc_close(&e.read_accumulators(), &acc.values, e.quantities());
+    }
+}
+
+#[test]
+fn whole_steps_match_twin() {
+    let Some(ctx) = device() else { return };
+    let s = driven(16.0, 0.6, 0.7, true, &["run.replicas=2"]);
+    let mut e = engine(&ctx, &s);
+    let cfg = config(&e, &s);
+    let mut cpu = e.read_grains();
+    let dt = s.gpu.dt;
+    let su = e.step_uniform(dt);
+    let steps = 10u64;
+    let mut acc = Accumulators::new(2, e.quantities());
+    let mut tallies: Vec<casimir::observe::Tally> = (0..2)
+        .map(|_| casimir::observe::Tally::start(2, 0.0))
+        .collect();
+    e.advance(steps as f64 * dt, &mut tallies).unwrap();
+    for k in 0..steps {
+        twin::step(
+            e.params(),
+            &su,
+            e.walls(),
+            &cfg,
+            true,
+            casimir::engine::gpu::CONTACT_ROUNDS,
+            k,
+            &mut cpu,
+            &mut acc,
+            k + 1 == steps,
+        );
+    }
+    assert_close(&e.read_grains(), &cpu, 1e-4, "after 10 steps");
+    let fixed = |v: i128| v as f64 / FIXED_SCALE;
+    assert_eq!(tallies[0].kicks as i128, acc.values[Q_KICKS]);
+    assert!((tallies[1].kinetic_end - fixed(acc.values[e.quantities() + Q_KE_END])).abs() < 1e-3);
+}
