@@ -6,7 +6,7 @@ use crate::engine::event::EventEngine;
 use crate::engine::{Engine, EventCounts};
 use crate::error::{Error, Result};
 use crate::observe::Tally;
-use crate::scene::{self, Override, Scene};
+use crate::scene::{self, Scene};
 use clap::Args;
 use std::time::Instant;
 
@@ -19,9 +19,12 @@ pub struct BenchArgs {
     /// Scene (default: the elastic-disks preset).
     #[command(flatten)]
     scene: SceneSource,
-    /// Grain–grain collisions to time.
+    /// Grain–grain collisions to time (event engine).
     #[arg(long, default_value_t = 5_000_000)]
     collisions: u64,
+    /// Steps to time (GPU engine).
+    #[arg(long, default_value_t = 200)]
+    steps: u64,
     /// Also measure N = 10³ … 10⁶ grains at the scene's density.
     #[arg(long)]
     scaling: bool,
@@ -97,40 +100,70 @@ fn print_result(label: &str, r: &BenchResult) {
     );
 }
 
+fn print_gpu(label: &str, r: &crate::engine::gpu::bench::GpuBenchResult) {
+    println!(
+        "{label:<16} N = {:>8} × {} replicas  {:>6.3e} grain-steps/s  {:>6.3e} collisions/s  ({} steps in {:.2} s)",
+        r.grains,
+        r.replicas,
+        r.grain_steps_per_second(),
+        r.collisions_per_second(),
+        r.steps,
+        r.seconds
+    );
+}
+
 /// Runs the benchmark.
 pub fn run(a: &BenchArgs) -> Result<()> {
-    if a.engine != "event" {
-        return Err(Error::input(
-            "--engine",
-            format!("must be \"event\" in this build, got \"{}\"", a.engine),
-        ));
-    }
-    let (scene, name) = if a.scene.file.is_none() && a.scene.preset.is_none() {
-        let overrides = a
-            .scene
-            .set
-            .iter()
-            .map(|s| s.parse::<Override>())
-            .collect::<Result<Vec<_>>>()?;
-        (
-            scene::preset("elastic-disks", &overrides)?,
-            "elastic-disks".to_string(),
-        )
-    } else {
-        a.scene.load()?
+    let gpu = match a.engine.as_str() {
+        "event" => false,
+        "gpu" => true,
+        other => {
+            return Err(Error::input(
+                "--engine",
+                format!("must be \"event\" or \"gpu\", got \"{other}\""),
+            ));
+        }
     };
-    println!(
-        "event engine, one core; {} ({} grains, n = {:.3} d⁻²)",
-        name, scene.grains, scene.density
-    );
-    let r = bench_event(&scene, a.collisions)?;
-    print_result(&name, &r);
+    let mut sets = a.scene.set.clone();
+    if gpu {
+        sets.insert(0, "run.engine=gpu".into());
+    }
+    let source = SceneSource {
+        file: a.scene.file.clone(),
+        preset: a
+            .scene
+            .preset
+            .clone()
+            .or_else(|| a.scene.file.is_none().then(|| "elastic-disks".to_string())),
+        set: sets,
+    };
+    let (scene, name) = source.load()?;
+    if gpu {
+        let r = crate::engine::gpu::bench(&scene, a.steps)?;
+        println!(
+            "GPU engine on {}; {} (dt = {} t0)",
+            r.adapter,
+            name,
+            scene.gpu.dt / scene.units.time
+        );
+        print_gpu(&name, &r);
+    } else {
+        println!(
+            "event engine, one core; {} ({} grains, n = {:.3} d⁻²)",
+            name, scene.grains, scene.density
+        );
+        print_result(&name, &bench_event(&scene, a.collisions)?);
+    }
     if a.scaling {
         for n in [1_000usize, 10_000, 100_000, 1_000_000] {
             let side = (n as f64 / scene.density).sqrt();
             let s = scaled(&scene, side)?;
-            let r = bench_event(&s, a.collisions.max(5 * n as u64))?;
-            print_result(&format!("scaling N={n}"), &r);
+            let label = format!("scaling N={n}");
+            if gpu {
+                print_gpu(&label, &crate::engine::gpu::bench(&s, a.steps)?);
+            } else {
+                print_result(&label, &bench_event(&s, a.collisions.max(5 * n as u64))?);
+            }
         }
     }
     Ok(())

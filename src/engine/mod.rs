@@ -44,6 +44,10 @@ pub struct ReplicaState {
     pub next_kick: Vec<f64>,
     /// Steps taken (GPU engine's random-stream counter).
     pub step: u64,
+    /// Each grain's random-stream id (event engine, which reorders grains
+    /// in memory by cell; empty elsewhere).
+    #[serde(default)]
+    pub stream_ids: Vec<u32>,
 }
 
 /// A serialisable snapshot of an engine, taken at a synchronised time.

@@ -93,6 +93,10 @@ pub struct EventEngine {
     /// touches one cache line per neighbour.
     g: Vec<Grain>,
     kick_count: Vec<u64>,
+    /// Each grain's random-stream id: its index in the initial state. Grains
+    /// are reordered in memory by cell (see `sort_by_cell`); the id keeps
+    /// their kicks the same.
+    stream_id: Vec<u32>,
     next_kick: Vec<f64>,
     events: Vec<Event>,
     queue: EventQueue,
@@ -138,6 +142,7 @@ impl EventEngine {
                 })
                 .collect(),
             kick_count: vec![0; n],
+            stream_id: (0..n as u32).collect(),
             next_kick: vec![f64::INFINITY; n],
             events: vec![
                 Event {
@@ -156,23 +161,55 @@ impl EventEngine {
         };
         if let Some(b) = e.bath {
             for i in 0..n {
-                e.next_kick[i] = bath::kick(&e.streams, i as u32, 0, b.tau, 0.0).wait;
+                e.next_kick[i] = bath::kick(&e.streams, e.stream_id[i], 0, b.tau, 0.0).wait;
             }
         }
         e.rebuild();
         Ok(e)
     }
 
+    /// Reorders the grains in memory by cell (row-major), so that the
+    /// neighbours a prediction scans sit close together in memory. Random
+    /// initial positions, and later diffusion, would otherwise make every
+    /// neighbour a cache miss: at N = 10⁶ that tripled the cost of a
+    /// collision. Grains must be synchronised; events are rebuilt after.
+    fn sort_by_cell(&mut self) {
+        let key: Vec<u32> = self
+            .g
+            .iter()
+            .map(|g| self.cells.cell_at(g.pos.x, g.pos.y) as u32)
+            .collect();
+        let mut order: Vec<u32> = (0..self.g.len() as u32).collect();
+        order.sort_by_key(|&i| (key[i as usize], self.stream_id[i as usize]));
+        permute(&mut self.g, &order);
+        permute(&mut self.kick_count, &order);
+        permute(&mut self.next_kick, &order);
+        permute(&mut self.stream_id, &order);
+    }
+
     /// Rebuilds cells, kinetic energy and every grain's event from the
     /// synchronised state (all grains at time `t`).
     fn rebuild(&mut self) {
+        self.sort_by_cell();
         self.cells.clear();
         for i in 0..self.g.len() {
             let c = self.cells.cell_at(self.g[i].pos.x, self.g[i].pos.y);
             self.cells.insert(i, c);
         }
         self.recount();
+        // Predict with the calendar as it was, then size its buckets from
+        // the predicted events and file them again.
+        self.queue.reset(self.t, f64::NAN);
         self.predict_all();
+        let (sum, count) = self
+            .events
+            .iter()
+            .filter(|e| e.t.is_finite())
+            .fold((0.0, 0usize), |(s, c), e| (s + (e.t - self.t), c + 1));
+        self.queue.reset(self.t, sum / count.max(1) as f64);
+        for (i, e) in self.events.iter().enumerate() {
+            self.queue.update(i, e.t);
+        }
     }
 
     /// Recomputes kinetic energy and momentum from the velocities (the
@@ -244,7 +281,7 @@ impl EventEngine {
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         let n = self.g.capacity();
-        n * (size_of::<Grain>() + size_of::<f64>() + size_of::<u64>())
+        n * (size_of::<Grain>() + size_of::<f64>() + size_of::<u64>() + size_of::<u32>())
             + self.events.capacity() * size_of::<Event>()
             + self.queue.memory_bytes()
             + self.cells.memory_bytes()
@@ -359,7 +396,8 @@ impl EventEngine {
                 let b = self.bath.expect("kicks are only scheduled with a bath");
                 self.drift(i, te);
                 let k = self.kick_count[i];
-                let dp = bath::kick(&self.streams, i as u32, k, b.tau, b.kick_variance()).dp;
+                let id = self.stream_id[i];
+                let dp = bath::kick(&self.streams, id, k, b.tau, b.kick_variance()).dp;
                 let v = self.g[i].vel;
                 let de = v.dot(dp) + 0.5 * dp.norm2();
                 self.g[i].vel = v + dp;
@@ -369,8 +407,7 @@ impl EventEngine {
                 tally.kicks += 1;
                 self.counts.kicks += 1;
                 self.kick_count[i] = k + 1;
-                self.next_kick[i] =
-                    te + bath::kick(&self.streams, i as u32, k + 1, b.tau, 0.0).wait;
+                self.next_kick[i] = te + bath::kick(&self.streams, id, k + 1, b.tau, 0.0).wait;
                 self.g[i].count = self.g[i].count.wrapping_add(1);
                 self.predict::<BATH, WALLS>(i);
             }
@@ -465,6 +502,11 @@ impl EventEngine {
     }
 }
 
+/// Reorders `v` so that its k-th element is the old `v[order[k]]`.
+fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+    *v = order.iter().map(|&i| v[i as usize]).collect();
+}
+
 impl Engine for EventEngine {
     fn name(&self) -> &'static str {
         "event"
@@ -516,6 +558,7 @@ impl Engine for EventEngine {
                 positions: self.g.iter().map(|g| g.pos).collect(),
                 velocities: self.velocities(),
                 kick_counts: self.kick_count.clone(),
+                stream_ids: self.stream_id.clone(),
                 next_kick: self.next_kick.clone(),
                 step: 0,
             }],
@@ -529,6 +572,7 @@ impl Engine for EventEngine {
             && s.replicas[0].positions.len() == n
             && s.replicas[0].velocities.len() == n
             && s.replicas[0].kick_counts.len() == n
+            && s.replicas[0].stream_ids.len() == n
             && s.replicas[0].next_kick.len() == n;
         if !ok {
             return Err(Error::input(
@@ -547,6 +591,7 @@ impl Engine for EventEngine {
             };
         }
         self.kick_count.clone_from(&r.kick_counts);
+        self.stream_id.clone_from(&r.stream_ids);
         self.next_kick.clone_from(&r.next_kick);
         self.counts = s.counts;
         self.rebuild();

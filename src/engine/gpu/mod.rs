@@ -898,6 +898,7 @@ impl Engine for GpuEngine {
                     .collect(),
                 kick_counts: Vec::new(),
                 next_kick: Vec::new(),
+                stream_ids: Vec::new(),
                 step: self.step,
             })
             .collect();
