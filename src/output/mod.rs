@@ -1,5 +1,6 @@
 //! Output of a run: `summary.json`, `force.csv` (one row per window),
-//! `force_histogram.csv`, the resolved `scene.toml`, and figures.
+//! `force_histogram.csv`, the resolved `scene.toml`, and figures
+//! (`force_histogram.svg`, `force_series.svg`) when there are force windows.
 
 pub mod figure;
 pub mod summary;
@@ -38,7 +39,54 @@ pub fn write_run(dir: &Path, scene: &Scene, out: &RunOutcome, summary: &Summary)
     io(&p, std::fs::write(&p, json + "\n"))?;
     write_force_csv(&dir.join("force.csv"), scene, out)?;
     write_histogram_csv(&dir.join("force_histogram.csv"), out)?;
+    write_force_figures(dir, out)?;
     Ok(())
+}
+
+/// The F12 histogram as a step line, and F12 against time, with the mean.
+fn write_force_figures(dir: &Path, out: &RunOutcome) -> Result<()> {
+    let samples = out.recorder.force_samples();
+    if samples.len() < 2 {
+        return Ok(());
+    }
+    let bins = histogram::histogram(&samples, histogram::default_bins(samples.len()));
+    let steps: Vec<(f64, f64)> = bins
+        .iter()
+        .flat_map(|b| [(b.low, b.density), (b.high, b.density)])
+        .collect();
+    figure::line_plot(
+        &dir.join("force_histogram.svg"),
+        &format!("F12 over {} windows", samples.len()),
+        "F12 (e0/d)",
+        "probability density (d/e0)",
+        &[figure::Series::new("F12", steps)],
+        false,
+        false,
+    )?;
+    let series: Vec<(f64, f64)> = out
+        .recorder
+        .windows
+        .iter()
+        .filter(|w| w.replica == 0 && w.force_x.is_finite())
+        .map(|w| (w.t_end, w.force_x))
+        .collect();
+    let mean = samples.iter().sum::<f64>() / samples.len() as f64;
+    let (t0, t1) = (
+        series.first().map_or(0.0, |p| p.0),
+        series.last().map_or(1.0, |p| p.0),
+    );
+    figure::line_plot(
+        &dir.join("force_series.svg"),
+        "F12 per window (replica 0)",
+        "t (t0)",
+        "F12 (e0/d)",
+        &[
+            figure::Series::new("F12", series),
+            figure::Series::new(format!("mean {mean:+.4}"), vec![(t0, mean), (t1, mean)]),
+        ],
+        false,
+        false,
+    )
 }
 
 fn csv_err(path: &Path, e: csv::Error) -> Error {
