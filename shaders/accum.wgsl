@@ -16,14 +16,20 @@ const Q_GUARDED: u32 = 5u;
 const Q_VIRIAL: u32 = 6u;
 const Q_INJECTED: u32 = 7u;
 const Q_DISSIPATED: u32 = 8u;
-const Q_MOMENTUM: u32 = 9u;
-const Q_MAX: u32 = 25u;
+// Σ over steps of |P_end|²·h/N, P the replica's total momentum (fixed point).
+const Q_P2_INTEGRAL: u32 = 9u;
+// Scratch: Σv of the step's grains (fixed point), cleared by the momentum
+// kernel at the end of each step.
+const Q_PX: u32 = 10u;
+const Q_PY: u32 = 11u;
+const Q_MOMENTUM: u32 = 12u;
+const Q_MAX: u32 = Q_MOMENTUM + 2u * MAX_INTRUDERS;
 
-// Quantities of this scene: 9 + 2 × intruders.
-override QUANTITIES: u32 = 9u;
+// Quantities of this scene: 12 + 2 × intruders.
+override QUANTITIES: u32 = 12u;
 
 @group(0) @binding(12) var<storage, read_write> acc: array<atomic<u32>>;
-var<workgroup> wacc: array<atomic<u32>, 75>;
+var<workgroup> wacc: array<atomic<u32>, 3u * Q_MAX>;
 
 // round(x·2³²) as a two's-complement 64-bit integer (lo, hi); |x| < 2³¹.
 // The scaling is exact; the split of |y| is exact because y mod 2³² only

@@ -2,10 +2,13 @@
 // grain goes to the end of its line, x = p + v h, wrapped into the box;
 // ½v²·h is added to ∫E dt (the rectangle rule with the end-of-step energy)
 // and, after the last step of an interval (LAST), ½v² to the end energy.
+// Where the scene can change the total momentum (MOMENTUM: a bath or
+// intruders), v is added to the step's Σv scratch for the momentum kernel.
 // Grains faster than skin/dt are counted (the host refuses the interval),
 // and the first invocation advances the step counter.
 
 override LAST: bool = false;
+override MOMENTUM: bool = false;
 
 @group(0) @binding(1) var<uniform> stepu: StepUniform;
 @group(0) @binding(2) var<storage, read_write> clock: Clock;
@@ -30,6 +33,10 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         acc_fixed(Q_KE_INTEGRAL, ke * h);
         if (LAST) {
             acc_fixed(Q_KE_END, ke);
+        }
+        if (MOMENTUM) {
+            acc_fixed(Q_PX, v.x);
+            acc_fixed(Q_PY, v.y);
         }
         if (length(v) * params.dt > params.skin) {
             atomicAdd(&clock.too_fast, 1u);

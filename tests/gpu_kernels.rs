@@ -101,6 +101,7 @@ fn config(e: &casimir::engine::gpu::GpuEngine, s: &casimir::scene::Scene) -> Twi
         intruders: s.intruders.len(),
         elastic: s.restitution >= 1.0,
         white: s.gpu.bath_mode == casimir::scene::BathMode::White,
+        momentum: s.bath.is_some() || !s.intruders.is_empty(),
     }
 }
 
@@ -165,7 +166,7 @@ fn kick_matches_twin_in_both_bath_modes() {
             e.run_kernels(&cells, s.gpu.dt);
             twin::kick(e.params(), &su, &cfg, step, &mut cpu, &mut acc);
             let traj = cpu.clone();
-            twin::finish(e.params(), &su, &mut cpu, &traj, &mut acc, false);
+            twin::finish(e.params(), &su, &cfg, &mut cpu, &traj, &mut acc, false);
         }
         let gpu = e.read_grains();
         assert_close(&gpu, &cpu, 1e-5, mode);
@@ -300,4 +301,89 @@ fn whole_steps_match_twin() {
     let fixed = |v: i128| v as f64 / FIXED_SCALE;
     assert_eq!(tallies[0].kicks as i128, acc.values[Q_KICKS]);
     assert!((tallies[1].kinetic_end - fixed(acc.values[e.quantities() + Q_KE_END])).abs() < 1e-3);
+    // ∫|P|² dt: the twin's trajectories agree to rounding, so |P| does to
+    // ~10⁻⁵ of the rms kick sum; 10⁻³ relative.
+    for (r, t) in tallies.iter().enumerate() {
+        let cpu = fixed(acc.values[r * e.quantities() + Q_P2_INTEGRAL]) * s.grains as f64;
+        assert!(cpu > 0.0);
+        assert!(
+            (t.momentum2_time_integral / cpu - 1.0).abs() < 1e-3,
+            "replica {r}: gpu {} cpu {cpu}",
+            t.momentum2_time_integral
+        );
+    }
+}
+
+#[test]
+fn momentum_kernel_matches_twin() {
+    let Some(ctx) = device() else { return };
+    // Three replicas given drifts of both signs and magnitudes from 10⁻² to
+    // 10³ per grain (|P| up to 6·10⁴, so the scratch sums carry across
+    // words); a step without contacts, then the momentum kernel.
+    let s = driven(12.0, 0.4, 0.8, false, &["run.replicas=3"]);
+    let mut e = engine(&ctx, &s);
+    let cfg = config(&e, &s);
+    assert!(cfg.momentum);
+    let n = s.grains;
+    let drift = [[0.3f32, -0.7], [-1000.0, 250.5], [0.02, -0.05]];
+    let mut cpu = e.read_grains();
+    for (g, x) in cpu.iter_mut().enumerate() {
+        x[2] += drift[g / n][0];
+        x[3] += drift[g / n][1];
+    }
+    e.write_raw(&cpu);
+    let h = s.gpu.dt;
+    let su = e.step_uniform(h);
+    let q = e.quantities();
+    let mut acc = Accumulators::new(3, q);
+    e.clear_accumulators();
+    e.run_kernels(
+        &[
+            Kernel::Bin,
+            Kernel::ScanBlocks,
+            Kernel::ScanTop,
+            Kernel::Scatter,
+            Kernel::Sort,
+            Kernel::Finish,
+        ],
+        h,
+    );
+    let traj = cpu.clone();
+    twin::finish(e.params(), &su, &cfg, &mut cpu, &traj, &mut acc, false);
+    let gpu = e.read_accumulators();
+    // The Σv scratch is an integer sum of exact terms: bit-equal.
+    for r in 0..3 {
+        for slot in [Q_PX, Q_PY] {
+            assert_eq!(gpu[r * q + slot], acc.values[r * q + slot], "replica {r}");
+        }
+    }
+    assert_acc_close(&gpu, &acc.values, q);
+    e.run_kernels(&[Kernel::Momentum], h);
+    twin::momentum(e.params(), &su, &mut acc);
+    let gpu = e.read_accumulators();
+    let fixed = |v: i128| v as f64 / FIXED_SCALE;
+    for r in 0..3 {
+        assert_eq!(gpu[r * q + Q_PX], 0, "scratch cleared");
+        assert_eq!(gpu[r * q + Q_PY], 0, "scratch cleared");
+        // The square may be fused on the GPU and its division is within
+        // 2.5 ulp: a few 10⁻⁷ relative (the smallest term, ~10⁻⁴, is
+        // quantised to 10⁻⁶ of itself).
+        let (a, b) = (
+            fixed(gpu[r * q + Q_P2_INTEGRAL]),
+            fixed(acc.values[r * q + Q_P2_INTEGRAL]),
+        );
+        assert!((a / b - 1.0).abs() < 2e-6, "replica {r}: gpu {a} cpu {b}");
+        // And |P|²·h/N from the grains in f64.
+        let (px, py) = cpu[r * n..(r + 1) * n]
+            .iter()
+            .fold((0.0f64, 0.0f64), |(x, y), g| {
+                (x + g[2] as f64, y + g[3] as f64)
+            });
+        let exact = (px * px + py * py) * h / n as f64;
+        assert!(
+            (a / exact - 1.0).abs() < 1e-5,
+            "replica {r}: {a} vs {exact}"
+        );
+    }
+    assert_acc_close(&gpu, &acc.values, q);
 }

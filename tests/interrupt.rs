@@ -25,7 +25,10 @@ fn interrupted_run_writes_partial_results_marked_incomplete() {
     let start = Instant::now();
     let status = child.wait().unwrap();
     assert!(status.success(), "exit {status:?}");
-    assert!(start.elapsed() < Duration::from_secs(20), "did not stop promptly");
+    assert!(
+        start.elapsed() < Duration::from_secs(20),
+        "did not stop promptly"
+    );
     let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["complete"], false);

@@ -306,10 +306,10 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
-        for i in 0..n {
+        for (i, slot) in times.iter_mut().enumerate() {
             let t = 3.0 * rnd();
             q.update(i, t);
-            times[i] = t;
+            *slot = t;
         }
         let mut now = 0.0;
         for step in 0..50_000 {

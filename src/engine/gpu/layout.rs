@@ -33,9 +33,19 @@ pub const Q_VIRIAL: usize = 6;
 pub const Q_INJECTED: usize = 7;
 /// Accumulated quantity: energy dissipated in contacts (fixed point).
 pub const Q_DISSIPATED: usize = 8;
+/// Accumulated quantity: Σ over steps of |P|²·h/N, P the total grain
+/// momentum at the end of the step (fixed point; the host multiplies by N).
+/// Each step's term is at most 2E·h (|P|² ≤ 2N·E), inside the fixed-point
+/// range while E·h < 2³⁰.
+pub const Q_P2_INTEGRAL: usize = 9;
+/// Scratch: Σ vx of the step's grains (fixed point), cleared by the
+/// momentum kernel after each step.
+pub const Q_PX: usize = 10;
+/// Scratch: Σ vy of the step's grains (fixed point), as [`Q_PX`].
+pub const Q_PY: usize = 11;
 /// First slot of the intruder momenta: slot `Q_MOMENTUM + 2k + c` holds
 /// component c of the momentum received by intruder k (fixed point).
-pub const Q_MOMENTUM: usize = 9;
+pub const Q_MOMENTUM: usize = 12;
 /// Words per accumulator: a 96-bit two's-complement integer, least
 /// significant word first.
 pub const ACC_WORDS: usize = 3;

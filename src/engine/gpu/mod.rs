@@ -10,7 +10,10 @@
 //! 3. [`JACOBI_PASSES`] passes of swept contact detection and resolution
 //!    with the exact inelastic rule against grains and intruders;
 //! 4. streaming with the final velocities plus the contact-time corrections,
-//!    and the per-step observables.
+//!    and the per-step observables;
+//! 5. the squared total momentum of each replica (one invocation per
+//!    replica), only when the scene has a bath or intruders: without both
+//!    the total momentum keeps its initial value, zero.
 //!
 //! Observables are 96-bit fixed-point integer sums (see shaders/accum.wgsl),
 //! cleared at the start of each [`Engine::advance`] and read back once at its
@@ -31,7 +34,9 @@
 //! - pairs that overlap (from the Jacobi scheme or rounding) and approach
 //!   collide at once; overlapping pairs that recede are left to separate;
 //! - ∫E dt is the sum over steps of the end-of-step kinetic energy times h
-//!   (the rectangle rule: kicks and contacts move energy within a step);
+//!   (the rectangle rule: kicks and contacts move energy within a step), and
+//!   ∫|P|² dt likewise of the end-of-step |P|² (P from the exact fixed-point
+//!   Σv, squared in f32); a scene without bath and intruders reports 0;
 //! - Poisson mode: at most one kick per grain per step, with probability
 //!   1 − exp(−h/τ) (the 24-bit uniform quantises it to 6·10⁻⁸), so the
 //!   injected power is Γ τ (1 − e^{−h/τ})/h ≈ Γ (1 − h/2τ);
@@ -170,6 +175,7 @@ pub struct GpuEngine {
     replicas: u32,
     intruders: usize,
     quantities: usize,
+    momentum: bool,
     dt: f64,
     bath: Option<crate::scene::Bath>,
     bath_mode: BathMode,
@@ -330,6 +336,7 @@ impl GpuEngine {
         }
         let intruders = scene.intruders.len();
         let quantities = layout::quantities(intruders);
+        let momentum = scene.bath.is_some() || intruders > 0;
 
         let mut grains: Vec<Grain> = Vec::with_capacity((n * k) as usize);
         let mut kin = Vec::with_capacity(k as usize);
@@ -396,6 +403,7 @@ impl GpuEngine {
             intruders: intruders as u32,
             elastic: scene.restitution >= 1.0,
             white: scene.gpu.bath_mode == BathMode::White,
+            momentum,
         };
         let mut kernels = HashMap::new();
         for kernel in Kernel::ALL {
@@ -426,6 +434,7 @@ impl GpuEngine {
             replicas: k,
             intruders,
             quantities,
+            momentum,
             dt: scene.gpu.dt,
             bath: scene.bath,
             bath_mode: scene.gpu.bath_mode,
@@ -483,6 +492,8 @@ impl GpuEngine {
             pipelines::grain_dispatch(self.grains, self.replicas)
         } else if kernel == Kernel::ScanTop {
             (1, 1)
+        } else if kernel == Kernel::Momentum {
+            (self.replicas.div_ceil(GRAIN_WG), 1)
         } else if kernel == Kernel::PhiloxTest {
             (self.grains.div_ceil(GRAIN_WG), 1)
         } else {
@@ -493,7 +504,7 @@ impl GpuEngine {
 
     /// The kernels of one step, in order.
     fn step_kernels(&self, last: bool) -> Vec<Kernel> {
-        let mut ks = Vec::with_capacity(10);
+        let mut ks = Vec::with_capacity(16);
         if self.bath.is_some() {
             ks.push(Kernel::Kick);
         }
@@ -516,6 +527,9 @@ impl GpuEngine {
         } else {
             Kernel::Finish
         });
+        if self.momentum {
+            ks.push(Kernel::Momentum);
+        }
         ks
     }
 
@@ -835,6 +849,7 @@ impl Engine for GpuEngine {
             let a = &acc[r * q..(r + 1) * q];
             tally.duration += until - self.time;
             tally.kinetic_time_integral += fixed(a[Q_KE_INTEGRAL]);
+            tally.momentum2_time_integral += fixed(a[Q_P2_INTEGRAL]) * self.grains as f64;
             tally.kinetic_end = fixed(a[Q_KE_END]);
             tally.collisions += a[Q_COLLISIONS] as u64;
             tally.intruder_collisions += a[Q_WALL_HITS] as u64;

@@ -36,6 +36,8 @@ pub enum Kernel {
     Finish,
     /// [`Kernel::Finish`] that also sums the end-of-interval energy.
     FinishLast,
+    /// |P|²·h per replica from the step's Σv (shaders/momentum.wgsl).
+    Momentum,
     /// Test kernel: Philox words (shaders/philox_test.wgsl).
     PhiloxTest,
     /// Test kernel: accumulation (shaders/accum_test.wgsl).
@@ -81,7 +83,7 @@ const CONTACTS: &str = include_str!("../../../shaders/contacts.wgsl");
 
 impl Kernel {
     /// Every kernel, in a fixed order.
-    pub const ALL: [Kernel; 14] = [
+    pub const ALL: [Kernel; 15] = [
         Kernel::Kick,
         Kernel::Bin,
         Kernel::ScanBlocks,
@@ -94,6 +96,7 @@ impl Kernel {
         Kernel::ResolveYx,
         Kernel::Finish,
         Kernel::FinishLast,
+        Kernel::Momentum,
         Kernel::PhiloxTest,
         Kernel::AccumTest,
     ];
@@ -122,6 +125,10 @@ impl Kernel {
             Finish | FinishLast => (
                 &[COMMON, ACCUM],
                 include_str!("../../../shaders/finish.wgsl"),
+            ),
+            Momentum => (
+                &[COMMON, ACCUM],
+                include_str!("../../../shaders/momentum.wgsl"),
             ),
             PhiloxTest => (
                 &[COMMON, PHILOX],
@@ -164,23 +171,24 @@ impl Kernel {
             ],
             ResolveXy | ResolveYx => &[PARAMS, WALLS, TRAJ, TRAJ_OUT, TLOC, EARLIEST, ACC],
             Finish | FinishLast => &[PARAMS, STEP, CLOCK, STATE, TRAJ, ACC],
+            Momentum => &[PARAMS, STEP, ACC],
             PhiloxTest => &[PARAMS, STATE],
             AccumTest => &[PARAMS, STATE, ACC],
         }
     }
 
-    /// Whether the kernel runs one invocation per grain (else per cell, or
-    /// a single workgroup).
+    /// Whether the kernel runs one invocation per grain (else per cell, per
+    /// replica, or a single workgroup).
     pub fn per_grain(self) -> bool {
         use Kernel::*;
-        !matches!(self, ScanBlocks | ScanTop | Sort | PhiloxTest)
+        !matches!(self, ScanBlocks | ScanTop | Sort | Momentum | PhiloxTest)
     }
 }
 
 /// What the override constants are set from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Specialisation {
-    /// Accumulated quantities (9 + 2 × intruders).
+    /// Accumulated quantities (12 + 2 × intruders).
     pub quantities: u32,
     /// Intruders.
     pub intruders: u32,
@@ -188,6 +196,9 @@ pub struct Specialisation {
     pub elastic: bool,
     /// White-noise bath (else Poisson).
     pub white: bool,
+    /// The total momentum can change (a bath or intruders), so the finish
+    /// kernel sums Σv for [`Kernel::Momentum`].
+    pub momentum: bool,
 }
 
 impl Specialisation {
@@ -206,9 +217,12 @@ impl Specialisation {
                 ("INTRUDERS", self.intruders as f64),
                 ("ELASTIC", self.elastic as u32 as f64),
             ],
-            Finish => vec![q, ("LAST", 0.0)],
-            FinishLast => vec![q, ("LAST", 1.0)],
-            AccumTest => vec![q],
+            Finish | FinishLast => vec![
+                q,
+                ("LAST", (kernel == FinishLast) as u32 as f64),
+                ("MOMENTUM", self.momentum as u32 as f64),
+            ],
+            Momentum | AccumTest => vec![q],
             _ => Vec::new(),
         }
     }

@@ -82,6 +82,8 @@ pub struct TwinConfig {
     pub elastic: bool,
     /// White-noise bath.
     pub white: bool,
+    /// The total momentum can change (a bath or intruders).
+    pub momentum: bool,
 }
 
 /// shaders/kick.wgsl for every grain at step `step`.
@@ -335,6 +337,7 @@ pub fn resolve(
 pub fn finish(
     p: &Params,
     su: &StepUniform,
+    cfg: &TwinConfig,
     state: &mut [Grain],
     traj: &[Grain],
     acc: &mut Accumulators,
@@ -361,6 +364,10 @@ pub fn finish(
         if last {
             acc.fixed(r, Q_KE_END, ke);
         }
+        if cfg.momentum {
+            acc.fixed(r, Q_PX, v[0]);
+            acc.fixed(r, Q_PY, v[1]);
+        }
         if dot(v, v).sqrt() * p.dt > p.skin {
             too_fast += 1;
         }
@@ -368,8 +375,37 @@ pub fn finish(
     too_fast
 }
 
+/// A u32 as f32 with one rounding, as shaders/momentum.wgsl.
+fn u32_to_f32(w: u32) -> f32 {
+    (w >> 16) as f32 * 65536.0 + (w & 0xFFFF) as f32
+}
+
+/// A fixed-point accumulator as f32, as shaders/momentum.wgsl
+/// `fixed_to_f32`: the magnitude's three words, scaled, then the sign.
+pub fn fixed_to_f32(v: i128) -> f32 {
+    let m = v.unsigned_abs();
+    let w = [m as u32, (m >> 32) as u32, (m >> 64) as u32];
+    let x = (u32_to_f32(w[2]) * 4_294_967_296.0 + u32_to_f32(w[1]))
+        + u32_to_f32(w[0]) * (1.0 / 4_294_967_296.0);
+    if v < 0 { -x } else { x }
+}
+
+/// shaders/momentum.wgsl: each replica's |P|²·h/N from the step's Σv
+/// scratch into [`Q_P2_INTEGRAL`], and the scratch cleared.
+pub fn momentum(p: &Params, su: &StepUniform, acc: &mut Accumulators) {
+    let q = acc.quantities;
+    for r in 0..p.replicas as usize {
+        let px = fixed_to_f32(acc.values[r * q + Q_PX]);
+        let py = fixed_to_f32(acc.values[r * q + Q_PY]);
+        let p2 = px * px + py * py;
+        acc.fixed(r, Q_P2_INTEGRAL, p2 * su.h / p.grains as f32);
+        acc.values[r * q + Q_PX] = 0;
+        acc.values[r * q + Q_PY] = 0;
+    }
+}
+
 /// One whole step of the engine on the CPU (kick if `bath`, cell list,
-/// `rounds` contact rounds, finish).
+/// `rounds` contact rounds, finish, and the momentum if `cfg.momentum`).
 #[allow(clippy::too_many_arguments)]
 pub fn step(
     p: &Params,
@@ -392,5 +428,9 @@ pub fn step(
         let e = search(p, su, walls, cfg, &cells, state, &traj, &tloc);
         traj = resolve(p, walls, cfg, &traj, &mut tloc, &e, acc);
     }
-    finish(p, su, state, &traj, acc, last)
+    let too_fast = finish(p, su, cfg, state, &traj, acc, last);
+    if cfg.momentum {
+        momentum(p, su, acc);
+    }
+    too_fast
 }
