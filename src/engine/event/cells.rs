@@ -23,6 +23,14 @@ pub struct WallImage {
     pub shift: Vec2,
 }
 
+/// A grain's place in the member lists.
+#[derive(Debug, Clone, Copy)]
+struct Link {
+    next: u32,
+    prev: u32,
+    cell: u32,
+}
+
 /// Cell grid over a periodic Lx × Ly box.
 #[derive(Debug, Clone)]
 pub struct Cells {
@@ -35,10 +43,8 @@ pub struct Cells {
     /// Cell height (d).
     pub wy: f64,
     head: Vec<u32>,
-    next: Vec<u32>,
-    prev: Vec<u32>,
-    /// Each grain's cell.
-    pub cell_of: Vec<u32>,
+    /// Each grain's cell and list neighbours, together on one cache line.
+    link: Vec<Link>,
     /// CSR lists of intruder images reachable from each cell.
     wall_start: Vec<u32>,
     wall_ids: Vec<WallImage>,
@@ -83,9 +89,14 @@ impl Cells {
             wx,
             wy,
             head: vec![NONE; nx * ny],
-            next: vec![NONE; n],
-            prev: vec![NONE; n],
-            cell_of: vec![0; n],
+            link: vec![
+                Link {
+                    next: NONE,
+                    prev: NONE,
+                    cell: 0,
+                };
+                n
+            ],
             wall_start,
             wall_ids,
             lx,
@@ -95,12 +106,14 @@ impl Cells {
 
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
-        4 * (self.head.capacity()
-            + self.next.capacity()
-            + self.prev.capacity()
-            + self.cell_of.capacity()
-            + self.wall_start.capacity())
+        4 * (self.head.capacity() + 3 * self.link.capacity() + self.wall_start.capacity())
             + std::mem::size_of::<WallImage>() * self.wall_ids.capacity()
+    }
+
+    /// The cell grain `i` is in.
+    #[inline]
+    pub fn cell_of(&self, i: usize) -> usize {
+        self.link[i].cell as usize
     }
 
     /// The cell containing point (x, y) in the box.
@@ -114,26 +127,26 @@ impl Cells {
     #[inline]
     pub fn insert(&mut self, i: usize, c: usize) {
         let h = self.head[c];
-        self.next[i] = h;
-        self.prev[i] = NONE;
+        self.link[i].next = h;
+        self.link[i].prev = NONE;
         if h != NONE {
-            self.prev[h as usize] = i as u32;
+            self.link[h as usize].prev = i as u32;
         }
         self.head[c] = i as u32;
-        self.cell_of[i] = c as u32;
+        self.link[i].cell = c as u32;
     }
 
     /// Takes grain `i` out of its cell.
     #[inline]
     pub fn remove(&mut self, i: usize) {
-        let (p, n) = (self.prev[i], self.next[i]);
+        let (p, n) = (self.link[i].prev, self.link[i].next);
         if p != NONE {
-            self.next[p as usize] = n;
+            self.link[p as usize].next = n;
         } else {
-            self.head[self.cell_of[i] as usize] = n;
+            self.head[self.link[i].cell as usize] = n;
         }
         if n != NONE {
-            self.prev[n as usize] = p;
+            self.link[n as usize].prev = p;
         }
     }
 
@@ -194,7 +207,7 @@ impl Cells {
     /// The grain after `i` in its cell (or [`NONE`]).
     #[inline]
     pub fn next(&self, i: usize) -> u32 {
-        self.next[i]
+        self.link[i].next
     }
 
     /// Intruder images a grain in cell `c` can touch.

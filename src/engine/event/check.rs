@@ -38,7 +38,7 @@ pub fn max_overlap(e: &EventEngine) -> f64 {
         }
     } else {
         for i in 0..n {
-            let c = e.cells.cell_of[i] as usize;
+            let c = e.cells.cell_of(i);
             for (cell, _) in e.cells.stencil(c) {
                 let mut j = e.cells.head(cell as usize);
                 while j != super::cells::NONE {
@@ -94,7 +94,7 @@ pub fn brute_force_next(e: &EventEngine) -> Option<(f64, Physical)> {
             }
         }
         if e.bath.is_some() {
-            offer(e.next_kick[i], Physical::Kick(i));
+            offer(e.s[i].next_kick, Physical::Kick(i));
         }
     }
     best.map(|(t, ev)| (t + e.origin, ev))
@@ -110,7 +110,7 @@ impl EventEngine {
             if !te.is_finite() {
                 return None;
             }
-            let ev = self.events[i];
+            let ev = self.s[i].event;
             let found = match ev.kind {
                 EventKind::Collision if self.g[ev.other as usize].count == ev.other_count => {
                     let j = ev.other as usize;

@@ -76,6 +76,21 @@ struct Grain {
     count: u32,
 }
 
+/// A grain's scheduling state, on one cache line: what one event touches.
+#[derive(Debug, Clone, Copy)]
+struct Sched {
+    /// The pending event.
+    event: Event,
+    /// Time of the next kick.
+    next_kick: f64,
+    /// Kicks received so far (the kick stream's counter).
+    kick_count: u64,
+    /// Random-stream id: the grain's index in the initial state. Grains are
+    /// reordered in memory by cell (see `sort_by_cell`); the id keeps their
+    /// kicks the same.
+    stream_id: u32,
+}
+
 /// The exact event-driven engine.
 pub struct EventEngine {
     lx: f64,
@@ -92,13 +107,8 @@ pub struct EventEngine {
     /// The grains' dynamic state, one record each so that a neighbour scan
     /// touches one cache line per neighbour.
     g: Vec<Grain>,
-    kick_count: Vec<u64>,
-    /// Each grain's random-stream id: its index in the initial state. Grains
-    /// are reordered in memory by cell (see `sort_by_cell`); the id keeps
-    /// their kicks the same.
-    stream_id: Vec<u32>,
-    next_kick: Vec<f64>,
-    events: Vec<Event>,
+    /// Each grain's own scheduling state, read only when it has an event.
+    s: Vec<Sched>,
     queue: EventQueue,
     cells: Cells,
     kinetic: f64,
@@ -141,18 +151,19 @@ impl EventEngine {
                     ..Default::default()
                 })
                 .collect(),
-            kick_count: vec![0; n],
-            stream_id: (0..n as u32).collect(),
-            next_kick: vec![f64::INFINITY; n],
-            events: vec![
-                Event {
-                    t: f64::INFINITY,
-                    kind: EventKind::CrossXPlus,
-                    other: 0,
-                    other_count: 0,
-                };
-                n
-            ],
+            s: (0..n as u32)
+                .map(|id| Sched {
+                    event: Event {
+                        t: f64::INFINITY,
+                        kind: EventKind::CrossXPlus,
+                        other: 0,
+                        other_count: 0,
+                    },
+                    next_kick: f64::INFINITY,
+                    kick_count: 0,
+                    stream_id: id,
+                })
+                .collect(),
             queue: EventQueue::new(n),
             cells: Cells::new(scene.lx, scene.ly, MIN_CELL, n, &scene.intruders),
             kinetic: 0.0,
@@ -161,7 +172,7 @@ impl EventEngine {
         };
         if let Some(b) = e.bath {
             for i in 0..n {
-                e.next_kick[i] = bath::kick(&e.streams, e.stream_id[i], 0, b.tau, 0.0).wait;
+                e.s[i].next_kick = bath::kick(&e.streams, e.s[i].stream_id, 0, b.tau, 0.0).wait;
             }
         }
         e.rebuild();
@@ -180,11 +191,9 @@ impl EventEngine {
             .map(|g| self.cells.cell_at(g.pos.x, g.pos.y) as u32)
             .collect();
         let mut order: Vec<u32> = (0..self.g.len() as u32).collect();
-        order.sort_by_key(|&i| (key[i as usize], self.stream_id[i as usize]));
+        order.sort_by_key(|&i| (key[i as usize], self.s[i as usize].stream_id));
         permute(&mut self.g, &order);
-        permute(&mut self.kick_count, &order);
-        permute(&mut self.next_kick, &order);
-        permute(&mut self.stream_id, &order);
+        permute(&mut self.s, &order);
     }
 
     /// Rebuilds cells, kinetic energy and every grain's event from the
@@ -202,13 +211,14 @@ impl EventEngine {
         self.queue.reset(self.t, f64::NAN);
         self.predict_all();
         let (sum, count) = self
-            .events
+            .s
             .iter()
-            .filter(|e| e.t.is_finite())
-            .fold((0.0, 0usize), |(s, c), e| (s + (e.t - self.t), c + 1));
+            .map(|s| s.event.t)
+            .filter(|t| t.is_finite())
+            .fold((0.0, 0usize), |(s, c), t| (s + (t - self.t), c + 1));
         self.queue.reset(self.t, sum / count.max(1) as f64);
-        for (i, e) in self.events.iter().enumerate() {
-            self.queue.update(i, e.t);
+        for (i, s) in self.s.iter().enumerate() {
+            self.queue.update(i, s.event.t);
         }
     }
 
@@ -250,8 +260,8 @@ impl EventEngine {
                 p.y = 0.0;
             }
         }
-        for k in &mut self.next_kick {
-            *k -= t;
+        for s in &mut self.s {
+            s.next_kick -= t;
         }
         self.origin += t;
         self.t = 0.0;
@@ -281,8 +291,8 @@ impl EventEngine {
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
         let n = self.g.capacity();
-        n * (size_of::<Grain>() + size_of::<f64>() + size_of::<u64>() + size_of::<u32>())
-            + self.events.capacity() * size_of::<Event>()
+        n * size_of::<Grain>()
+            + self.s.capacity() * size_of::<Sched>()
             + self.queue.memory_bytes()
             + self.cells.memory_bytes()
     }
@@ -324,7 +334,7 @@ impl EventEngine {
         i: usize,
         tally: &mut Tally,
     ) {
-        let ev = self.events[i];
+        let ev = self.s[i].event;
         self.counts.total += 1;
         // Kinetic energy and total momentum are constant between events:
         // integrate them piecewise.
@@ -395,8 +405,8 @@ impl EventEngine {
             EventKind::Kick => {
                 let b = self.bath.expect("kicks are only scheduled with a bath");
                 self.drift(i, te);
-                let k = self.kick_count[i];
-                let id = self.stream_id[i];
+                let k = self.s[i].kick_count;
+                let id = self.s[i].stream_id;
                 let dp = bath::kick(&self.streams, id, k, b.tau, b.kick_variance()).dp;
                 let v = self.g[i].vel;
                 let de = v.dot(dp) + 0.5 * dp.norm2();
@@ -406,8 +416,8 @@ impl EventEngine {
                 tally.energy_injected += de;
                 tally.kicks += 1;
                 self.counts.kicks += 1;
-                self.kick_count[i] = k + 1;
-                self.next_kick[i] = te + bath::kick(&self.streams, id, k + 1, b.tau, 0.0).wait;
+                self.s[i].kick_count = k + 1;
+                self.s[i].next_kick = te + bath::kick(&self.streams, id, k + 1, b.tau, 0.0).wait;
                 self.g[i].count = self.g[i].count.wrapping_add(1);
                 self.predict::<BATH, WALLS>(i);
             }
@@ -424,7 +434,7 @@ impl EventEngine {
     /// when it leaves the box.
     fn cross(&mut self, i: usize, kind: EventKind) {
         let (nx, ny) = (self.cells.nx, self.cells.ny);
-        let c = self.cells.cell_of[i] as usize;
+        let c = self.cells.cell_of(i);
         let (mut cx, mut cy) = (c % nx, c / nx);
         match kind {
             EventKind::CrossXPlus => {
@@ -557,9 +567,9 @@ impl Engine for EventEngine {
             replicas: vec![ReplicaState {
                 positions: self.g.iter().map(|g| g.pos).collect(),
                 velocities: self.velocities(),
-                kick_counts: self.kick_count.clone(),
-                stream_ids: self.stream_id.clone(),
-                next_kick: self.next_kick.clone(),
+                kick_counts: self.s.iter().map(|s| s.kick_count).collect(),
+                stream_ids: self.s.iter().map(|s| s.stream_id).collect(),
+                next_kick: self.s.iter().map(|s| s.next_kick).collect(),
                 step: 0,
             }],
         }
@@ -590,9 +600,11 @@ impl Engine for EventEngine {
                 ..Default::default()
             };
         }
-        self.kick_count.clone_from(&r.kick_counts);
-        self.stream_id.clone_from(&r.stream_ids);
-        self.next_kick.clone_from(&r.next_kick);
+        for (k, s) in self.s.iter_mut().enumerate() {
+            s.kick_count = r.kick_counts[k];
+            s.stream_id = r.stream_ids[k];
+            s.next_kick = r.next_kick[k];
+        }
         self.counts = s.counts;
         self.rebuild();
         Ok(())

@@ -25,11 +25,11 @@ impl EventEngine {
         debug_assert_eq!(self.g[i].t, t);
         let p = self.g[i].pos;
         let v = self.g[i].vel;
-        let c = self.cells.cell_of[i] as usize;
+        let c = self.cells.cell_of(i);
         let mut best = self.crossing(i, c, p, v);
-        if BATH && self.next_kick[i] < best.t {
+        if BATH && self.s[i].next_kick < best.t {
             best = Event {
-                t: self.next_kick[i],
+                t: self.s[i].next_kick,
                 kind: EventKind::Kick,
                 other: 0,
                 other_count: 0,
@@ -83,7 +83,7 @@ impl EventEngine {
                 }
             }
         }
-        self.events[i] = best;
+        self.s[i].event = best;
         self.queue.update(i, best.t);
     }
 
