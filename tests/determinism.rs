@@ -14,40 +14,8 @@ fn summary_without_wall_fields(dir: &std::path::Path) -> serde_json::Value {
     v
 }
 
-/// Same seed, same scene: summary.json identical but for wall-clock fields.
-#[test]
-fn same_seed_gives_bit_identical_summary() {
-    let tmp = tempfile::tempdir().unwrap();
-    let run = |name: &str| {
-        let dir = tmp.path().join(name);
-        let status = Command::new(env!("CARGO_BIN_EXE_casimir"))
-            .args([
-                "run",
-                "--preset",
-                "paper-l60",
-                "--quiet",
-                "--set",
-                "run.duration=100.2",
-            ])
-            .args(["--set", "run.equilibration=5", "--out"])
-            .arg(&dir)
-            .status()
-            .unwrap();
-        assert!(status.success());
-        dir
-    };
-    let (a, b) = (run("a"), run("b"));
-    let (sa, sb) = (
-        summary_without_wall_fields(&a),
-        summary_without_wall_fields(&b),
-    );
-    assert_eq!(sa, sb);
-    assert_eq!(
-        std::fs::read(a.join("force.csv")).unwrap(),
-        std::fs::read(b.join("force.csv")).unwrap()
-    );
-    // A different seed gives a different run.
-    let c = tmp.path().join("c");
+/// Runs the shortened paper-l60 scene with `seed` into `dir`.
+fn run_paper(dir: &std::path::Path, seed: u64) {
     let status = Command::new(env!("CARGO_BIN_EXE_casimir"))
         .args([
             "run",
@@ -61,13 +29,37 @@ fn same_seed_gives_bit_identical_summary() {
             "--set",
             "run.equilibration=5",
             "--set",
-            "run.seed=2",
-            "--out",
+            &format!("run.seed={seed}"),
         ])
-        .arg(&c)
+        .arg("--out")
+        .arg(dir)
         .status()
         .unwrap();
     assert!(status.success());
+}
+
+/// Same seed, same scene: summary.json identical but for wall-clock fields.
+#[test]
+fn same_seed_gives_bit_identical_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        tmp.path().join("a"),
+        tmp.path().join("b"),
+        tmp.path().join("c"),
+    );
+    run_paper(&a, 1);
+    run_paper(&b, 1);
+    let (sa, sb) = (
+        summary_without_wall_fields(&a),
+        summary_without_wall_fields(&b),
+    );
+    assert_eq!(sa, sb);
+    assert_eq!(
+        std::fs::read(a.join("force.csv")).unwrap(),
+        std::fs::read(b.join("force.csv")).unwrap()
+    );
+    // A different seed gives a different run.
+    run_paper(&c, 2);
     assert_ne!(
         summary_without_wall_fields(&c)["temperature"],
         sa["temperature"]

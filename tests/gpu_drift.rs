@@ -72,17 +72,8 @@ fn drift_energy_follows_the_random_walk() {
 /// intervals of `chunk`.
 fn pooled(e: &mut dyn Engine, grains: usize, t: f64, chunk: f64) -> [f64; 3] {
     let mut total = Tally::default();
-    let t0 = e.time();
-    for k in 1..=(t / chunk).round() as u64 {
-        let mut ts: Vec<Tally> = e
-            .kinetic_energy()
-            .iter()
-            .map(|&x| Tally::start(0, x))
-            .collect();
-        e.advance(t0 + k as f64 * chunk, &mut ts).unwrap();
-        for x in &ts {
-            total.merge(x);
-        }
+    for x in gpu_support::intervals(e, t, chunk).iter().flatten() {
+        total.merge(x);
     }
     let n = grains as f64;
     [

@@ -176,22 +176,13 @@ fn dt_beyond_the_limit_is_refused_with_the_allowed_range() {
 /// relative to the energy injected.
 fn pooled(e: &mut dyn Engine, grains: usize, t: f64, chunk: f64) -> [f64; 5] {
     let (mut dur, mut ke, mut coll, mut inj, mut vir, mut res) = (0.0, 0.0, 0u64, 0.0, 0.0, 0.0);
-    let t0 = e.time();
-    for k in 1..=(t / chunk).round() as u64 {
-        let mut ts: Vec<Tally> = e
-            .kinetic_energy()
-            .iter()
-            .map(|&x| Tally::start(0, x))
-            .collect();
-        e.advance(t0 + k as f64 * chunk, &mut ts).unwrap();
-        for x in &ts {
-            dur += x.duration;
-            ke += x.kinetic_time_integral;
-            coll += x.collisions;
-            inj += x.energy_injected;
-            vir += x.virial;
-            res += x.energy_residual();
-        }
+    for x in gpu_support::intervals(e, t, chunk).iter().flatten() {
+        dur += x.duration;
+        ke += x.kinetic_time_integral;
+        coll += x.collisions;
+        inj += x.energy_injected;
+        vir += x.virial;
+        res += x.energy_residual();
     }
     let n = grains as f64;
     [

@@ -2,7 +2,9 @@
 //! scenes and the device-or-skip rule.
 #![allow(dead_code)]
 
+use casimir::engine::Engine;
 use casimir::engine::gpu::{GpuContext, GpuEngine, test_device};
+use casimir::observe::Tally;
 use casimir::scene::{self, Override, Scene};
 
 /// A scene from TOML text with `--set`-style overrides.
@@ -42,4 +44,21 @@ pub fn engine(ctx: &GpuContext, scene: &Scene) -> GpuEngine {
 /// The device, or `None` (the test then returns early).
 pub fn device() -> Option<GpuContext> {
     test_device()
+}
+
+/// Advances `e` by `t` in intervals of `chunk`, returning each interval's
+/// tallies (one per replica), for tests that pool them their own way.
+pub fn intervals(e: &mut dyn Engine, t: f64, chunk: f64) -> Vec<Vec<Tally>> {
+    let t0 = e.time();
+    (1..=(t / chunk).round() as u64)
+        .map(|k| {
+            let mut ts: Vec<Tally> = e
+                .kinetic_energy()
+                .iter()
+                .map(|&x| Tally::start(0, x))
+                .collect();
+            e.advance(t0 + k as f64 * chunk, &mut ts).unwrap();
+            ts
+        })
+        .collect()
 }
