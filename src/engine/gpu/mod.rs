@@ -290,6 +290,13 @@ impl GpuEngine {
     /// The engine in the scene's initial state on an open device.
     pub fn with_context(scene: &Scene, ctx: GpuContext) -> Result<Self> {
         Self::check(scene)?;
+        let device = ctx.device.clone();
+        guarded(&device, "setting up the GPU engine", || {
+            Self::build(scene, ctx)
+        })
+    }
+
+    fn build(scene: &Scene, ctx: GpuContext) -> Result<Self> {
         let n = scene.grains as u32;
         let k = scene.replicas;
         let (lx, ly) = (scene.lx as f32, scene.ly as f32);
@@ -791,20 +798,9 @@ impl GpuEngine {
     }
 }
 
-impl Engine for GpuEngine {
-    fn name(&self) -> &'static str {
-        "gpu"
-    }
-
-    fn time(&self) -> f64 {
-        self.time
-    }
-
-    fn replicas(&self) -> u32 {
-        self.replicas
-    }
-
-    fn advance(&mut self, until: f64, tallies: &mut [Tally]) -> Result<()> {
+impl GpuEngine {
+    /// The body of [`Engine::advance`], run inside an error scope.
+    fn advance_unguarded(&mut self, until: f64, tallies: &mut [Tally]) -> Result<()> {
         if tallies.len() < self.replicas as usize {
             return Err(Error::Runtime(format!(
                 "advance needs {} tallies, got {}",
@@ -887,6 +883,44 @@ impl Engine for GpuEngine {
             }
         }
         Ok(())
+    }
+}
+
+/// Runs `f` inside validation and out-of-memory error scopes of `device`,
+/// so that what wgpu would report to its default (panicking) handler comes
+/// back as an error naming the step that failed.
+fn guarded<T>(device: &wgpu::Device, what: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let out = f();
+    let v = pollster::block_on(validation.pop());
+    let o = pollster::block_on(oom.pop());
+    match (v, o) {
+        (Some(e), _) | (None, Some(e)) => {
+            Err(Error::Runtime(format!("GPU error while {what}: {e}")))
+        }
+        (None, None) => out,
+    }
+}
+
+impl Engine for GpuEngine {
+    fn name(&self) -> &'static str {
+        "gpu"
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn replicas(&self) -> u32 {
+        self.replicas
+    }
+
+    fn advance(&mut self, until: f64, tallies: &mut [Tally]) -> Result<()> {
+        let device = self.ctx.device.clone();
+        guarded(&device, "advancing the GPU engine", || {
+            self.advance_unguarded(until, tallies)
+        })
     }
 
     fn kinetic_energy(&self) -> Vec<f64> {
