@@ -66,6 +66,25 @@ fn same_seed_gives_bit_identical_summary() {
     );
 }
 
+/// The resolved `scene.toml` a run writes, run again, repeats the run.
+#[test]
+fn resolved_scene_file_repeats_the_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    run_paper(&a, 4);
+    let status = Command::new(env!("CARGO_BIN_EXE_casimir"))
+        .args(["run", "--quiet", "--out"])
+        .arg(&b)
+        .arg(a.join("scene.toml"))
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert_eq!(
+        summary_without_wall_fields(&a),
+        summary_without_wall_fields(&b)
+    );
+}
+
 /// A snapshot (through JSON) restored into a fresh engine continues the
 /// run bit for bit.
 #[test]
