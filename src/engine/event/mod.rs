@@ -1,8 +1,8 @@
 //! The exact event-driven engine (CPU), the reference every other part is
 //! judged against. Hard disks in free flight between events; events are
 //! grain–grain contacts, grain–intruder contacts, Poisson bath kicks and cell
-//! crossings. Each grain has exactly one pending event (its earliest) in an
-//! indexed heap; a contact event remembers its partner's collision counter
+//! crossings. Each grain has exactly one pending event (its earliest) in a
+//! calendar queue; a contact event remembers its partner's collision counter
 //! and is discarded as stale if the partner has changed course since. Grains
 //! carry their own clocks and are only moved when they take part in an event.
 //!
