@@ -5,18 +5,10 @@
 mod gpu_support;
 
 use casimir::engine::Engine;
-use casimir::engine::event::EventEngine;
 use casimir::engine::gpu::{GpuEngine, bench};
 use casimir::observe::Tally;
 use casimir::scene::Scene;
 use gpu_support::*;
-
-fn tallies(s: &Scene, e: &dyn Engine) -> Vec<Tally> {
-    e.kinetic_energy()
-        .iter()
-        .map(|&k| Tally::start(s.intruders.len(), k))
-        .collect()
-}
 
 /// The Poisson bath's variance rate per grain and component on the GPU:
 /// at most one kick of variance Γτ per step, with probability 1 − e^{−h/τ}.
@@ -91,14 +83,7 @@ fn driven_gas_temperature_without_drift_removal_agrees_with_the_event_engine() {
     // of mass carries Γt/N ≈ 0.3 per grain, which both engines take out of
     // the temperature. The GPU's Poisson bias lowers T by 2/3 of 1%;
     // statistical errors are about 1%; tolerance 4%.
-    let gs = driven(20.0, 0.366, 0.8, false, &["run.replicas=4", "gpu.dt=0.002"]);
-    let es = driven(20.0, 0.366, 0.8, false, &["run.engine=\"event\""]);
-    let mut g = GpuEngine::with_context(&gs, ctx).unwrap();
-    let mut ev = EventEngine::new(&es).unwrap();
-    let mut w = tallies(&gs, &g);
-    g.advance(10.0, &mut w).unwrap();
-    let mut w = tallies(&es, &ev);
-    ev.advance(10.0, &mut w).unwrap();
+    let (gs, mut g, es, mut ev) = driven_pair(ctx, &[]);
     let og = pooled(&mut g, gs.grains, 80.0, 5.0);
     let oe = pooled(&mut ev, es.grains, 320.0, 5.0);
     // Random walk from t = 0, averaged over [10, 90] (GPU) or [10, 330].

@@ -5,19 +5,11 @@
 mod gpu_support;
 
 use casimir::engine::Engine;
-use casimir::engine::event::EventEngine;
 use casimir::engine::gpu::{GpuEngine, max_dt};
-use casimir::observe::{Recorder, Tally};
+use casimir::observe::Recorder;
 use casimir::scene::Scene;
 use gpu_support::*;
 use std::time::Instant;
-
-fn tallies(s: &Scene, e: &dyn Engine) -> Vec<Tally> {
-    e.kinetic_energy()
-        .iter()
-        .map(|&k| Tally::start(s.intruders.len(), k))
-        .collect()
-}
 
 /// Runs `e` from its current time for `t` in intervals of `chunk`, recording
 /// every interval.
@@ -202,21 +194,7 @@ fn driven_gas_agrees_with_the_event_engine() {
     // The GPU's Poisson bath injects Γτ(1 − e^{−h/τ})/h, 1% below Γ at
     // h/τ = 0.02, which lowers T by 2/3 of that. Statistical errors are about
     // 1% (measured: T −1.5%, ν −0.3%, p/(nT) +0.4%); tolerance 4%.
-    let sets = ["bath.remove_drift=true"];
-    let gs = driven(
-        20.0,
-        0.366,
-        0.8,
-        false,
-        &[sets[0], "run.replicas=4", "gpu.dt=0.002"],
-    );
-    let es = driven(20.0, 0.366, 0.8, false, &[sets[0], "run.engine=\"event\""]);
-    let mut g = GpuEngine::with_context(&gs, ctx).unwrap();
-    let mut ev = EventEngine::new(&es).unwrap();
-    let mut w = tallies(&gs, &g);
-    g.advance(10.0, &mut w).unwrap();
-    let mut w = tallies(&es, &ev);
-    ev.advance(10.0, &mut w).unwrap();
+    let (gs, mut g, es, mut ev) = driven_pair(ctx, &["bath.remove_drift=true"]);
     let og = pooled(&mut g, gs.grains, 80.0, 5.0);
     let oe = pooled(&mut ev, es.grains, 320.0, 5.0);
     eprintln!("[T, ν, injection, p/(nT), residual]: gpu {og:.4?} event {oe:.4?}");

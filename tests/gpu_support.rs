@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 use casimir::engine::Engine;
+use casimir::engine::event::EventEngine;
 use casimir::engine::gpu::{GpuContext, GpuEngine, test_device};
 use casimir::observe::Tally;
 use casimir::scene::{self, Override, Scene};
@@ -61,4 +62,31 @@ pub fn intervals(e: &mut dyn Engine, t: f64, chunk: f64) -> Vec<Vec<Tally>> {
             ts
         })
         .collect()
+}
+
+/// Empty tallies for each replica of `e`, starting at its kinetic energies.
+pub fn tallies(s: &Scene, e: &dyn Engine) -> Vec<Tally> {
+    e.kinetic_energy()
+        .iter()
+        .map(|&k| Tally::start(s.intruders.len(), k))
+        .collect()
+}
+
+/// The small driven box (L = 20, n = 0.366, α = 0.8) on both engines, the
+/// GPU with 4 replicas at dt = 0.002, both advanced to t = 10: the common
+/// start of the GPU-against-event comparisons. `sets` apply to both.
+pub fn driven_pair(ctx: GpuContext, sets: &[&str]) -> (Scene, GpuEngine, Scene, EventEngine) {
+    let mut gsets = sets.to_vec();
+    gsets.extend(["run.replicas=4", "gpu.dt=0.002"]);
+    let mut esets = sets.to_vec();
+    esets.push("run.engine=\"event\"");
+    let gs = driven(20.0, 0.366, 0.8, false, &gsets);
+    let es = driven(20.0, 0.366, 0.8, false, &esets);
+    let mut g = GpuEngine::with_context(&gs, ctx).unwrap();
+    let mut ev = EventEngine::new(&es).unwrap();
+    let mut w = tallies(&gs, &g);
+    g.advance(10.0, &mut w).unwrap();
+    let mut w = tallies(&es, &ev);
+    ev.advance(10.0, &mut w).unwrap();
+    (gs, g, es, ev)
 }
