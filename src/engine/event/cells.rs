@@ -23,10 +23,20 @@ pub struct WallImage {
     pub shift: Vec2,
 }
 
-/// A grain's place in the member lists.
+/// A record that carries its successor in its cell's member list. The
+/// successor lives in the grain record itself, which a neighbour scan reads
+/// anyway: one cache line per neighbour instead of two.
+pub trait Member {
+    /// The next grain in the same cell (or [`NONE`]).
+    fn next(&self) -> u32;
+    /// Sets the next grain.
+    fn set_next(&mut self, next: u32);
+}
+
+/// A grain's cell and its predecessor in the cell's list (read only when
+/// it moves between cells).
 #[derive(Debug, Clone, Copy)]
 struct Link {
-    next: u32,
     prev: u32,
     cell: u32,
 }
@@ -43,7 +53,7 @@ pub struct Cells {
     /// Cell height (d).
     pub wy: f64,
     head: Vec<u32>,
-    /// Each grain's cell and list neighbours, together on one cache line.
+    /// Each grain's cell and list predecessor.
     link: Vec<Link>,
     /// CSR lists of intruder images reachable from each cell.
     wall_start: Vec<u32>,
@@ -91,7 +101,6 @@ impl Cells {
             head: vec![NONE; nx * ny],
             link: vec![
                 Link {
-                    next: NONE,
                     prev: NONE,
                     cell: 0,
                 };
@@ -106,7 +115,7 @@ impl Cells {
 
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
-        4 * (self.head.capacity() + 3 * self.link.capacity() + self.wall_start.capacity())
+        4 * (self.head.capacity() + 2 * self.link.capacity() + self.wall_start.capacity())
             + std::mem::size_of::<WallImage>() * self.wall_ids.capacity()
     }
 
@@ -123,11 +132,11 @@ impl Cells {
         cy * self.nx + cx
     }
 
-    /// Puts grain `i` into cell `c`.
+    /// Puts grain `i` (of the records `m`) into cell `c`.
     #[inline]
-    pub fn insert(&mut self, i: usize, c: usize) {
+    pub fn insert(&mut self, m: &mut [impl Member], i: usize, c: usize) {
         let h = self.head[c];
-        self.link[i].next = h;
+        m[i].set_next(h);
         self.link[i].prev = NONE;
         if h != NONE {
             self.link[h as usize].prev = i as u32;
@@ -136,12 +145,12 @@ impl Cells {
         self.link[i].cell = c as u32;
     }
 
-    /// Takes grain `i` out of its cell.
+    /// Takes grain `i` (of the records `m`) out of its cell.
     #[inline]
-    pub fn remove(&mut self, i: usize) {
-        let (p, n) = (self.link[i].prev, self.link[i].next);
+    pub fn remove(&mut self, m: &mut [impl Member], i: usize) {
+        let (p, n) = (self.link[i].prev, m[i].next());
         if p != NONE {
-            self.link[p as usize].next = n;
+            m[p as usize].set_next(n);
         } else {
             self.head[self.link[i].cell as usize] = n;
         }
@@ -198,16 +207,35 @@ impl Cells {
         s
     }
 
+    /// Asks for grain `i`'s link record.
+    #[inline(always)]
+    pub fn prefetch_link(&self, i: usize) {
+        super::prefetch::prefetch(&self.link[i]);
+    }
+
+    /// Asks for the list heads of the three cell rows around cell `c`.
+    #[inline(always)]
+    pub fn prefetch_rows(&self, c: usize) {
+        let n = self.head.len();
+        let up = if c + self.nx < n {
+            c + self.nx
+        } else {
+            c + self.nx - n
+        };
+        let down = if c >= self.nx {
+            c - self.nx
+        } else {
+            c + n - self.nx
+        };
+        for k in [down, c, up] {
+            super::prefetch::prefetch(&self.head[k]);
+        }
+    }
+
     /// First grain of cell `c` (or [`NONE`]).
     #[inline]
     pub fn head(&self, c: usize) -> u32 {
         self.head[c]
-    }
-
-    /// The grain after `i` in its cell (or [`NONE`]).
-    #[inline]
-    pub fn next(&self, i: usize) -> u32 {
-        self.link[i].next
     }
 
     /// Intruder images a grain in cell `c` can touch.

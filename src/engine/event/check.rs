@@ -45,7 +45,7 @@ pub fn max_overlap(e: &EventEngine) -> f64 {
                     if (j as usize) > i {
                         worst = worst.max(pair(p[i], p[j as usize], 1.0));
                     }
-                    j = e.cells.next(j as usize);
+                    j = e.g[j as usize].next;
                 }
             }
         }

@@ -13,6 +13,7 @@
 mod cells;
 pub mod check;
 mod predict;
+mod prefetch;
 mod queue;
 
 use crate::engine::{Engine, EventCounts, ReplicaState, Snapshot};
@@ -74,6 +75,20 @@ struct Grain {
     t: f64,
     /// Course changes (wrapping; only compared for equality).
     count: u32,
+    /// The next grain in the same cell (see [`cells::Member`]); fills the
+    /// record's last four bytes.
+    next: u32,
+}
+
+impl cells::Member for Grain {
+    #[inline(always)]
+    fn next(&self) -> u32 {
+        self.next
+    }
+    #[inline(always)]
+    fn set_next(&mut self, next: u32) {
+        self.next = next;
+    }
 }
 
 /// A grain's scheduling state, on one cache line: what one event touches.
@@ -203,7 +218,7 @@ impl EventEngine {
         self.cells.clear();
         for i in 0..self.g.len() {
             let c = self.cells.cell_at(self.g[i].pos.x, self.g[i].pos.y);
-            self.cells.insert(i, c);
+            self.cells.insert(&mut self.g, i, c);
         }
         self.recount();
         // Predict with the calendar as it was, then size its buckets from
@@ -314,9 +329,14 @@ impl EventEngine {
     }
 
     fn event_loop<const BATH: bool, const WALLS: bool>(&mut self, until: f64, tally: &mut Tally) {
+        let mut opened = i64::MIN;
         while let Some((te, i)) = self.queue.top() {
             if te > until {
                 break;
+            }
+            if self.queue.current() != opened {
+                opened = self.queue.current();
+                self.prefetch_ahead();
             }
             self.process::<BATH, WALLS>(te, i, tally);
         }
@@ -324,6 +344,35 @@ impl EventEngine {
         tally.momentum2_time_integral += self.momentum.norm2() * (until - self.t);
         tally.duration += until - self.t;
         self.t = until;
+    }
+
+    /// Asks for the memory the events of the next buckets will read, in
+    /// two stages so that the second reads only what the first asked for one
+    /// bucket earlier: three buckets ahead the grains' own records, two
+    /// ahead their partners' records and the cell heads around them.
+    #[inline]
+    fn prefetch_ahead(&self) {
+        use prefetch::prefetch;
+        self.queue.prefetch_bucket(4);
+        for &k in self.queue.upcoming(3) {
+            let k = k as usize;
+            prefetch(&self.g[k]);
+            prefetch(&self.s[k]);
+            self.cells.prefetch_link(k);
+            self.queue.prefetch_time(k);
+        }
+        for &k in self.queue.upcoming(2) {
+            let k = k as usize;
+            let ev = &self.s[k].event;
+            if ev.kind == EventKind::Collision {
+                let j = ev.other as usize;
+                prefetch(&self.g[j]);
+                prefetch(&self.s[j]);
+                self.cells.prefetch_link(j);
+                self.queue.prefetch_time(j);
+            }
+            self.cells.prefetch_rows(self.cells.cell_of(k));
+        }
     }
 
     /// Executes grain `i`'s pending event at time `te`.
@@ -469,8 +518,8 @@ impl EventEngine {
             }
             _ => unreachable!("only crossings move grains between cells"),
         }
-        self.cells.remove(i);
-        self.cells.insert(i, cy * nx + cx);
+        self.cells.remove(&mut self.g, i);
+        self.cells.insert(&mut self.g, i, cy * nx + cx);
     }
 
     /// Minimum-image vector for a separation whose components are within

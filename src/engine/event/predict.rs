@@ -63,7 +63,7 @@ impl EventEngine {
                         }
                     }
                 }
-                j = self.cells.next(ju);
+                j = self.g[ju].next;
             }
         }
         if WALLS {

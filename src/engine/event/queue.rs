@@ -2,71 +2,79 @@
 //! first, in O(1) amortised time per update. A calendar of time buckets
 //! (Brown, Commun. ACM 31, 1220 (1988); as used for event-driven MD by
 //! Paul, J. Comput. Phys. 221, 615 (2007)) holds the future, and only the
-//! current bucket's few events sit in a small binary heap. A plain heap over
-//! all grains costs log N cache misses per update, which at N = 10⁶ was half
-//! of the engine's time.
+//! current bucket's few events sit in a small binary heap.
 //!
 //! Buckets have width `w` and there are `M` of them (one lap covers M·w);
-//! a grain whose bucket number b = ⌊(t − origin)/w⌋ is at most the current
-//! bucket is in the heap, one within the next lap is in bucket b mod M, a
-//! later one in an overflow list that is redistributed once per lap, and a
-//! grain with no event (t = ∞) is parked apart. The width is chosen from the
-//! events themselves at each [`EventQueue::reset`] so that a bucket holds a
-//! few events.
+//! an event whose bucket number b = ⌊(t − origin)/w⌋ is at most the current
+//! bucket goes to the heap, one within the next lap to bucket b mod M, a
+//! later one to an overflow list that is refiled once per lap.
+//!
+//! Deletion is lazy: rescheduling a grain only records its new time and
+//! files a new entry; the old entry stays where it is and is recognised as
+//! stale when its bucket is opened (its grain's time no longer falls in the
+//! bucket) or when it reaches the top of the heap (its time is no longer the
+//! grain's). So an update writes one time and appends one id to one bucket,
+//! instead of unlinking the grain from a list — at N = 10⁶ each of those
+//! list neighbours was a cache miss. Buckets are fixed arrays of grain ids,
+//! one per half cache line, so the grains of the next buckets can be read
+//! ahead of time (see `upcoming`) for prefetching; a full bucket spills into
+//! a small heap ordered by bucket number.
 
-const NONE: u32 = u32::MAX;
-/// Average number of events per bucket aimed for.
-const PER_BUCKET: f64 = 4.0;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Place {
-    Heap,
-    Bucket,
-    Overflow,
-    Never,
-}
+/// Average number of live events per bucket aimed for.
+const PER_BUCKET: f64 = 2.0;
+/// Entries a bucket holds before it spills (live ones and stale ones).
+const SLOTS: usize = 7;
 
-/// A grain's entry: all it needs on one cache line.
+/// One time bucket: the grains filed in it, some of them stale.
 #[derive(Debug, Clone, Copy)]
-struct Node {
-    time: f64,
-    /// Heap position (in the heap) or bucket slot (in a bucket).
-    pos: u32,
-    prev: u32,
-    next: u32,
-    place: Place,
+#[repr(C, align(32))]
+struct Bucket {
+    len: u32,
+    ids: [u32; SLOTS],
 }
+
+const EMPTY: Bucket = Bucket {
+    len: 0,
+    ids: [0; SLOTS],
+};
 
 /// One pending event time per grain, earliest first.
 #[derive(Debug, Clone)]
 pub struct EventQueue {
-    node: Vec<Node>,
-    heads: Vec<u32>,
-    overflow: u32,
+    /// Each grain's event time (∞: none); what every entry is checked against.
+    time: Vec<f64>,
+    buckets: Vec<Bucket>,
+    /// Entries of full buckets: (bucket number, grain).
+    spill: BinaryHeap<Reverse<(i64, u32)>>,
+    /// Entries beyond the current lap: (time, grain).
+    overflow: Vec<(f64, u32)>,
+    /// Entries for later buckets of this lap not yet written into them:
+    /// (bucket number, grain). Filing waits until the next bucket opens, so
+    /// that the bucket's cache line, asked for when the entry was made, has
+    /// arrived by then.
+    deferred: Vec<(i64, u32)>,
+    /// The current bucket's entries, a binary min-heap on (time, grain).
     heap: Vec<(f64, u32)>,
     origin: f64,
     inv_width: f64,
     cur: i64,
+    /// Grains with a finite event time.
     pending: usize,
 }
 
 impl EventQueue {
     /// A queue for `n` grains, none with an event.
     pub fn new(n: usize) -> Self {
-        let m = (n / 2).next_power_of_two().max(16);
+        let m = n.next_power_of_two().max(16);
         EventQueue {
-            node: vec![
-                Node {
-                    time: f64::INFINITY,
-                    pos: 0,
-                    prev: NONE,
-                    next: NONE,
-                    place: Place::Never,
-                };
-                n
-            ],
-            heads: vec![NONE; m],
-            overflow: NONE,
+            time: vec![f64::INFINITY; n],
+            buckets: vec![EMPTY; m],
+            spill: BinaryHeap::new(),
+            overflow: Vec::new(),
+            deferred: Vec::new(),
             heap: Vec::new(),
             origin: 0.0,
             inv_width: 1.0,
@@ -78,18 +86,17 @@ impl EventQueue {
     /// Empties the queue and restarts the calendar at time `now`, with
     /// buckets sized for events `mean_wait` apart per grain on average.
     pub fn reset(&mut self, now: f64, mean_wait: f64) {
-        let n = self.node.len().max(1) as f64;
+        let n = self.time.len().max(1) as f64;
         let width = if mean_wait.is_finite() && mean_wait > 0.0 {
             PER_BUCKET * mean_wait / n
         } else {
             1.0
         };
-        for node in &mut self.node {
-            node.time = f64::INFINITY;
-            node.place = Place::Never;
-        }
-        self.heads.fill(NONE);
-        self.overflow = NONE;
+        self.time.fill(f64::INFINITY);
+        self.buckets.fill(EMPTY);
+        self.spill.clear();
+        self.overflow.clear();
+        self.deferred.clear();
         self.heap.clear();
         self.origin = now;
         self.inv_width = 1.0 / width;
@@ -99,47 +106,113 @@ impl EventQueue {
 
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
-        self.node.capacity() * std::mem::size_of::<Node>()
-            + 4 * self.heads.capacity()
-            + 16 * self.heap.capacity()
+        use std::mem::size_of;
+        self.time.capacity() * 8
+            + self.buckets.capacity() * size_of::<Bucket>()
+            + self.spill.capacity() * 16
+            + self.overflow.capacity() * 16
+            + self.deferred.capacity() * 16
+            + self.heap.capacity() * 16
     }
 
     /// The earliest (time, grain), or `None` if no grain has an event.
     #[inline]
     pub fn top(&mut self) -> Option<(f64, usize)> {
-        while self.heap.is_empty() {
-            if self.pending == 0 {
-                return None;
+        loop {
+            while self.heap.is_empty() {
+                if self.pending == 0 {
+                    return None;
+                }
+                self.advance_bucket();
             }
-            self.advance_bucket();
+            let (t, id) = self.heap[0];
+            if self.time[id as usize] == t {
+                return Some((t, id as usize));
+            }
+            self.heap_pop();
         }
-        let (t, id) = self.heap[0];
-        Some((t, id as usize))
+    }
+
+    /// The current bucket's number: it changes when the next bucket opens.
+    #[inline]
+    pub fn current(&self) -> i64 {
+        self.cur
+    }
+
+    /// The grains filed so far in the bucket `ahead` buckets after the
+    /// current one (some may be stale): those whose events come next.
+    #[inline]
+    pub fn upcoming(&self, ahead: i64) -> &[u32] {
+        let b = &self.buckets[self.slot(self.cur + ahead)];
+        &b.ids[..b.len as usize]
+    }
+
+    /// Asks for the cache line of the bucket `ahead` buckets on, and for
+    /// grain times.
+    #[inline(always)]
+    pub fn prefetch_bucket(&self, ahead: i64) {
+        super::prefetch::prefetch(&self.buckets[self.slot(self.cur + ahead)]);
+    }
+
+    /// Asks for grain `id`'s event time.
+    #[inline(always)]
+    pub fn prefetch_time(&self, id: usize) {
+        super::prefetch::prefetch(&self.time[id]);
     }
 
     /// The event time of grain `id`.
     #[cfg(test)]
     pub fn time_of(&self, id: usize) -> f64 {
-        self.node[id].time
+        self.time[id]
     }
 
     /// Sets grain `id`'s event time.
     #[inline]
     pub fn update(&mut self, id: usize, t: f64) {
-        self.remove(id);
-        self.node[id].time = t;
+        let old = std::mem::replace(&mut self.time[id], t);
+        self.pending -= old.is_finite() as usize;
         if !t.is_finite() {
             return;
         }
         self.pending += 1;
         let b = self.bucket_of(t);
-        if b <= self.cur {
-            self.heap_push(id, t);
-        } else if b < self.cur + self.heads.len() as i64 {
-            self.list_push(id, Place::Bucket, (b as usize) & (self.heads.len() - 1));
+        if b > self.cur + 1 && b < self.cur + self.buckets.len() as i64 {
+            super::prefetch::prefetch(&self.buckets[self.slot(b)]);
+            self.deferred.push((b, id as u32));
         } else {
-            self.list_push(id, Place::Overflow, 0);
+            self.file(id, t);
         }
+    }
+
+    /// Files an entry for grain `id` at time `t`.
+    #[inline]
+    fn file(&mut self, id: usize, t: f64) {
+        let b = self.bucket_of(t);
+        if b <= self.cur {
+            self.heap_push((t, id as u32));
+        } else if b < self.cur + self.buckets.len() as i64 {
+            self.put(b, id as u32);
+        } else {
+            self.overflow.push((t, id as u32));
+        }
+    }
+
+    /// Writes an entry for grain `id` into bucket `b` of this lap.
+    #[inline]
+    fn put(&mut self, b: i64, id: u32) {
+        let slot = self.slot(b);
+        let bk = &mut self.buckets[slot];
+        if (bk.len as usize) < SLOTS {
+            bk.ids[bk.len as usize] = id;
+            bk.len += 1;
+        } else {
+            self.spill.push(Reverse((b, id)));
+        }
+    }
+
+    #[inline]
+    fn slot(&self, b: i64) -> usize {
+        (b as usize) & (self.buckets.len() - 1)
     }
 
     #[inline]
@@ -150,140 +223,103 @@ impl EventQueue {
             .min(i64::MAX as f64 / 2.0) as i64
     }
 
-    /// Moves to the next bucket and puts its grains into the heap; at the
-    /// start of each lap, overflow grains within the lap go to their buckets.
+    /// Whether grain `id` has an event in bucket `b`, and its time.
+    #[inline]
+    fn live_in(&self, id: u32, b: i64) -> Option<f64> {
+        let t = self.time[id as usize];
+        (t.is_finite() && self.bucket_of(t) == b).then_some(t)
+    }
+
+    /// Moves to the next bucket and puts its live entries into the heap; at
+    /// the start of each lap, overflow entries within the lap are filed.
     fn advance_bucket(&mut self) {
+        for k in 0..self.deferred.len() {
+            let (b, id) = self.deferred[k];
+            self.put(b, id);
+        }
+        self.deferred.clear();
         self.cur += 1;
-        let m = self.heads.len() as i64;
+        let m = self.buckets.len() as i64;
         if self.cur % m == 0 {
-            let mut i = self.overflow;
-            while i != NONE {
-                let nxt = self.node[i as usize].next;
-                let b = self.bucket_of(self.node[i as usize].time);
-                if b < self.cur + m {
-                    let t = self.node[i as usize].time;
-                    self.update(i as usize, t);
+            let mut over = std::mem::take(&mut self.overflow);
+            over.retain(|&(t, id)| {
+                if self.time[id as usize] != t {
+                    return false;
                 }
-                i = nxt;
+                if self.bucket_of(t) < self.cur + m {
+                    self.file(id as usize, t);
+                    return false;
+                }
+                true
+            });
+            self.overflow = over;
+        }
+        let slot = self.slot(self.cur);
+        let bk = std::mem::replace(&mut self.buckets[slot], EMPTY);
+        for &id in &bk.ids[..bk.len as usize] {
+            if let Some(t) = self.live_in(id, self.cur) {
+                self.heap_push((t, id));
             }
         }
-        let slot = (self.cur as usize) & (self.heads.len() - 1);
-        let mut i = self.heads[slot];
-        self.heads[slot] = NONE;
-        while i != NONE {
-            let nxt = self.node[i as usize].next;
-            let t = self.node[i as usize].time;
-            self.heap_push(i as usize, t);
-            i = nxt;
-        }
-    }
-
-    /// Takes grain `id` out of wherever it is.
-    #[inline]
-    fn remove(&mut self, id: usize) {
-        match self.node[id].place {
-            Place::Never => return,
-            Place::Heap => self.heap_remove(id),
-            Place::Bucket | Place::Overflow => {
-                let (p, n) = (self.node[id].prev, self.node[id].next);
-                if p != NONE {
-                    self.node[p as usize].next = n;
-                } else if self.node[id].place == Place::Bucket {
-                    self.heads[self.node[id].pos as usize] = n;
-                } else {
-                    self.overflow = n;
-                }
-                if n != NONE {
-                    self.node[n as usize].prev = p;
-                }
-            }
-        }
-        self.node[id].place = Place::Never;
-        self.pending -= 1;
-    }
-
-    #[inline]
-    fn list_push(&mut self, id: usize, place: Place, slot: usize) {
-        let head = if place == Place::Bucket {
-            &mut self.heads[slot]
-        } else {
-            &mut self.overflow
-        };
-        let h = *head;
-        *head = id as u32;
-        self.node[id].prev = NONE;
-        self.node[id].next = h;
-        if h != NONE {
-            self.node[h as usize].prev = id as u32;
-        }
-        self.node[id].place = place;
-        self.node[id].pos = slot as u32;
-    }
-
-    #[inline]
-    fn heap_push(&mut self, id: usize, t: f64) {
-        self.node[id].place = Place::Heap;
-        self.heap.push((t, id as u32));
-        let s = self.heap.len() - 1;
-        self.node[id].pos = s as u32;
-        self.sift_up(s);
-    }
-
-    #[inline]
-    fn heap_remove(&mut self, id: usize) {
-        let s = self.node[id].pos as usize;
-        let last = self.heap.pop().expect("a grain in the heap");
-        if s < self.heap.len() {
-            self.heap[s] = last;
-            self.node[last.1 as usize].pos = s as u32;
-            self.sift_up(s);
-            let s = self.node[last.1 as usize].pos as usize;
-            self.sift_down(s);
-        }
-    }
-
-    #[inline]
-    fn place_at(&mut self, s: usize, e: (f64, u32)) {
-        self.heap[s] = e;
-        self.node[e.1 as usize].pos = s as u32;
-    }
-
-    fn sift_up(&mut self, mut s: usize) {
-        let e = self.heap[s];
-        while s > 0 {
-            let p = (s - 1) / 2;
-            if self.heap[p].0 <= e.0 {
+        while let Some(&Reverse((b, id))) = self.spill.peek() {
+            if b > self.cur {
                 break;
             }
-            let pe = self.heap[p];
-            self.place_at(s, pe);
-            s = p;
+            self.spill.pop();
+            if let Some(t) = self.live_in(id, b) {
+                self.heap_push((t, id));
+            }
         }
-        self.place_at(s, e);
     }
 
-    fn sift_down(&mut self, mut s: usize) {
-        let e = self.heap[s];
+    #[inline]
+    fn heap_push(&mut self, e: (f64, u32)) {
+        self.heap.push(e);
+        let mut s = self.heap.len() - 1;
+        while s > 0 {
+            let p = (s - 1) / 2;
+            if !less(e, self.heap[p]) {
+                break;
+            }
+            self.heap[s] = self.heap[p];
+            s = p;
+        }
+        self.heap[s] = e;
+    }
+
+    #[inline]
+    fn heap_pop(&mut self) {
+        let last = self.heap.pop().expect("a non-empty heap");
         let n = self.heap.len();
+        if n == 0 {
+            return;
+        }
+        let mut s = 0;
         loop {
             let l = 2 * s + 1;
             if l >= n {
                 break;
             }
-            let c = if l + 1 < n && self.heap[l + 1].0 < self.heap[l].0 {
+            let c = if l + 1 < n && less(self.heap[l + 1], self.heap[l]) {
                 l + 1
             } else {
                 l
             };
-            if self.heap[c].0 >= e.0 {
+            if !less(self.heap[c], last) {
                 break;
             }
-            let ce = self.heap[c];
-            self.place_at(s, ce);
+            self.heap[s] = self.heap[c];
             s = c;
         }
-        self.place_at(s, e);
+        self.heap[s] = last;
     }
+}
+
+/// Heap order: earlier time first, ties by grain index (so the order of
+/// simultaneous events does not depend on the heap's history).
+#[inline]
+fn less(a: (f64, u32), b: (f64, u32)) -> bool {
+    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
 }
 
 #[cfg(test)]
