@@ -98,14 +98,11 @@ impl Cells {
             ny,
             wx,
             wy,
-            head: vec![NONE; nx * ny],
-            link: vec![
-                Link {
-                    prev: NONE,
-                    cell: 0,
-                };
-                n
-            ],
+            head: super::pages::build(nx * ny, |_| NONE),
+            link: super::pages::build(n, |_| Link {
+                prev: NONE,
+                cell: 0,
+            }),
             wall_start,
             wall_ids,
             lx,

@@ -12,6 +12,7 @@
 
 mod cells;
 pub mod check;
+mod pages;
 mod predict;
 mod prefetch;
 mod queue;
@@ -33,6 +34,13 @@ const REBASE_AFTER: f64 = 128.0;
 /// paper-l80: cells of 1.2, 1.5 and 2 d were 15%, 25% and 40% slower (fewer
 /// crossings do not pay for the larger neighbour scans).
 const MIN_CELL: f64 = 1.0;
+
+/// Engine memory (bytes) above which the next events' memory is
+/// prefetched: about four times the second-level cache of the machines it
+/// was measured on (2 MiB per core), where a random access starts to miss
+/// it. Below, prefetching slowed N = 10³ by 20%; above, it saved 45% at
+/// N = 10⁶.
+const PREFETCH_ABOVE: usize = 8 << 20;
 
 /// What a grain's pending event is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -130,6 +138,10 @@ pub struct EventEngine {
     /// Total grain momentum (changed by kicks and intruders only).
     momentum: Vec2,
     counts: EventCounts,
+    /// Whether the arrays outgrow the caches, so that prefetching the next
+    /// events' memory pays for its own cost (about 20% of an event in a
+    /// system that fits in cache).
+    prefetching: bool,
 }
 
 impl EventEngine {
@@ -156,35 +168,30 @@ impl EventEngine {
             streams: Streams::new(scene.seed),
             t: 0.0,
             origin: 0.0,
-            g: st
-                .positions
-                .iter()
-                .zip(&st.velocities)
-                .map(|(&pos, &vel)| Grain {
-                    pos,
-                    vel,
-                    ..Default::default()
-                })
-                .collect(),
-            s: (0..n as u32)
-                .map(|id| Sched {
-                    event: Event {
-                        t: f64::INFINITY,
-                        kind: EventKind::CrossXPlus,
-                        other: 0,
-                        other_count: 0,
-                    },
-                    next_kick: f64::INFINITY,
-                    kick_count: 0,
-                    stream_id: id,
-                })
-                .collect(),
+            g: pages::build(n, |i| Grain {
+                pos: st.positions[i],
+                vel: st.velocities[i],
+                ..Default::default()
+            }),
+            s: pages::build(n, |id| Sched {
+                event: Event {
+                    t: f64::INFINITY,
+                    kind: EventKind::CrossXPlus,
+                    other: 0,
+                    other_count: 0,
+                },
+                next_kick: f64::INFINITY,
+                kick_count: 0,
+                stream_id: id as u32,
+            }),
             queue: EventQueue::new(n),
             cells: Cells::new(scene.lx, scene.ly, MIN_CELL, n, &scene.intruders),
             kinetic: 0.0,
             momentum: Vec2::ZERO,
             counts: EventCounts::default(),
+            prefetching: false,
         };
+        e.prefetching = e.memory_bytes() > PREFETCH_ABOVE;
         if let Some(b) = e.bath {
             for i in 0..n {
                 e.s[i].next_kick = bath::kick(&e.streams, e.s[i].stream_id, 0, b.tau, 0.0).wait;
@@ -334,7 +341,7 @@ impl EventEngine {
             if te > until {
                 break;
             }
-            if self.queue.current() != opened {
+            if self.prefetching && self.queue.current() != opened {
                 opened = self.queue.current();
                 self.prefetch_ahead();
             }
@@ -371,7 +378,31 @@ impl EventEngine {
                 self.cells.prefetch_link(j);
                 self.queue.prefetch_time(j);
             }
-            self.cells.prefetch_rows(self.cells.cell_of(k));
+            self.cells.prefetch_rows(self.destination(k));
+        }
+        for &k in self.queue.upcoming(1) {
+            for (cell, _) in self.cells.stencil(self.destination(k as usize)) {
+                let h = self.cells.head(cell as usize);
+                if h != cells::NONE {
+                    prefetch(&self.g[h as usize]);
+                }
+            }
+        }
+    }
+
+    /// The cell whose neighbours grain `k` will scan after its pending
+    /// event: the one it enters if the event is a crossing, else its own.
+    #[inline(always)]
+    fn destination(&self, k: usize) -> usize {
+        let c = self.cells.cell_of(k);
+        let (nx, ny) = (self.cells.nx, self.cells.ny);
+        let (cx, cy) = (c % nx, c / nx);
+        match self.s[k].event.kind {
+            EventKind::CrossXPlus => cy * nx + if cx + 1 == nx { 0 } else { cx + 1 },
+            EventKind::CrossXMinus => cy * nx + if cx == 0 { nx - 1 } else { cx - 1 },
+            EventKind::CrossYPlus => (if cy + 1 == ny { 0 } else { cy + 1 }) * nx + cx,
+            EventKind::CrossYMinus => (if cy == 0 { ny - 1 } else { cy - 1 }) * nx + cx,
+            _ => c,
         }
     }
 
@@ -563,7 +594,7 @@ impl EventEngine {
 
 /// Reorders `v` so that its k-th element is the old `v[order[k]]`.
 fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-    *v = order.iter().map(|&i| v[i as usize]).collect();
+    *v = pages::build(order.len(), |k| v[order[k] as usize]);
 }
 
 impl Engine for EventEngine {
@@ -657,5 +688,34 @@ impl Engine for EventEngine {
         self.counts = s.counts;
         self.rebuild();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Override;
+
+    /// Prefetching is only a hint: forced on in a small driven scene with
+    /// intruders (where it is normally off), the trajectory is the same bit
+    /// for bit as without it.
+    #[test]
+    fn prefetching_never_changes_a_trajectory() {
+        let o: Vec<Override> = ["box.size=30", "intruders.separation=12"]
+            .iter()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        let scene = crate::scene::preset("paper-l60", &o).unwrap();
+        let run = |on: bool| {
+            let mut e = EventEngine::new(&scene).unwrap();
+            assert!(!e.prefetching, "a small scene should not prefetch");
+            e.prefetching = on;
+            let mut t = vec![Tally::start(scene.intruders.len(), 0.0)];
+            e.advance(40.0 * scene.units.time, &mut t).unwrap();
+            (e.positions_now(), e.velocities(), e.counts().total)
+        };
+        let (off, on) = (run(false), run(true));
+        assert!(off.2 > 100_000, "only {} events", off.2);
+        assert_eq!(off, on);
     }
 }

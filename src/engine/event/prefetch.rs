@@ -4,16 +4,26 @@
 //! processed overlaps those misses instead of paying them one after another.
 //! A prefetch never faults and never changes a result.
 
-/// Asks for the cache line holding `r`.
+/// Asks for the cache lines holding `r`: its first and its last byte, as
+/// a 48-byte record straddles two 64-byte lines half of the time.
 #[inline(always)]
 pub fn prefetch<T>(r: &T) {
+    let first = (r as *const T).cast::<i8>();
+    line(first);
+    if std::mem::size_of::<T>() > 1 {
+        line(first.wrapping_add(std::mem::size_of::<T>() - 1));
+    }
+}
+
+#[inline(always)]
+fn line(p: *const i8) {
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: `_mm_prefetch` only hints the cache; `r` is a valid reference,
-    // and a prefetch of any address neither faults nor writes.
+    // SAFETY: `_mm_prefetch` only hints the cache: a prefetch of any
+    // address neither faults nor writes (`p` is within a live reference).
     unsafe {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        _mm_prefetch::<_MM_HINT_T0>((r as *const T).cast::<i8>());
+        _mm_prefetch::<_MM_HINT_T0>(p);
     }
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = r;
+    let _ = p;
 }

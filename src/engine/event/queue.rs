@@ -70,8 +70,8 @@ impl EventQueue {
     pub fn new(n: usize) -> Self {
         let m = n.next_power_of_two().max(16);
         EventQueue {
-            time: vec![f64::INFINITY; n],
-            buckets: vec![EMPTY; m],
+            time: super::pages::build(n, |_| f64::INFINITY),
+            buckets: super::pages::build(m, |_| EMPTY),
             spill: BinaryHeap::new(),
             overflow: Vec::new(),
             deferred: Vec::new(),
@@ -326,12 +326,14 @@ fn less(a: (f64, u32), b: (f64, u32)) -> bool {
 mod tests {
     use super::*;
 
-    /// Against a brute-force minimum over all grains, through random
-    /// updates that land in the heap, the buckets, the overflow and ∞,
-    /// while the clock moves forward as a simulation's would.
-    #[test]
-    fn top_is_always_the_earliest_time_through_random_updates() {
-        let n = 257;
+    /// Drives a queue of `n` grains against a brute-force minimum over all
+    /// grains, rescheduling with waits drawn by `wait` (given a uniform
+    /// draw), while the clock moves forward as a simulation's would.
+    /// Returns the largest spill seen.
+    fn against_brute_force(
+        n: usize,
+        mut wait: impl FnMut(&mut dyn FnMut() -> f64) -> f64,
+    ) -> usize {
         let mut q = EventQueue::new(n);
         q.reset(0.0, 1.0);
         let mut times = vec![f64::INFINITY; n];
@@ -348,6 +350,7 @@ mod tests {
             *slot = t;
         }
         let mut now = 0.0;
+        let mut spilled = 0;
         for step in 0..50_000 {
             let want = times.iter().copied().fold(f64::INFINITY, f64::min);
             let (t, id) = q.top().expect("events pending");
@@ -355,25 +358,42 @@ mod tests {
             assert_eq!(times[id], t);
             assert!(t >= now);
             now = t;
-            // Reschedule the earliest grain (and sometimes another one) at a
-            // later time: near, far (overflow), or never.
+            let dt = wait(&mut rnd);
+            q.update(id, now + dt);
+            times[id] = now + dt;
+            if rnd() < 0.3 {
+                let j = (rnd() * n as f64) as usize % n;
+                let t = now + wait(&mut rnd).min(5.0);
+                q.update(j, t);
+                times[j] = t;
+            }
+            spilled = spilled.max(q.spill.len());
+        }
+        assert!((0..n).all(|i| q.time_of(i) == times[i]));
+        spilled
+    }
+
+    /// Rescheduled events land in the heap, the buckets, the overflow and
+    /// ∞, and stale entries pile up behind them.
+    #[test]
+    fn top_is_always_the_earliest_time_through_random_updates() {
+        against_brute_force(257, |rnd| {
             let u = rnd();
-            let dt = if u < 0.02 {
+            if u < 0.02 {
                 f64::INFINITY
             } else if u < 0.1 {
                 400.0 * rnd()
             } else {
                 2.0 * rnd()
-            };
-            q.update(id, now + dt);
-            times[id] = now + dt;
-            if rnd() < 0.3 {
-                let j = (rnd() * n as f64) as usize % n;
-                let t = now + 5.0 * rnd();
-                q.update(j, t);
-                times[j] = t;
             }
-        }
-        assert!((0..n).all(|i| q.time_of(i) == times[i]));
+        });
+    }
+
+    /// Events crowded onto a few exact times overfill their buckets (the
+    /// spill path) and tie (the order by grain).
+    #[test]
+    fn top_is_the_earliest_time_when_buckets_overfill_and_times_tie() {
+        let spilled = against_brute_force(257, |rnd| 0.25 * (1.0 + (4.0 * rnd()).floor()));
+        assert!(spilled > 0, "the spill path was not exercised");
     }
 }
