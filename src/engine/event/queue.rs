@@ -23,8 +23,13 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-/// Average number of live events per bucket aimed for.
-const PER_BUCKET: f64 = 2.0;
+/// One lap of the calendar spans this many mean waits between a grain's
+/// events, so that few events lie beyond it (in the overflow). With about
+/// one bucket per grain that is about two live events per bucket.
+const LAP_WAITS: f64 = 2.0;
+/// Entries deferred at most (a bucket holds a few events, so this is
+/// reached only when many grains are filed at once, as in a rebuild).
+const DEFER_AT_MOST: usize = 64;
 /// Entries a bucket holds before it spills (live ones and stale ones).
 const SLOTS: usize = 7;
 
@@ -68,7 +73,14 @@ pub struct EventQueue {
 impl EventQueue {
     /// A queue for `n` grains, none with an event.
     pub fn new(n: usize) -> Self {
-        let m = n.next_power_of_two().max(16);
+        // The power of two nearest to n (0.71 n … 1.41 n buckets): a bucket
+        // costs 32 bytes, so rounding always up could cost 64 per grain.
+        let up = n.next_power_of_two().max(16);
+        let m = if up > 16 && (up as f64) > std::f64::consts::SQRT_2 * n as f64 {
+            up / 2
+        } else {
+            up
+        };
         EventQueue {
             time: super::pages::build(n, |_| f64::INFINITY),
             buckets: super::pages::build(m, |_| EMPTY),
@@ -86,18 +98,20 @@ impl EventQueue {
     /// Empties the queue and restarts the calendar at time `now`, with
     /// buckets sized for events `mean_wait` apart per grain on average.
     pub fn reset(&mut self, now: f64, mean_wait: f64) {
-        let n = self.time.len().max(1) as f64;
+        let m = self.buckets.len() as f64;
         let width = if mean_wait.is_finite() && mean_wait > 0.0 {
-            PER_BUCKET * mean_wait / n
+            LAP_WAITS * mean_wait / m
         } else {
             1.0
         };
         self.time.fill(f64::INFINITY);
         self.buckets.fill(EMPTY);
-        self.spill.clear();
-        self.overflow.clear();
-        self.deferred.clear();
-        self.heap.clear();
+        // Fresh lists, so that what a filing of all grains at once left in
+        // them (the first pass of a rebuild) does not stay allocated.
+        self.spill = BinaryHeap::new();
+        self.overflow = Vec::new();
+        self.deferred = Vec::new();
+        self.heap = Vec::new();
         self.origin = now;
         self.inv_width = 1.0 / width;
         self.cur = 0;
@@ -177,6 +191,9 @@ impl EventQueue {
         self.pending += 1;
         let b = self.bucket_of(t);
         if b > self.cur + 1 && b < self.cur + self.buckets.len() as i64 {
+            if self.deferred.len() == DEFER_AT_MOST {
+                self.file_deferred();
+            }
             super::prefetch::prefetch(&self.buckets[self.slot(b)]);
             self.deferred.push((b, id as u32));
         } else {
@@ -195,6 +212,15 @@ impl EventQueue {
         } else {
             self.overflow.push((t, id as u32));
         }
+    }
+
+    /// Writes the deferred entries into their buckets.
+    fn file_deferred(&mut self) {
+        for k in 0..self.deferred.len() {
+            let (b, id) = self.deferred[k];
+            self.put(b, id);
+        }
+        self.deferred.clear();
     }
 
     /// Writes an entry for grain `id` into bucket `b` of this lap.
@@ -233,11 +259,7 @@ impl EventQueue {
     /// Moves to the next bucket and puts its live entries into the heap; at
     /// the start of each lap, overflow entries within the lap are filed.
     fn advance_bucket(&mut self) {
-        for k in 0..self.deferred.len() {
-            let (b, id) = self.deferred[k];
-            self.put(b, id);
-        }
-        self.deferred.clear();
+        self.file_deferred();
         self.cur += 1;
         let m = self.buckets.len() as i64;
         if self.cur % m == 0 {
