@@ -99,19 +99,27 @@ impl cells::Member for Grain {
     }
 }
 
-/// A grain's scheduling state, on one cache line: what one event touches.
+/// A grain's scheduling state: what every event of the grain reads. Half a
+/// cache line, so that a record never straddles two.
 #[derive(Debug, Clone, Copy)]
 struct Sched {
     /// The pending event.
     event: Event,
     /// Time of the next kick.
     next_kick: f64,
-    /// Kicks received so far (the kick stream's counter).
-    kick_count: u64,
+}
+
+const _: () = assert!(std::mem::size_of::<Sched>() == 32);
+
+/// A grain's bath kick stream, read only when it is kicked.
+#[derive(Debug, Clone, Copy)]
+struct KickStream {
+    /// Kicks received so far (the stream's counter).
+    count: u64,
     /// Random-stream id: the grain's index in the initial state. Grains are
     /// reordered in memory by cell (see `sort_by_cell`); the id keeps their
     /// kicks the same.
-    stream_id: u32,
+    id: u32,
 }
 
 /// The exact event-driven engine.
@@ -132,6 +140,8 @@ pub struct EventEngine {
     g: Vec<Grain>,
     /// Each grain's own scheduling state, read only when it has an event.
     s: Vec<Sched>,
+    /// Each grain's kick stream.
+    kick: Vec<KickStream>,
     queue: EventQueue,
     cells: Cells,
     kinetic: f64,
@@ -173,7 +183,7 @@ impl EventEngine {
                 vel: st.velocities[i],
                 ..Default::default()
             }),
-            s: pages::build(n, |id| Sched {
+            s: pages::build(n, |_| Sched {
                 event: Event {
                     t: f64::INFINITY,
                     kind: EventKind::CrossXPlus,
@@ -181,8 +191,10 @@ impl EventEngine {
                     other_count: 0,
                 },
                 next_kick: f64::INFINITY,
-                kick_count: 0,
-                stream_id: id as u32,
+            }),
+            kick: pages::build(n, |id| KickStream {
+                count: 0,
+                id: id as u32,
             }),
             queue: EventQueue::new(n),
             cells: Cells::new(scene.lx, scene.ly, MIN_CELL, n, &scene.intruders),
@@ -194,7 +206,7 @@ impl EventEngine {
         e.prefetching = e.memory_bytes() > PREFETCH_ABOVE;
         if let Some(b) = e.bath {
             for i in 0..n {
-                e.s[i].next_kick = bath::kick(&e.streams, e.s[i].stream_id, 0, b.tau, 0.0).wait;
+                e.s[i].next_kick = bath::kick(&e.streams, e.kick[i].id, 0, b.tau, 0.0).wait;
             }
         }
         e.rebuild();
@@ -213,9 +225,10 @@ impl EventEngine {
             .map(|g| self.cells.cell_at(g.pos.x, g.pos.y) as u32)
             .collect();
         let mut order: Vec<u32> = (0..self.g.len() as u32).collect();
-        order.sort_by_key(|&i| (key[i as usize], self.s[i as usize].stream_id));
+        order.sort_by_key(|&i| (key[i as usize], self.kick[i as usize].id));
         permute(&mut self.g, &order);
         permute(&mut self.s, &order);
+        permute(&mut self.kick, &order);
     }
 
     /// Rebuilds cells, kinetic energy and every grain's event from the
@@ -315,6 +328,7 @@ impl EventEngine {
         let n = self.g.capacity();
         n * size_of::<Grain>()
             + self.s.capacity() * size_of::<Sched>()
+            + self.kick.capacity() * size_of::<KickStream>()
             + self.queue.memory_bytes()
             + self.cells.memory_bytes()
     }
@@ -485,8 +499,8 @@ impl EventEngine {
             EventKind::Kick => {
                 let b = self.bath.expect("kicks are only scheduled with a bath");
                 self.drift(i, te);
-                let k = self.s[i].kick_count;
-                let id = self.s[i].stream_id;
+                let k = self.kick[i].count;
+                let id = self.kick[i].id;
                 let dp = bath::kick(&self.streams, id, k, b.tau, b.kick_variance()).dp;
                 let v = self.g[i].vel;
                 let de = v.dot(dp) + 0.5 * dp.norm2();
@@ -496,7 +510,7 @@ impl EventEngine {
                 tally.energy_injected += de;
                 tally.kicks += 1;
                 self.counts.kicks += 1;
-                self.s[i].kick_count = k + 1;
+                self.kick[i].count = k + 1;
                 self.s[i].next_kick = te + bath::kick(&self.streams, id, k + 1, b.tau, 0.0).wait;
                 self.g[i].count = self.g[i].count.wrapping_add(1);
                 self.predict::<BATH, WALLS>(i);
@@ -647,8 +661,8 @@ impl Engine for EventEngine {
             replicas: vec![ReplicaState {
                 positions: self.g.iter().map(|g| g.pos).collect(),
                 velocities: self.velocities(),
-                kick_counts: self.s.iter().map(|s| s.kick_count).collect(),
-                stream_ids: self.s.iter().map(|s| s.stream_id).collect(),
+                kick_counts: self.kick.iter().map(|k| k.count).collect(),
+                stream_ids: self.kick.iter().map(|k| k.id).collect(),
                 next_kick: self.s.iter().map(|s| s.next_kick).collect(),
                 step: 0,
             }],
@@ -681,8 +695,10 @@ impl Engine for EventEngine {
             };
         }
         for (k, s) in self.s.iter_mut().enumerate() {
-            s.kick_count = r.kick_counts[k];
-            s.stream_id = r.stream_ids[k];
+            self.kick[k] = KickStream {
+                count: r.kick_counts[k],
+                id: r.stream_ids[k],
+            };
             s.next_kick = r.next_kick[k];
         }
         self.counts = s.counts;
