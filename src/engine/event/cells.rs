@@ -1,7 +1,8 @@
 //! The cell grid of the event engine: cells at least one grain diameter
 //! wide, so a grain can only touch grains in its own and the eight
-//! neighbouring cells until it crosses into another cell; doubly linked
-//! member lists for O(1) moves; and, per cell, the intruders a grain whose
+//! neighbouring cells until it crosses into another cell; member lists
+//! threaded through the grain records (a cell holds at most a few grains, so a
+//! move is O(1)); and, per cell, the intruders a grain whose
 //! centre is in that cell can touch. Neighbours are reached through explicit
 //! periodic image shifts (from the cell offsets) rather than the minimum
 //! image convention, which picks the wrong image when a pair that will touch
@@ -25,20 +26,16 @@ pub struct WallImage {
 
 /// A record that carries its successor in its cell's member list. The
 /// successor lives in the grain record itself, which a neighbour scan reads
-/// anyway: one cache line per neighbour instead of two.
+/// anyway: one cache line per neighbour instead of two. Lists are singly
+/// linked: a cell holds at most a few grains, so finding a predecessor to unlink
+/// is a step or two through records the scan around the cell has just read,
+/// and each grain's cell is kept by the engine, in the record its events
+/// read.
 pub trait Member {
     /// The next grain in the same cell (or [`NONE`]).
     fn next(&self) -> u32;
     /// Sets the next grain.
     fn set_next(&mut self, next: u32);
-}
-
-/// A grain's cell and its predecessor in the cell's list (read only when
-/// it moves between cells).
-#[derive(Debug, Clone, Copy)]
-struct Link {
-    prev: u32,
-    cell: u32,
 }
 
 /// Cell grid over a periodic Lx × Ly box.
@@ -53,8 +50,6 @@ pub struct Cells {
     /// Cell height (d).
     pub wy: f64,
     head: Vec<u32>,
-    /// Each grain's cell and list predecessor.
-    link: Vec<Link>,
     /// CSR lists of intruder images reachable from each cell.
     wall_start: Vec<u32>,
     wall_ids: Vec<WallImage>,
@@ -63,8 +58,8 @@ pub struct Cells {
 }
 
 impl Cells {
-    /// A grid with cells of at least `min_width` (≥ d) and `n` grains, all unplaced.
-    pub fn new(lx: f64, ly: f64, min_width: f64, n: usize, intruders: &[Intruder]) -> Self {
+    /// A grid with cells of at least `min_width` (≥ d), all empty.
+    pub fn new(lx: f64, ly: f64, min_width: f64, intruders: &[Intruder]) -> Self {
         let nx = ((lx / min_width).floor() as usize).max(1);
         let ny = ((ly / min_width).floor() as usize).max(1);
         let (wx, wy) = (lx / nx as f64, ly / ny as f64);
@@ -99,10 +94,6 @@ impl Cells {
             wx,
             wy,
             head: super::pages::build(nx * ny, |_| NONE),
-            link: super::pages::build(n, |_| Link {
-                prev: NONE,
-                cell: 0,
-            }),
             wall_start,
             wall_ids,
             lx,
@@ -112,14 +103,8 @@ impl Cells {
 
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
-        4 * (self.head.capacity() + 2 * self.link.capacity() + self.wall_start.capacity())
+        4 * (self.head.capacity() + self.wall_start.capacity())
             + std::mem::size_of::<WallImage>() * self.wall_ids.capacity()
-    }
-
-    /// The cell grain `i` is in.
-    #[inline]
-    pub fn cell_of(&self, i: usize) -> usize {
-        self.link[i].cell as usize
     }
 
     /// The cell containing point (x, y) in the box.
@@ -132,27 +117,27 @@ impl Cells {
     /// Puts grain `i` (of the records `m`) into cell `c`.
     #[inline]
     pub fn insert(&mut self, m: &mut [impl Member], i: usize, c: usize) {
-        let h = self.head[c];
-        m[i].set_next(h);
-        self.link[i].prev = NONE;
-        if h != NONE {
-            self.link[h as usize].prev = i as u32;
-        }
+        m[i].set_next(self.head[c]);
         self.head[c] = i as u32;
-        self.link[i].cell = c as u32;
     }
 
-    /// Takes grain `i` (of the records `m`) out of its cell.
+    /// Takes grain `i` (of the records `m`) out of its cell `c`.
     #[inline]
-    pub fn remove(&mut self, m: &mut [impl Member], i: usize) {
-        let (p, n) = (self.link[i].prev, m[i].next());
-        if p != NONE {
-            m[p as usize].set_next(n);
-        } else {
-            self.head[self.link[i].cell as usize] = n;
+    pub fn remove(&mut self, m: &mut [impl Member], i: usize, c: usize) {
+        let next = m[i].next();
+        let mut k = self.head[c];
+        if k as usize == i {
+            self.head[c] = next;
+            return;
         }
-        if n != NONE {
-            self.link[n as usize].prev = p;
+        loop {
+            debug_assert!(k != NONE, "grain {i} is not in cell {c}");
+            let after = m[k as usize].next();
+            if after as usize == i {
+                m[k as usize].set_next(next);
+                return;
+            }
+            k = after;
         }
     }
 
@@ -202,12 +187,6 @@ impl Cells {
             }
         }
         s
-    }
-
-    /// Asks for grain `i`'s link record.
-    #[inline(always)]
-    pub fn prefetch_link(&self, i: usize) {
-        super::prefetch::prefetch(&self.link[i]);
     }
 
     /// Asks for the list heads of the three cell rows around cell `c`.

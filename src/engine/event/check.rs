@@ -38,7 +38,7 @@ pub fn max_overlap(e: &EventEngine) -> f64 {
         }
     } else {
         for i in 0..n {
-            let c = e.cells.cell_of(i);
+            let c = e.s[i].cell as usize;
             for (cell, _) in e.cells.stencil(c) {
                 let mut j = e.cells.head(cell as usize);
                 while j != super::cells::NONE {
@@ -106,11 +106,11 @@ impl EventEngine {
     /// executing it.
     pub fn next_physical(&mut self, tally: &mut Tally) -> Option<(f64, Physical)> {
         loop {
-            let (te, i) = self.queue.top()?;
+            let (te, i) = self.queue.top(&self.s[..])?;
             if !te.is_finite() {
                 return None;
             }
-            let ev = self.s[i].event;
+            let ev = self.s[i].event();
             let found = match ev.kind {
                 EventKind::Collision if self.g[ev.other as usize].count == ev.other_count => {
                     let j = ev.other as usize;
@@ -129,7 +129,7 @@ impl EventEngine {
 
     /// Executes exactly one pending event (of any kind).
     pub fn step(&mut self, tally: &mut Tally) {
-        if let Some((te, i)) = self.queue.top() {
+        if let Some((te, i)) = self.queue.top(&self.s[..]) {
             match (self.bath.is_some(), !self.intruders.is_empty()) {
                 (false, false) => self.process::<false, false>(te, i, tally),
                 (false, true) => self.process::<false, true>(te, i, tally),

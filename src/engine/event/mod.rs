@@ -99,14 +99,53 @@ impl cells::Member for Grain {
     }
 }
 
-/// A grain's scheduling state: what every event of the grain reads. Half a
-/// cache line, so that a record never straddles two.
+/// A grain's scheduling state: what every event of the grain reads, and
+/// the event time the queue checks its entries against. Half a cache line,
+/// so that a record never straddles two; the pending [`Event`] is stored
+/// field by field so that the grain's cell fits in what would be padding.
 #[derive(Debug, Clone, Copy)]
 struct Sched {
-    /// The pending event.
-    event: Event,
+    /// Pending event time (∞: none).
+    t: f64,
     /// Time of the next kick.
     next_kick: f64,
+    /// Pending event's partner grain or intruder.
+    other: u32,
+    /// Partner grain's collision counter when the event was predicted.
+    other_count: u32,
+    /// The cell the grain is in.
+    cell: u32,
+    /// Pending event's kind.
+    kind: EventKind,
+}
+
+impl Sched {
+    /// The pending event.
+    #[inline(always)]
+    fn event(&self) -> Event {
+        Event {
+            t: self.t,
+            kind: self.kind,
+            other: self.other,
+            other_count: self.other_count,
+        }
+    }
+
+    /// Sets the pending event.
+    #[inline(always)]
+    fn set_event(&mut self, e: Event) {
+        self.t = e.t;
+        self.kind = e.kind;
+        self.other = e.other;
+        self.other_count = e.other_count;
+    }
+}
+
+impl queue::EventTimes for [Sched] {
+    #[inline(always)]
+    fn event_time(&self, id: usize) -> f64 {
+        self[id].t
+    }
 }
 
 const _: () = assert!(std::mem::size_of::<Sched>() == 32);
@@ -184,20 +223,19 @@ impl EventEngine {
                 ..Default::default()
             }),
             s: pages::build(n, |_| Sched {
-                event: Event {
-                    t: f64::INFINITY,
-                    kind: EventKind::CrossXPlus,
-                    other: 0,
-                    other_count: 0,
-                },
+                t: f64::INFINITY,
                 next_kick: f64::INFINITY,
+                other: 0,
+                other_count: 0,
+                cell: 0,
+                kind: EventKind::CrossXPlus,
             }),
             kick: pages::build(n, |id| KickStream {
                 count: 0,
                 id: id as u32,
             }),
             queue: EventQueue::new(n),
-            cells: Cells::new(scene.lx, scene.ly, MIN_CELL, n, &scene.intruders),
+            cells: Cells::new(scene.lx, scene.ly, MIN_CELL, &scene.intruders),
             kinetic: 0.0,
             momentum: Vec2::ZERO,
             counts: EventCounts::default(),
@@ -239,6 +277,7 @@ impl EventEngine {
         for i in 0..self.g.len() {
             let c = self.cells.cell_at(self.g[i].pos.x, self.g[i].pos.y);
             self.cells.insert(&mut self.g, i, c);
+            self.s[i].cell = c as u32;
         }
         self.recount();
         // Predict with the calendar as it was, then size its buckets from
@@ -248,12 +287,12 @@ impl EventEngine {
         let (sum, count) = self
             .s
             .iter()
-            .map(|s| s.event.t)
+            .map(|s| s.t)
             .filter(|t| t.is_finite())
             .fold((0.0, 0usize), |(s, c), t| (s + (t - self.t), c + 1));
         self.queue.reset(self.t, sum / count.max(1) as f64);
         for (i, s) in self.s.iter().enumerate() {
-            self.queue.update(i, s.event.t);
+            self.queue.update(i, s.t);
         }
     }
 
@@ -351,7 +390,7 @@ impl EventEngine {
 
     fn event_loop<const BATH: bool, const WALLS: bool>(&mut self, until: f64, tally: &mut Tally) {
         let mut opened = i64::MIN;
-        while let Some((te, i)) = self.queue.top() {
+        while let Some((te, i)) = self.queue.top(&self.s[..]) {
             if te > until {
                 break;
             }
@@ -379,18 +418,13 @@ impl EventEngine {
             let k = k as usize;
             prefetch(&self.g[k]);
             prefetch(&self.s[k]);
-            self.cells.prefetch_link(k);
-            self.queue.prefetch_time(k);
         }
         for &k in self.queue.upcoming(2) {
             let k = k as usize;
-            let ev = &self.s[k].event;
-            if ev.kind == EventKind::Collision {
-                let j = ev.other as usize;
+            if self.s[k].kind == EventKind::Collision {
+                let j = self.s[k].other as usize;
                 prefetch(&self.g[j]);
                 prefetch(&self.s[j]);
-                self.cells.prefetch_link(j);
-                self.queue.prefetch_time(j);
             }
             self.cells.prefetch_rows(self.destination(k));
         }
@@ -408,10 +442,10 @@ impl EventEngine {
     /// event: the one it enters if the event is a crossing, else its own.
     #[inline(always)]
     fn destination(&self, k: usize) -> usize {
-        let c = self.cells.cell_of(k);
+        let c = self.s[k].cell as usize;
         let (nx, ny) = (self.cells.nx, self.cells.ny);
         let (cx, cy) = (c % nx, c / nx);
-        match self.s[k].event.kind {
+        match self.s[k].kind {
             EventKind::CrossXPlus => cy * nx + if cx + 1 == nx { 0 } else { cx + 1 },
             EventKind::CrossXMinus => cy * nx + if cx == 0 { nx - 1 } else { cx - 1 },
             EventKind::CrossYPlus => (if cy + 1 == ny { 0 } else { cy + 1 }) * nx + cx,
@@ -428,7 +462,7 @@ impl EventEngine {
         i: usize,
         tally: &mut Tally,
     ) {
-        let ev = self.s[i].event;
+        let ev = self.s[i].event();
         self.counts.total += 1;
         // Kinetic energy and total momentum are constant between events:
         // integrate them piecewise.
@@ -528,7 +562,7 @@ impl EventEngine {
     /// when it leaves the box.
     fn cross(&mut self, i: usize, kind: EventKind) {
         let (nx, ny) = (self.cells.nx, self.cells.ny);
-        let c = self.cells.cell_of(i);
+        let c = self.s[i].cell as usize;
         let (mut cx, mut cy) = (c % nx, c / nx);
         match kind {
             EventKind::CrossXPlus => {
@@ -563,8 +597,9 @@ impl EventEngine {
             }
             _ => unreachable!("only crossings move grains between cells"),
         }
-        self.cells.remove(&mut self.g, i);
+        self.cells.remove(&mut self.g, i, c);
         self.cells.insert(&mut self.g, i, cy * nx + cx);
+        self.s[i].cell = (cy * nx + cx) as u32;
     }
 
     /// Minimum-image vector for a separation whose components are within

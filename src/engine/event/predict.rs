@@ -25,7 +25,7 @@ impl EventEngine {
         debug_assert_eq!(self.g[i].t, t);
         let p = self.g[i].pos;
         let v = self.g[i].vel;
-        let c = self.cells.cell_of(i);
+        let c = self.s[i].cell as usize;
         let mut best = self.crossing(i, c, p, v);
         if BATH && self.s[i].next_kick < best.t {
             best = Event {
@@ -83,7 +83,7 @@ impl EventEngine {
                 }
             }
         }
-        self.s[i].event = best;
+        self.s[i].set_event(best);
         self.queue.update(i, best.t);
     }
 

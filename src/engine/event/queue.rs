@@ -9,11 +9,13 @@
 //! bucket goes to the heap, one within the next lap to bucket b mod M, a
 //! later one to an overflow list that is refiled once per lap.
 //!
-//! Deletion is lazy: rescheduling a grain only records its new time and
-//! files a new entry; the old entry stays where it is and is recognised as
-//! stale when its bucket is opened (its grain's time no longer falls in the
-//! bucket) or when it reaches the top of the heap (its time is no longer the
-//! grain's). So an update writes one time and appends one id to one bucket,
+//! Deletion is lazy: rescheduling a grain only files a new entry; the old
+//! entry stays where it is and is recognised as stale when its bucket is
+//! opened (its grain's event time no longer falls in the bucket) or when it
+//! reaches the top of the heap (its time is no longer the grain's). The
+//! event times themselves are the engine's ([`EventTimes`]): the queue
+//! keeps no copy, so checking an entry reads the record the event will read
+//! anyway. So an update writes one time and appends one id to one bucket,
 //! instead of unlinking the grain from a list — at N = 10⁶ each of those
 //! list neighbours was a cache miss. Buckets are fixed arrays of grain ids,
 //! one per half cache line, so the grains of the next buckets can be read
@@ -46,11 +48,23 @@ const EMPTY: Bucket = Bucket {
     ids: [0; SLOTS],
 };
 
+/// Each grain's pending event time (∞: none), which every entry is checked
+/// against.
+pub trait EventTimes {
+    /// Grain `id`'s event time.
+    fn event_time(&self, id: usize) -> f64;
+}
+
+impl EventTimes for [f64] {
+    #[inline(always)]
+    fn event_time(&self, id: usize) -> f64 {
+        self[id]
+    }
+}
+
 /// One pending event time per grain, earliest first.
 #[derive(Debug, Clone)]
 pub struct EventQueue {
-    /// Each grain's event time (∞: none); what every entry is checked against.
-    time: Vec<f64>,
     buckets: Vec<Bucket>,
     /// Entries of full buckets: (bucket number, grain).
     spill: BinaryHeap<Reverse<(i64, u32)>>,
@@ -66,8 +80,9 @@ pub struct EventQueue {
     origin: f64,
     inv_width: f64,
     cur: i64,
-    /// Grains with a finite event time.
-    pending: usize,
+    /// Entries filed and not yet dropped, live or stale: when none is
+    /// left, no grain has an event.
+    entries: usize,
 }
 
 impl EventQueue {
@@ -82,7 +97,6 @@ impl EventQueue {
             up
         };
         EventQueue {
-            time: super::pages::build(n, |_| f64::INFINITY),
             buckets: super::pages::build(m, |_| EMPTY),
             spill: BinaryHeap::new(),
             overflow: Vec::new(),
@@ -91,7 +105,7 @@ impl EventQueue {
             origin: 0.0,
             inv_width: 1.0,
             cur: 0,
-            pending: 0,
+            entries: 0,
         }
     }
 
@@ -104,7 +118,6 @@ impl EventQueue {
         } else {
             1.0
         };
-        self.time.fill(f64::INFINITY);
         self.buckets.fill(EMPTY);
         // Fresh lists, so that what a filing of all grains at once left in
         // them (the first pass of a rebuild) does not stay allocated.
@@ -115,35 +128,36 @@ impl EventQueue {
         self.origin = now;
         self.inv_width = 1.0 / width;
         self.cur = 0;
-        self.pending = 0;
+        self.entries = 0;
     }
 
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
         use std::mem::size_of;
-        self.time.capacity() * 8
-            + self.buckets.capacity() * size_of::<Bucket>()
+        self.buckets.capacity() * size_of::<Bucket>()
             + self.spill.capacity() * 16
             + self.overflow.capacity() * 16
             + self.deferred.capacity() * 16
             + self.heap.capacity() * 16
     }
 
-    /// The earliest (time, grain), or `None` if no grain has an event.
+    /// The earliest (time, grain) of `times`, or `None` if no grain has an
+    /// event.
     #[inline]
-    pub fn top(&mut self) -> Option<(f64, usize)> {
+    pub fn top<T: EventTimes + ?Sized>(&mut self, times: &T) -> Option<(f64, usize)> {
         loop {
             while self.heap.is_empty() {
-                if self.pending == 0 {
+                if self.entries == 0 {
                     return None;
                 }
-                self.advance_bucket();
+                self.advance_bucket(times);
             }
             let (t, id) = self.heap[0];
-            if self.time[id as usize] == t {
+            if times.event_time(id as usize) == t {
                 return Some((t, id as usize));
             }
             self.heap_pop();
+            self.entries -= 1;
         }
     }
 
@@ -168,27 +182,14 @@ impl EventQueue {
         super::prefetch::prefetch(&self.buckets[self.slot(self.cur + ahead)]);
     }
 
-    /// Asks for grain `id`'s event time.
-    #[inline(always)]
-    pub fn prefetch_time(&self, id: usize) {
-        super::prefetch::prefetch(&self.time[id]);
-    }
-
-    /// The event time of grain `id`.
-    #[cfg(test)]
-    pub fn time_of(&self, id: usize) -> f64 {
-        self.time[id]
-    }
-
-    /// Sets grain `id`'s event time.
+    /// Files grain `id`'s new event time `t` (already the grain's in the
+    /// engine's [`EventTimes`]); its earlier entries become stale.
     #[inline]
     pub fn update(&mut self, id: usize, t: f64) {
-        let old = std::mem::replace(&mut self.time[id], t);
-        self.pending -= old.is_finite() as usize;
         if !t.is_finite() {
             return;
         }
-        self.pending += 1;
+        self.entries += 1;
         let b = self.bucket_of(t);
         if b > self.cur + 1 && b < self.cur + self.buckets.len() as i64 {
             if self.deferred.len() == DEFER_AT_MOST {
@@ -251,21 +252,22 @@ impl EventQueue {
 
     /// Whether grain `id` has an event in bucket `b`, and its time.
     #[inline]
-    fn live_in(&self, id: u32, b: i64) -> Option<f64> {
-        let t = self.time[id as usize];
+    fn live_in<T: EventTimes + ?Sized>(&self, times: &T, id: u32, b: i64) -> Option<f64> {
+        let t = times.event_time(id as usize);
         (t.is_finite() && self.bucket_of(t) == b).then_some(t)
     }
 
     /// Moves to the next bucket and puts its live entries into the heap; at
     /// the start of each lap, overflow entries within the lap are filed.
-    fn advance_bucket(&mut self) {
+    fn advance_bucket<T: EventTimes + ?Sized>(&mut self, times: &T) {
         self.file_deferred();
         self.cur += 1;
         let m = self.buckets.len() as i64;
         if self.cur % m == 0 {
             let mut over = std::mem::take(&mut self.overflow);
             over.retain(|&(t, id)| {
-                if self.time[id as usize] != t {
+                if times.event_time(id as usize) != t {
+                    self.entries -= 1;
                     return false;
                 }
                 if self.bucket_of(t) < self.cur + m {
@@ -279,8 +281,9 @@ impl EventQueue {
         let slot = self.slot(self.cur);
         let bk = std::mem::replace(&mut self.buckets[slot], EMPTY);
         for &id in &bk.ids[..bk.len as usize] {
-            if let Some(t) = self.live_in(id, self.cur) {
-                self.heap_push((t, id));
+            match self.live_in(times, id, self.cur) {
+                Some(t) => self.heap_push((t, id)),
+                None => self.entries -= 1,
             }
         }
         while let Some(&Reverse((b, id))) = self.spill.peek() {
@@ -288,8 +291,9 @@ impl EventQueue {
                 break;
             }
             self.spill.pop();
-            if let Some(t) = self.live_in(id, b) {
-                self.heap_push((t, id));
+            match self.live_in(times, id, b) {
+                Some(t) => self.heap_push((t, id)),
+                None => self.entries -= 1,
             }
         }
     }
@@ -366,32 +370,38 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
-        for (i, slot) in times.iter_mut().enumerate() {
-            let t = 3.0 * rnd();
-            q.update(i, t);
-            *slot = t;
+        for (i, t) in times.iter_mut().enumerate() {
+            *t = 3.0 * rnd();
+            q.update(i, *t);
         }
         let mut now = 0.0;
         let mut spilled = 0;
         for step in 0..50_000 {
             let want = times.iter().copied().fold(f64::INFINITY, f64::min);
-            let (t, id) = q.top().expect("events pending");
+            let (t, id) = q.top(&times[..]).expect("events pending");
             assert_eq!(t, want, "step {step}");
             assert_eq!(times[id], t);
             assert!(t >= now);
             now = t;
             let dt = wait(&mut rnd);
-            q.update(id, now + dt);
             times[id] = now + dt;
+            q.update(id, now + dt);
             if rnd() < 0.3 {
                 let j = (rnd() * n as f64) as usize % n;
                 let t = now + wait(&mut rnd).min(5.0);
-                q.update(j, t);
                 times[j] = t;
+                q.update(j, t);
             }
             spilled = spilled.max(q.spill.len());
         }
-        assert!((0..n).all(|i| q.time_of(i) == times[i]));
+        // Drained, the queue yields every remaining event once, in order.
+        let mut last = now;
+        while let Some((t, id)) = q.top(&times[..]) {
+            assert!(t >= last);
+            last = t;
+            times[id] = f64::INFINITY;
+        }
+        assert!(times.iter().all(|t| t.is_infinite()));
         spilled
     }
 
