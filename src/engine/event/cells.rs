@@ -189,22 +189,44 @@ impl Cells {
         s
     }
 
+    /// The cell at index offset `d` (|d| ≤ nx + 1) from cell `c`, wrapped
+    /// into the grid: the cell next to `c` for d = ±1, ±nx. For prefetch
+    /// hints only: it saves the division that finding the column takes, at
+    /// the price of naming the far end of the neighbouring row for d = ±1 at
+    /// the left and right edges. A hint may be wrong; no result depends on it.
+    #[inline(always)]
+    pub fn near(&self, c: usize, d: isize) -> usize {
+        let n = self.head.len() as isize;
+        let x = c as isize + d;
+        (if x < 0 {
+            x + n
+        } else if x >= n {
+            x - n
+        } else {
+            x
+        }) as usize
+    }
+
+    /// The nine cells around `c` as [`Cells::near`] names them.
+    #[inline(always)]
+    pub fn stencil_hint(&self, c: usize) -> [usize; 9] {
+        let nx = self.nx as isize;
+        let mut out = [0; 9];
+        for (k, d) in [-nx - 1, -nx, -nx + 1, -1, 0, 1, nx - 1, nx, nx + 1]
+            .into_iter()
+            .enumerate()
+        {
+            out[k] = self.near(c, d);
+        }
+        out
+    }
+
     /// Asks for the list heads of the three cell rows around cell `c`.
     #[inline(always)]
     pub fn prefetch_rows(&self, c: usize) {
-        let n = self.head.len();
-        let up = if c + self.nx < n {
-            c + self.nx
-        } else {
-            c + self.nx - n
-        };
-        let down = if c >= self.nx {
-            c - self.nx
-        } else {
-            c + n - self.nx
-        };
-        for k in [down, c, up] {
-            super::prefetch::prefetch(&self.head[k]);
+        let nx = self.nx as isize;
+        for d in [-nx, 0, nx] {
+            super::prefetch::prefetch(&self.head[self.near(c, d)]);
         }
     }
 

@@ -429,8 +429,8 @@ impl EventEngine {
             self.cells.prefetch_rows(self.destination(k));
         }
         for &k in self.queue.upcoming(1) {
-            for (cell, _) in self.cells.stencil(self.destination(k as usize)) {
-                let h = self.cells.head(cell as usize);
+            for cell in self.cells.stencil_hint(self.destination(k as usize)) {
+                let h = self.cells.head(cell);
                 if h != cells::NONE {
                     prefetch(&self.g[h as usize]);
                 }
@@ -439,17 +439,17 @@ impl EventEngine {
     }
 
     /// The cell whose neighbours grain `k` will scan after its pending
-    /// event: the one it enters if the event is a crossing, else its own.
+    /// event: the one it enters if the event is a crossing, else its own (as
+    /// a prefetch hint, see [`Cells::near`]).
     #[inline(always)]
     fn destination(&self, k: usize) -> usize {
         let c = self.s[k].cell as usize;
-        let (nx, ny) = (self.cells.nx, self.cells.ny);
-        let (cx, cy) = (c % nx, c / nx);
+        let nx = self.cells.nx as isize;
         match self.s[k].kind {
-            EventKind::CrossXPlus => cy * nx + if cx + 1 == nx { 0 } else { cx + 1 },
-            EventKind::CrossXMinus => cy * nx + if cx == 0 { nx - 1 } else { cx - 1 },
-            EventKind::CrossYPlus => (if cy + 1 == ny { 0 } else { cy + 1 }) * nx + cx,
-            EventKind::CrossYMinus => (if cy == 0 { ny - 1 } else { cy - 1 }) * nx + cx,
+            EventKind::CrossXPlus => self.cells.near(c, 1),
+            EventKind::CrossXMinus => self.cells.near(c, -1),
+            EventKind::CrossYPlus => self.cells.near(c, nx),
+            EventKind::CrossYMinus => self.cells.near(c, -nx),
             _ => c,
         }
     }
