@@ -407,9 +407,10 @@ impl EventEngine {
     }
 
     /// Asks for the memory the events of the next buckets will read, in
-    /// two stages so that the second reads only what the first asked for one
-    /// bucket earlier: three buckets ahead the grains' own records, two
-    /// ahead their partners' records and the cell heads around them.
+    /// stages so that each reads only what the one before asked for a bucket
+    /// earlier: three buckets ahead the grains' own records; two ahead their
+    /// partners' records and the cell-head rows around the cell each event
+    /// leads into; one ahead the first grain of each of those nine cells.
     #[inline]
     fn prefetch_ahead(&self) {
         use prefetch::prefetch;

@@ -175,8 +175,7 @@ impl EventQueue {
         &b.ids[..b.len as usize]
     }
 
-    /// Asks for the cache line of the bucket `ahead` buckets on, and for
-    /// grain times.
+    /// Asks for the cache line of the bucket `ahead` buckets on.
     #[inline(always)]
     pub fn prefetch_bucket(&self, ahead: i64) {
         super::prefetch::prefetch(&self.buckets[self.slot(self.cur + ahead)]);
