@@ -38,8 +38,8 @@ const MIN_CELL: f64 = 1.0;
 /// Engine memory (bytes) above which the next events' memory is
 /// prefetched: about four times the second-level cache of the machines it
 /// was measured on (2 MiB per core), where a random access starts to miss
-/// it. Below, prefetching slowed N = 10³ by 20%; above, it saved 45% at
-/// N = 10⁶.
+/// it. Below, prefetching slowed N = 10³ by 20%; above, it cut the cost
+/// per collision at N = 10⁶ by a third (1.8 to 1.2 µs).
 const PREFETCH_ABOVE: usize = 8 << 20;
 
 /// What a grain's pending event is.
@@ -276,8 +276,7 @@ impl EventEngine {
         self.cells.clear();
         for i in 0..self.g.len() {
             let c = self.cells.cell_at(self.g[i].pos.x, self.g[i].pos.y);
-            self.cells.insert(&mut self.g, i, c);
-            self.s[i].cell = c as u32;
+            self.enter_cell(i, c);
         }
         self.recount();
         // Predict with the calendar as it was, then size its buckets from
@@ -599,8 +598,15 @@ impl EventEngine {
             _ => unreachable!("only crossings move grains between cells"),
         }
         self.cells.remove(&mut self.g, i, c);
-        self.cells.insert(&mut self.g, i, cy * nx + cx);
-        self.s[i].cell = (cy * nx + cx) as u32;
+        self.enter_cell(i, cy * nx + cx);
+    }
+
+    /// Puts grain `i` into cell `c`'s list and records the cell in its
+    /// scheduling record, the one place the engine keeps it.
+    #[inline]
+    fn enter_cell(&mut self, i: usize, c: usize) {
+        self.cells.insert(&mut self.g, i, c);
+        self.s[i].cell = c as u32;
     }
 
     /// Minimum-image vector for a separation whose components are within

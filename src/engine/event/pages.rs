@@ -1,8 +1,8 @@
 //! Large arrays on huge pages. At N = 10⁶ the engine's arrays span
-//! ≈ 170 MB, 40 000 pages of 4 KiB: far beyond the TLB, so nearly every
+//! ≈ 160 MB, 40 000 pages of 4 KiB: far beyond the TLB, so nearly every
 //! random access also walks the page table. Asking the kernel for 2 MiB
 //! pages (Linux transparent huge pages, `madvise` mode) before the memory is
-//! first touched removes most of those walks (measured: 7% less time per
+//! first touched removes most of those walks (measured: 3–7% less time per
 //! collision at N = 10⁶). Elsewhere, or if the kernel declines, the arrays
 //! are ordinary ones.
 

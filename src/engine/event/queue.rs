@@ -55,13 +55,6 @@ pub trait EventTimes {
     fn event_time(&self, id: usize) -> f64;
 }
 
-impl EventTimes for [f64] {
-    #[inline(always)]
-    fn event_time(&self, id: usize) -> f64 {
-        self[id]
-    }
-}
-
 /// One pending event time per grain, earliest first.
 #[derive(Debug, Clone)]
 pub struct EventQueue {
@@ -350,6 +343,12 @@ fn less(a: (f64, u32), b: (f64, u32)) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    impl EventTimes for [f64] {
+        fn event_time(&self, id: usize) -> f64 {
+            self[id]
+        }
+    }
 
     /// Drives a queue of `n` grains against a brute-force minimum over all
     /// grains, rescheduling with waits drawn by `wait` (given a uniform
