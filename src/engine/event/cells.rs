@@ -221,6 +221,31 @@ impl Cells {
         out
     }
 
+    /// The list heads of the nine cells around `c` as
+    /// [`Cells::stencil_hint`] names them; away from the first and last row
+    /// without the wrap tests.
+    #[inline(always)]
+    pub fn stencil_heads(&self, c: usize) -> [u32; 9] {
+        let nx = self.nx;
+        if c > nx && c + nx + 1 < self.head.len() {
+            let r = &self.head[c - nx - 1..c + nx + 2];
+            let m = 2 * nx;
+            [
+                r[0],
+                r[1],
+                r[2],
+                r[nx],
+                r[nx + 1],
+                r[nx + 2],
+                r[m],
+                r[m + 1],
+                r[m + 2],
+            ]
+        } else {
+            self.stencil_hint(c).map(|cell| self.head[cell])
+        }
+    }
+
     /// Asks for the list heads of the three cell rows around cell `c`.
     #[inline(always)]
     pub fn prefetch_rows(&self, c: usize) {
@@ -228,6 +253,53 @@ impl Cells {
         for d in [-nx, 0, nx] {
             super::prefetch::prefetch(&self.head[self.near(c, d)]);
         }
+    }
+
+    /// The cell offsets (x, y) of a stencil place (see [`Cells::stencil`]).
+    #[inline(always)]
+    fn side_offset(side: u8) -> (isize, isize) {
+        const D: [isize; 3] = [0, -1, 1];
+        (D[side as usize % 3], D[side as usize / 3])
+    }
+
+    /// Asks for the list heads of the row of cells beyond the three rows
+    /// around `c` on the side of stencil place `side`: the row the stencil
+    /// of a grain in that place adds (none if it is in `c`'s row).
+    #[inline(always)]
+    pub fn prefetch_far_row(&self, c: usize, side: u8) {
+        let nx = self.nx as isize;
+        let (dx, dy) = Self::side_offset(side);
+        if dy != 0 {
+            super::prefetch::prefetch(&self.head[self.near(c, 2 * dy * nx + dx)]);
+        }
+    }
+
+    /// The cells that the stencil of a grain in stencil place `side` of `c`
+    /// has and `c`'s stencil lacks, as [`Cells::near`] names them: none for
+    /// `c` itself, three for a side, five for a corner.
+    #[inline(always)]
+    pub fn far_cells(&self, c: usize, side: u8) -> ([usize; 5], usize) {
+        let nx = self.nx as isize;
+        let (dx, dy) = Self::side_offset(side);
+        let mut out = [c; 5];
+        let mut k = 0;
+        if dy != 0 {
+            for x in [-1, 0, 1] {
+                out[k] = self.near(c, 2 * dy * nx + dx + x);
+                k += 1;
+            }
+        }
+        if dx != 0 {
+            for y in [-1, 0, 1] {
+                // The corner cell is in the row above when dy ≠ 0.
+                if dy != 0 && y == dy {
+                    continue;
+                }
+                out[k] = self.near(c, 2 * dx + (dy + y) * nx);
+                k += 1;
+            }
+        }
+        (out, k)
     }
 
     /// First grain of cell `c` (or [`NONE`]).
@@ -247,4 +319,62 @@ impl Cells {
 /// half-width `h` (0 inside).
 fn rect_distance(d: f64, h: f64) -> f64 {
     (d.abs() - h).max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeSet;
+
+    struct Rec(u32);
+
+    impl Member for Rec {
+        fn next(&self) -> u32 {
+            self.0
+        }
+        fn set_next(&mut self, next: u32) {
+            self.0 = next;
+        }
+    }
+
+    /// Away from the grid's edges, the cells `far_cells` names for a partner
+    /// in each stencil place are exactly the partner's stencil less the
+    /// grain's own, both taken from the exact `stencil`.
+    #[test]
+    fn far_cells_are_the_partners_stencil_less_the_own() {
+        let cells = Cells::new(10.0, 8.0, 1.0, &[]);
+        let set = |c: usize| -> BTreeSet<usize> {
+            cells.stencil(c).iter().map(|&(k, _)| k as usize).collect()
+        };
+        for cy in 2..cells.ny - 2 {
+            for cx in 2..cells.nx - 2 {
+                let c = cy * cells.nx + cx;
+                for (side, &(j, _)) in cells.stencil(c).iter().enumerate() {
+                    let want: BTreeSet<usize> =
+                        set(j as usize).difference(&set(c)).copied().collect();
+                    let (far, n) = cells.far_cells(c, side as u8);
+                    let got: BTreeSet<usize> = far[..n].iter().copied().collect();
+                    assert_eq!(got.len(), n, "cell {c}, place {side}: repeats");
+                    assert_eq!(got, want, "cell {c}, place {side}");
+                }
+            }
+        }
+    }
+
+    /// The nine heads read without wrap tests are those of the nine cells
+    /// `stencil_hint` names, in every cell of the grid (edges included).
+    #[test]
+    fn stencil_heads_are_the_heads_of_the_stencil_hint() {
+        let mut cells = Cells::new(7.0, 5.0, 1.0, &[]);
+        let n = cells.nx * cells.ny;
+        let mut recs: Vec<Rec> = (0..n).map(|_| Rec(NONE)).collect();
+        // Every other cell holds one grain, numbered unlike the cell.
+        for c in (0..n).step_by(2) {
+            cells.insert(&mut recs, n - 1 - c, c);
+        }
+        for c in 0..n {
+            let want = cells.stencil_hint(c).map(|k| cells.head(k));
+            assert_eq!(cells.stencil_heads(c), want, "cell {c}");
+        }
+    }
 }

@@ -42,6 +42,17 @@ const MIN_CELL: f64 = 1.0;
 /// per collision at N = 10⁶ by a third (1.8 to 1.2 µs).
 const PREFETCH_ABOVE: usize = 8 << 20;
 
+/// Grains per calendar bucket (see `queue`): about 2 × this many live
+/// events per bucket. Two keeps the buckets' memory at 32 bytes per grain.
+const GRAINS_PER_BUCKET: usize = 2;
+
+/// Grains per calendar bucket when prefetching. Fewer, fuller buckets let the
+/// prefetch stages, a bucket apart, run further ahead of the events that
+/// need them. Measured at N = 10⁶ per collision, alternating runs: one grain
+/// per bucket (7 slots) 1.03–1.09 µs, two 0.99–1.02, four (15 slots)
+/// 0.90–0.95, eight (31 slots) 0.97–1.01.
+const GRAINS_PER_BUCKET_PREFETCHING: usize = 4;
+
 /// What a grain's pending event is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EventKind {
@@ -70,6 +81,11 @@ struct Event {
     other: u32,
     /// Partner grain's collision counter when the event was predicted.
     other_count: u32,
+    /// Where the partner grain was when the event was predicted: its cell's
+    /// place in the stencil of the grain's cell (see [`Cells::stencil`]).
+    /// A prefetch hint only: the partner may have crossed into another cell
+    /// since.
+    side: u8,
 }
 
 /// One grain's dynamic state.
@@ -101,9 +117,12 @@ impl cells::Member for Grain {
 
 /// A grain's scheduling state: what every event of the grain reads, and
 /// the event time the queue checks its entries against. Half a cache line,
-/// so that a record never straddles two; the pending [`Event`] is stored
-/// field by field so that the grain's cell fits in what would be padding.
+/// and aligned to half a line so that a record never straddles two (a large
+/// allocation starts 16 bytes into a page, which made every other record
+/// straddle). The pending [`Event`] is stored field by field so that the
+/// grain's cell fits in what would be padding.
 #[derive(Debug, Clone, Copy)]
+#[repr(align(32))]
 struct Sched {
     /// Pending event time (∞: none).
     t: f64,
@@ -117,6 +136,8 @@ struct Sched {
     cell: u32,
     /// Pending event's kind.
     kind: EventKind,
+    /// Pending event's partner cell, as [`Event::side`].
+    side: u8,
 }
 
 impl Sched {
@@ -128,6 +149,7 @@ impl Sched {
             kind: self.kind,
             other: self.other,
             other_count: self.other_count,
+            side: self.side,
         }
     }
 
@@ -138,6 +160,7 @@ impl Sched {
         self.kind = e.kind;
         self.other = e.other;
         self.other_count = e.other_count;
+        self.side = e.side;
     }
 }
 
@@ -229,12 +252,13 @@ impl EventEngine {
                 other_count: 0,
                 cell: 0,
                 kind: EventKind::CrossXPlus,
+                side: 0,
             }),
             kick: pages::build(n, |id| KickStream {
                 count: 0,
                 id: id as u32,
             }),
-            queue: EventQueue::new(n),
+            queue: EventQueue::new(n, GRAINS_PER_BUCKET),
             cells: Cells::new(scene.lx, scene.ly, MIN_CELL, &scene.intruders),
             kinetic: 0.0,
             momentum: Vec2::ZERO,
@@ -242,6 +266,9 @@ impl EventEngine {
             prefetching: false,
         };
         e.prefetching = e.memory_bytes() > PREFETCH_ABOVE;
+        if e.prefetching {
+            e.queue = EventQueue::new(n, GRAINS_PER_BUCKET_PREFETCHING);
+        }
         if let Some(b) = e.bath {
             for i in 0..n {
                 e.s[i].next_kick = bath::kick(&e.streams, e.kick[i].id, 0, b.tau, 0.0).wait;
@@ -409,7 +436,16 @@ impl EventEngine {
     /// stages so that each reads only what the one before asked for a bucket
     /// earlier: three buckets ahead the grains' own records; two ahead their
     /// partners' records and the cell-head rows around the cell each event
-    /// leads into; one ahead the first grain of each of those nine cells.
+    /// leads into; one ahead the first grain of each of those nine cells,
+    /// and for a collision of the cells its partner's prediction adds (the
+    /// partner's place was recorded with the event, [`Event::side`]).
+    ///
+    /// At N = 10⁶ the stall left is mostly in these stages themselves, so
+    /// they are kept lean: the nine heads are read without wrap tests away
+    /// from the grid's edge rows, and an empty cell costs no branch.
+    /// Measured side by side (alternating runs, ns per collision at 10⁶):
+    /// 1 120–1 250 before the partner's cells and the lean stage one,
+    /// 1 010–1 130 after; the partner's cells alone gave nothing.
     #[inline]
     fn prefetch_ahead(&self) {
         use prefetch::prefetch;
@@ -421,21 +457,37 @@ impl EventEngine {
         }
         for &k in self.queue.upcoming(2) {
             let k = k as usize;
+            let c = self.destination(k);
+            self.cells.prefetch_rows(c);
             if self.s[k].kind == EventKind::Collision {
                 let j = self.s[k].other as usize;
                 prefetch(&self.g[j]);
                 prefetch(&self.s[j]);
+                self.cells.prefetch_far_row(c, self.s[k].side);
             }
-            self.cells.prefetch_rows(self.destination(k));
         }
         for &k in self.queue.upcoming(1) {
-            for cell in self.cells.stencil_hint(self.destination(k as usize)) {
-                let h = self.cells.head(cell);
-                if h != cells::NONE {
-                    prefetch(&self.g[h as usize]);
+            let k = k as usize;
+            let c = self.destination(k);
+            for h in self.cells.stencil_heads(c) {
+                self.prefetch_grain(h, k);
+            }
+            if self.s[k].kind == EventKind::Collision {
+                let (far, count) = self.cells.far_cells(c, self.s[k].side);
+                for &cell in &far[..count] {
+                    self.prefetch_grain(self.cells.head(cell), k);
                 }
             }
         }
+    }
+
+    /// Asks for grain `h`'s record, or for grain `k`'s (already asked for)
+    /// if `h` is no grain: without a branch, which an empty cell (two in
+    /// three) would mispredict.
+    #[inline(always)]
+    fn prefetch_grain(&self, h: u32, k: usize) {
+        let h = if h == cells::NONE { k } else { h as usize };
+        prefetch::prefetch(&self.g[h]);
     }
 
     /// The cell whose neighbours grain `k` will scan after its pending

@@ -33,9 +33,10 @@ impl EventEngine {
                 kind: EventKind::Kick,
                 other: 0,
                 other_count: 0,
+                side: 0,
             };
         }
-        for (cell, shift) in self.cells.stencil(c) {
+        for (side, (cell, shift)) in self.cells.stencil(c).into_iter().enumerate() {
             let mut j = self.cells.head(cell as usize);
             while j != super::cells::NONE {
                 let ju = j as usize;
@@ -59,6 +60,7 @@ impl EventEngine {
                                 kind: EventKind::Collision,
                                 other: j,
                                 other_count: gj.count,
+                                side: side as u8,
                             };
                         }
                     }
@@ -79,6 +81,7 @@ impl EventEngine {
                         kind: EventKind::Wall,
                         other: k as u32,
                         other_count: 0,
+                        side: 0,
                     };
                 }
             }
@@ -113,6 +116,7 @@ impl EventEngine {
             kind,
             other: 0,
             other_count: 0,
+            side: 0,
         }
     }
 }

@@ -10,7 +10,9 @@
 pub fn prefetch<T>(r: &T) {
     let first = (r as *const T).cast::<i8>();
     line(first);
-    if std::mem::size_of::<T>() > 1 {
+    // A record no larger than its alignment (a divisor of the line) sits in
+    // one line.
+    if std::mem::size_of::<T>() > std::mem::align_of::<T>() {
         line(first.wrapping_add(std::mem::size_of::<T>() - 1));
     }
 }

@@ -18,7 +18,7 @@
 //! anyway. So an update writes one time and appends one id to one bucket,
 //! instead of unlinking the grain from a list — at N = 10⁶ each of those
 //! list neighbours was a cache miss. Buckets are fixed arrays of grain ids,
-//! one per half cache line, so the grains of the next buckets can be read
+//! one per cache line, so the grains of the next buckets can be read
 //! ahead of time (see `upcoming`) for prefetching; a full bucket spills into
 //! a small heap ordered by bucket number.
 
@@ -26,18 +26,18 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 /// One lap of the calendar spans this many mean waits between a grain's
-/// events, so that few events lie beyond it (in the overflow). With about
-/// one bucket per grain that is about two live events per bucket.
+/// events, so that few events lie beyond it (in the overflow). With one
+/// bucket per g grains that is about 2g live events per bucket.
 const LAP_WAITS: f64 = 2.0;
 /// Entries deferred at most (a bucket holds a few events, so this is
 /// reached only when many grains are filed at once, as in a rebuild).
 const DEFER_AT_MOST: usize = 64;
 /// Entries a bucket holds before it spills (live ones and stale ones).
-const SLOTS: usize = 7;
+const SLOTS: usize = 15;
 
 /// One time bucket: the grains filed in it, some of them stale.
 #[derive(Debug, Clone, Copy)]
-#[repr(C, align(32))]
+#[repr(C, align(64))]
 struct Bucket {
     len: u32,
     ids: [u32; SLOTS],
@@ -79,12 +79,14 @@ pub struct EventQueue {
 }
 
 impl EventQueue {
-    /// A queue for `n` grains, none with an event.
-    pub fn new(n: usize) -> Self {
-        // The power of two nearest to n (0.71 n … 1.41 n buckets): a bucket
-        // costs 32 bytes, so rounding always up could cost 64 per grain.
-        let up = n.next_power_of_two().max(16);
-        let m = if up > 16 && (up as f64) > std::f64::consts::SQRT_2 * n as f64 {
+    /// A queue for `n` grains, none with an event, with a bucket per
+    /// `grains_per_bucket` grains (about; see [`LAP_WAITS`]).
+    pub fn new(n: usize, grains_per_bucket: usize) -> Self {
+        // The power of two nearest to n / grains_per_bucket (0.71 … 1.41
+        // times it): rounding always up could double the buckets' memory.
+        let want = n / grains_per_bucket.max(1);
+        let up = want.next_power_of_two().max(16);
+        let m = if up > 16 && (up as f64) > std::f64::consts::SQRT_2 * want as f64 {
             up / 2
         } else {
             up
@@ -358,7 +360,7 @@ mod tests {
         n: usize,
         mut wait: impl FnMut(&mut dyn FnMut() -> f64) -> f64,
     ) -> usize {
-        let mut q = EventQueue::new(n);
+        let mut q = EventQueue::new(n, 1);
         q.reset(0.0, 1.0);
         let mut times = vec![f64::INFINITY; n];
         let mut s: u64 = 99;
