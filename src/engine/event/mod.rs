@@ -49,8 +49,8 @@ const GRAINS_PER_BUCKET: usize = 2;
 /// Grains per calendar bucket when prefetching. Fewer, fuller buckets let the
 /// prefetch stages, a bucket apart, run further ahead of the events that
 /// need them. Measured at N = 10⁶ per collision, alternating runs: one grain
-/// per bucket (7 slots) 1.03–1.09 µs, two 0.99–1.02, four (15 slots)
-/// 0.90–0.95, eight (31 slots) 0.97–1.01.
+/// per bucket (7 slots) 0.98–1.09 µs, two 0.97–1.08, four (15 slots)
+/// 0.90–0.97, eight (31 slots) 0.97–1.01.
 const GRAINS_PER_BUCKET_PREFETCHING: usize = 4;
 
 /// What a grain's pending event is.
@@ -445,7 +445,7 @@ impl EventEngine {
     /// from the grid's edge rows, and an empty cell costs no branch.
     /// Measured side by side (alternating runs, ns per collision at 10⁶):
     /// 1 120–1 250 before the partner's cells and the lean stage one,
-    /// 1 010–1 130 after; the partner's cells alone gave nothing.
+    /// 1 010–1 150 after; the partner's cells alone gave nothing.
     #[inline]
     fn prefetch_ahead(&self) {
         use prefetch::prefetch;
