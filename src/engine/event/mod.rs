@@ -258,17 +258,27 @@ impl EventEngine {
                 count: 0,
                 id: id as u32,
             }),
-            queue: EventQueue::new(n, GRAINS_PER_BUCKET),
+            // Sized below, once the engine knows whether it prefetches.
+            queue: EventQueue::new(0, 1),
             cells: Cells::new(scene.lx, scene.ly, MIN_CELL, &scene.intruders),
             kinetic: 0.0,
             momentum: Vec2::ZERO,
             counts: EventCounts::default(),
             prefetching: false,
         };
-        e.prefetching = e.memory_bytes() > PREFETCH_ABOVE;
-        if e.prefetching {
-            e.queue = EventQueue::new(n, GRAINS_PER_BUCKET_PREFETCHING);
-        }
+        // Whether to prefetch depends on the engine's memory, the queue's
+        // included, and the queue's size on whether it prefetches: decide
+        // with the queue it has without, then build the queue once.
+        let rest = e.memory_bytes() - e.queue.memory_bytes();
+        e.prefetching = rest + EventQueue::bytes_for(n, GRAINS_PER_BUCKET) > PREFETCH_ABOVE;
+        e.queue = EventQueue::new(
+            n,
+            if e.prefetching {
+                GRAINS_PER_BUCKET_PREFETCHING
+            } else {
+                GRAINS_PER_BUCKET
+            },
+        );
         if let Some(b) = e.bath {
             for i in 0..n {
                 e.s[i].next_kick = bath::kick(&e.streams, e.kick[i].id, 0, b.tau, 0.0).wait;

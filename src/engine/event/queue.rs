@@ -82,15 +82,7 @@ impl EventQueue {
     /// A queue for `n` grains, none with an event, with a bucket per
     /// `grains_per_bucket` grains (about; see [`LAP_WAITS`]).
     pub fn new(n: usize, grains_per_bucket: usize) -> Self {
-        // The power of two nearest to n / grains_per_bucket (0.71 … 1.41
-        // times it): rounding always up could double the buckets' memory.
-        let want = n / grains_per_bucket.max(1);
-        let up = want.next_power_of_two().max(16);
-        let m = if up > 16 && (up as f64) > std::f64::consts::SQRT_2 * want as f64 {
-            up / 2
-        } else {
-            up
-        };
+        let m = bucket_count(n, grains_per_bucket);
         EventQueue {
             buckets: super::pages::build(m, |_| EMPTY),
             spill: BinaryHeap::new(),
@@ -102,6 +94,12 @@ impl EventQueue {
             cur: 0,
             entries: 0,
         }
+    }
+
+    /// Bytes that `EventQueue::new(n, grains_per_bucket)` holds, without
+    /// building it.
+    pub fn bytes_for(n: usize, grains_per_bucket: usize) -> usize {
+        bucket_count(n, grains_per_bucket) * std::mem::size_of::<Bucket>()
     }
 
     /// Empties the queue and restarts the calendar at time `now`, with
@@ -335,6 +333,19 @@ impl EventQueue {
     }
 }
 
+/// Buckets for `n` grains, `grains_per_bucket` to a bucket: the power of
+/// two nearest to n / grains_per_bucket (0.71 … 1.41 times it), since
+/// rounding always up could double the buckets' memory.
+fn bucket_count(n: usize, grains_per_bucket: usize) -> usize {
+    let want = n / grains_per_bucket.max(1);
+    let up = want.next_power_of_two().max(16);
+    if up > 16 && (up as f64) > std::f64::consts::SQRT_2 * want as f64 {
+        up / 2
+    } else {
+        up
+    }
+}
+
 /// Heap order: earlier time first, ties by grain index (so the order of
 /// simultaneous events does not depend on the heap's history).
 #[inline]
@@ -403,6 +414,20 @@ mod tests {
         }
         assert!(times.iter().all(|t| t.is_infinite()));
         spilled
+    }
+
+    /// The size a queue is planned with is the size it is built with.
+    #[test]
+    fn bytes_for_is_what_a_new_queue_holds() {
+        for n in [0, 1, 17, 1000, 1 << 14, 300_000] {
+            for g in [1, 2, 4] {
+                assert_eq!(
+                    EventQueue::bytes_for(n, g),
+                    EventQueue::new(n, g).memory_bytes(),
+                    "n = {n}, {g} grains per bucket"
+                );
+            }
+        }
     }
 
     /// Rescheduled events land in the heap, the buckets, the overflow and
