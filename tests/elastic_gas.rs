@@ -26,7 +26,7 @@ fn elastic_gas_matches_henderson_pressure() {
     );
 }
 
-/// Enskog collision frequency ν = 2 n d χ √(πT/m) (MODEL.md) at the
+/// Enskog collision frequency ν = 2 n d χ √(πT/m) (docs/model.md) at the
 /// measured temperature, within 2% (the tolerance; χ from Henderson).
 #[test]
 fn elastic_gas_collision_frequency_matches_enskog() {

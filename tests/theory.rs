@@ -114,7 +114,7 @@ fn derivatives_match_finite_differences() {
             max_relative = 1e-6
         );
     }
-    // The cooling-term coefficients: ζ T ∝ n χ(n) T^(3/2) (MODEL.md).
+    // The cooling-term coefficients: ζ T ∝ n χ(n) T^(3/2) (docs/model.md).
     let s = reference_state();
     let zt = |n: f64, t: f64| 0.5 * (1.0 - 0.64) * eos::collision_frequency(n, t) * t;
     let fdn =
@@ -235,7 +235,7 @@ fn dilute_inelastic_limit() {
         zeta * d.thermal_conductivity / nu_kappa,
         max_relative = 1e-14
     );
-    // The cooling rate agrees with MODEL.md's ζ = (1 − α²)ν/2 once ν0 = nT/η0.
+    // The cooling rate agrees with docs/model.md's ζ = (1 − α²)ν/2 once ν0 = nT/η0.
     let s = HomogeneousState::driven(0.2, alpha, 1.0);
     let phi = s.area_fraction();
     let r = transport::reduced(2, phi, s.contact_value(), 0.0, alpha, Reference::Driven);

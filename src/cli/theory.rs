@@ -18,7 +18,7 @@ use crate::theory::{eos, transport};
 const MAX_ROWS: usize = 100_000;
 
 /// `casimir theory`: predictions of the mean-field and fluctuating
-/// hydrodynamic theory (MODEL.md).
+/// hydrodynamic theory (docs/model.md).
 #[derive(clap::Args, Debug, Clone)]
 pub struct TheoryArgs {
     /// Grain number density n (d⁻²), in (0, 2/√3).

@@ -78,7 +78,7 @@ impl Tally {
 
     /// Time-averaged temperature of `grains` grains in the centre-of-mass
     /// frame (internal units): (⟨E_kin⟩ − ⟨|Σp|²⟩/(2N m)) / N, which is
-    /// MODEL.md's T = (1/N) Σ m v²/2 when the total momentum is zero.
+    /// docs/model.md's T = (1/N) Σ m v²/2 when the total momentum is zero.
     pub fn temperature(&self, grains: usize) -> f64 {
         let n = grains as f64;
         (self.kinetic_time_integral - 0.5 * self.momentum2_time_integral / n) / (n * self.duration)

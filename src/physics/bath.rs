@@ -1,4 +1,4 @@
-//! The thermal bath (MODEL.md): each grain is kicked at Poisson times of
+//! The thermal bath (docs/model.md): each grain is kicked at Poisson times of
 //! mean τ_bath; each kick adds Δp with components drawn from N(0, P²),
 //! P² = m Γ τ_bath. A kick is a pure function of (seed, grain, kick number).
 
@@ -33,7 +33,7 @@ mod tests {
     use super::*;
 
     /// Mean wait τ and mean injected energy P²/m per kick (two components,
-    /// MODEL.md), to 5 standard errors of 10⁵ draws.
+    /// docs/model.md), to 5 standard errors of 10⁵ draws.
     #[test]
     fn kicks_have_mean_wait_tau_and_inject_p2_per_kick() {
         let s = Streams::new(7);

@@ -1,4 +1,4 @@
-//! The contact rule of smooth inelastic hard disks (MODEL.md) and the exact
+//! The contact rule of smooth inelastic hard disks (docs/model.md) and the exact
 //! contact time of two disks in free flight. Units: d = m = 1.
 
 use super::Vec2;

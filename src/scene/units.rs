@@ -1,6 +1,6 @@
 //! Units. The engines work with d = m = 1 and a time unit in which the bath
 //! intensity Γ has the numerical value the scene gives. The reported units
-//! are t0 = (m d²/Γ)^(1/3) and e0 = (m d² Γ²)^(1/3) (MODEL.md); without a
+//! are t0 = (m d²/Γ)^(1/3) and e0 = (m d² Γ²)^(1/3) (docs/model.md); without a
 //! bath the initial temperature T_init is the energy unit, t0 = d √(m/T_init).
 
 use serde::Serialize;

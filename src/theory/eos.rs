@@ -34,12 +34,12 @@ pub fn contact_value_log_slope(phi: f64) -> f64 {
 }
 
 /// Enskog collision frequency per grain in 2D, ν = 2 n d χ √(π T / m)
-/// (MODEL.md), in units of the time that `t` implies.
+/// (docs/model.md), in units of the time that `t` implies.
 pub fn collision_frequency(n: f64, t: f64) -> f64 {
     2.0 * n * contact_value(area_fraction(n)) * (PI * t).sqrt()
 }
 
-/// Mean free path l = 1/(2√2 n d χ) (MODEL.md), in d.
+/// Mean free path l = 1/(2√2 n d χ) (docs/model.md), in d.
 pub fn mean_free_path(n: f64) -> f64 {
     1.0 / (2.0 * std::f64::consts::SQRT_2 * n * contact_value(area_fraction(n)))
 }
@@ -62,7 +62,7 @@ fn g2(phi: f64) -> f64 {
 }
 
 /// H(n) = n (1 + φ²/8)/(1 − φ)² (d⁻²): the hard-disk equation of state
-/// p = T H(n), identical to Henderson's p = n T (1 + 2φχ) (MODEL.md).
+/// p = T H(n), identical to Henderson's p = n T (1 + 2φχ) (docs/model.md).
 pub fn h(n: f64) -> f64 {
     n * g(area_fraction(n))
 }

@@ -1,5 +1,5 @@
 //! The predicted fluctuation-induced force between two intruders and the
-//! density at which its prefactor C changes sign (MODEL.md; Cattuto,
+//! density at which its prefactor C changes sign (docs/model.md; Cattuto,
 //! Brito, Marini Bettolo Marconi, Nori and Soto, Phys. Rev. Lett. 96,
 //! 178001 (2006)).
 //!

@@ -12,7 +12,7 @@
 //!   p = nT[1 + (1+α)φχ] and δp = p_n δn + p_T δT;
 //! - n0 ∂t δT = −(p0 + n0T0ζ_U)∇·u + κ∇²δT + μ∇²δn
 //!   − n0[∂(ζT)/∂n δn + ∂(ζT)/∂T δT] + noise, the last bracket being the
-//!   cooling term ζ(n,T)T linearised at fixed Γ (MODEL.md's ζ ∝ nχ√T).
+//!   cooling term ζ(n,T)T linearised at fixed Γ (docs/model.md's ζ ∝ nχ√T).
 //!
 //! The fields are ψ = (δn, δT, v, u_t) with v = i u_l (u_l the velocity
 //! along k, u_t across it): multiplying u_l by i makes M(k) real, and
@@ -20,7 +20,7 @@
 //! S_AB(k) = ⟨A_k B_k*⟩/V):
 //!
 //! - bath on the momentum: ⟨F_i F_j⟩ = mΓ δ_ij per grain gives Γ/n0 on
-//!   each velocity component, independent of k (MODEL.md);
+//!   each velocity component, independent of k (docs/model.md);
 //! - internal (Landau–Lifshitz) noise at T0: 2T0(η+γ)k²/n0² on u_l,
 //!   2T0ηk²/n0² on u_t, 2κT0²k²/n0² on δT, the elastic
 //!   fluctuation–dissipation form used by van Noije et al.;
@@ -265,7 +265,7 @@ impl Hydrodynamics {
     }
 
     /// The combination that enters the renormalised pressure,
-    /// H1 S_nT + T0 H2 S_nn (MODEL.md), for the given structure factors
+    /// H1 S_nT + T0 H2 S_nn (docs/model.md), for the given structure factors
     /// (e0; (1/V) Σ_k of it is a pressure).
     pub fn pressure_kernel(&self, s: &StructureFactors) -> f64 {
         let n0 = self.state.density;
@@ -279,7 +279,7 @@ impl Hydrodynamics {
     }
 }
 
-/// The k-space cutoff k_c = 2π/max(d, l0) of MODEL.md (d⁻¹).
+/// The k-space cutoff k_c = 2π/max(d, l0) of docs/model.md (d⁻¹).
 pub fn cutoff_wavenumber(state: &HomogeneousState) -> f64 {
     2.0 * std::f64::consts::PI / state.mean_free_path.max(1.0)
 }

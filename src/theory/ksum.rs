@@ -1,5 +1,5 @@
 //! The renormalised pressure of an a × b rectangle as a sum over its
-//! Fourier modes (MODEL.md):
+//! Fourier modes (docs/model.md):
 //!
 //!   ⟨p*⟩ = p0 + (1/(ab)) Σ_k [H1 S_nT(k) + T0 H2 S_nn(k)],
 //!   k = (2πi/a, 2πj/b), k ≠ 0, |k| < k_c = 2π/max(d, l0),
@@ -34,7 +34,7 @@ pub struct Cutoff {
 }
 
 impl Cutoff {
-    /// MODEL.md's cutoff |k| < 2π/max(d, l0) for `hydro`'s state.
+    /// docs/model.md's cutoff |k| < 2π/max(d, l0) for `hydro`'s state.
     pub fn for_state(hydro: &Hydrodynamics) -> Self {
         Cutoff {
             wavenumber: hydro::cutoff_wavenumber(&hydro.state),

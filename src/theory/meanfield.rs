@@ -1,5 +1,5 @@
 //! The homogeneous (mean-field) state of the fluid: the driven balance
-//! Γ = ζ(T0) T0 of MODEL.md, or the elastic equilibrium state without bath,
+//! Γ = ζ(T0) T0 of docs/model.md, or the elastic equilibrium state without bath,
 //! with the linear response of the cooling term ζ(n, T) T to δn and δT.
 //!
 //! Units: d = m = 1; energies in e0 = (m d² Γ²)^(1/3), times in
@@ -95,7 +95,7 @@ impl HomogeneousState {
     }
 
     /// Equilibrium-form pressure p0 = T0 H(n0) (e0/d²), the p0 of the
-    /// renormalised pressure ⟨p*⟩ (MODEL.md).
+    /// renormalised pressure ⟨p*⟩ (docs/model.md).
     pub fn pressure(&self) -> f64 {
         eos::pressure(self.density, self.temperature)
     }

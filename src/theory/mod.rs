@@ -1,7 +1,7 @@
 //! Theory: hard-disk thermodynamics, the homogeneous driven (mean-field)
 //! state, Enskog transport, fluctuating hydrodynamics and the predicted
 //! fluctuation-induced force. Independent of the engines. Physics:
-//! `../shared/MODEL.md`.
+//! `docs/model.md`.
 
 pub mod eos;
 pub mod force;

@@ -9,12 +9,12 @@
 //!
 //! - First Sonine approximation with a Maxwellian reference (the fourth
 //!   cumulant c* of the reference state set to 0). This keeps the cooling
-//!   rate ζ = (1 − α²)ν/2 of MODEL.md, which fixes T0 (the c* corrections
+//!   rate ζ = (1 − α²)ν/2 of docs/model.md, which fixes T0 (the c* corrections
 //!   change ζ by a few per cent at α = 0.8).
 //! - Two reference states. [`Reference::Cooling`] is GD99's homogeneous
 //!   cooling state, where ∂T/∂t = −ζT gives the kinetic denominators
 //!   ν_η − ζ/2, ν_κ − 2ζ and ν_κ − 3ζ/2. [`Reference::Driven`] is the
-//!   white-noise bath of MODEL.md at its steady state: the bath does not
+//!   white-noise bath of docs/model.md at its steady state: the bath does not
 //!   act on the traceless stress or on the heat flux (its velocity-space
 //!   Laplacian annihilates both moments) and ∂T/∂t = Γ − ζT vanishes at
 //!   T0, so the time derivative of a coefficient drops out, while its
@@ -37,7 +37,7 @@ use super::meanfield::HomogeneousState;
 /// Which homogeneous reference state the Chapman–Enskog expansion uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Reference {
-    /// Steady state of the uniform white-noise bath (MODEL.md's driving).
+    /// Steady state of the uniform white-noise bath (docs/model.md's driving).
     #[default]
     Driven,
     /// Homogeneous cooling state of GD99 (no bath).
