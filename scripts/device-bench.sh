@@ -22,4 +22,12 @@ out=${OUT:-.}/gpu-bench.txt
     "$bin" bench --engine gpu --preset paper-l60 --set run.engine=gpu --set run.replicas=256 --steps 500
     # Event engine on the device's CPU, for scale.
     "$bin" bench --collisions 5000000
+    # What accuracy costs on this GPU: the dt sweep of paper-l60 in both bath
+    # modes against 16 event-engine seeds (one per core), 64 GPU replicas.
+    # Set CASIMIR_SKIP_SWEEP=1 to leave it out of a short lease.
+    if [ -z "${CASIMIR_SKIP_SWEEP:-}" ]; then
+        "$bin" accuracy --preset paper-l60 --set run.engine=gpu --set run.replicas=64 \
+            --set run.duration=200 --set run.equilibration=20 --event-seeds 16 \
+            --quiet --out "${OUT:-.}/accuracy-paper-l60"
+    fi
 } 2>&1 | grep -v XDG_RUNTIME_DIR | tee "$out"

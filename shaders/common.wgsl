@@ -32,7 +32,7 @@ struct StepUniform {
     h: f32,
     kick_sigma: f32,
     kick_prob: f32,
-    pad: f32,
+    kick_mean: f32,
 }
 
 struct Clock {

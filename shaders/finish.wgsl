@@ -1,7 +1,8 @@
 // End of a step, one invocation per grain (includes common, accum): each
 // grain goes to the end of its line, x = p + v h, wrapped into the box;
-// ½v²·h is added to ∫E dt (the rectangle rule with the end-of-step energy)
-// and, after the last step of an interval (LAST), ½v² to the end energy.
+// ½v²·h is added to ∫E dt (the end-of-step energy; the resolve kernel has
+// added the energy each contact dissipated times its time in the step) and,
+// after the last step of an interval (LAST), ½v² to the end energy.
 // Where the scene can change the total momentum (MOMENTUM: a bath or
 // intruders), v is added to the step's Σv scratch for the momentum kernel.
 // Grains faster than skin/dt are counted (the host refuses the interval),

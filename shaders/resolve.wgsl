@@ -5,7 +5,10 @@
 // line becomes p' = p − Δv·t_c, v' = v + Δv and its local time t_c. A pair's
 // impulse is computed in index order, so both grains get bit-identical
 // opposite impulses. Counts, virial and dissipation of a pair are added by
-// its lower-index grain. Reads traj, writes traj_out (no grain reads
+// its lower-index grain. The energy a contact dissipates was there from the
+// step's start to the contact, so lost·t_c is added to ∫E dt, which the
+// finish kernel completes with the end-of-step energy times h: ∫E dt is
+// then exact for a step whose kicks come at its start. Reads traj, writes traj_out (no grain reads
 // another's output in the same pass).
 
 @group(0) @binding(3) var<uniform> walls: Walls;
@@ -39,7 +42,9 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
                 acc_fixed(Q_MOMENTUM + 2u * m, -imp.x);
                 acc_fixed(Q_MOMENTUM + 2u * m + 1u, -imp.y);
                 if (!ELASTIC) {
-                    acc_fixed(Q_DISSIPATED, 0.5 * (1.0 - f.x * f.x) * vn * vn);
+                    let lost = 0.5 * (1.0 - f.x * f.x) * vn * vn;
+                    acc_fixed(Q_DISSIPATED, lost);
+                    acc_fixed(Q_KE_INTEGRAL, lost * tc);
                     acc_count(Q_GUARDED, u32(f.y));
                 }
             }
@@ -65,7 +70,9 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
                     acc_count(Q_COLLISIONS, 1u);
                     acc_fixed(Q_VIRIAL, dist * jn);
                     if (!ELASTIC) {
-                        acc_fixed(Q_DISSIPATED, 0.25 * (1.0 - f.x * f.x) * vn * vn);
+                        let lost = 0.25 * (1.0 - f.x * f.x) * vn * vn;
+                        acc_fixed(Q_DISSIPATED, lost);
+                        acc_fixed(Q_KE_INTEGRAL, lost * tc);
                         acc_count(Q_GUARDED, u32(f.y));
                     }
                 }

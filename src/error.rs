@@ -48,6 +48,9 @@ pub enum Error {
     /// Anything else that stops a run (a GPU that cannot be opened, say).
     #[error("{0}")]
     Runtime(String),
+    /// A comparison of the engines found them different (exit status 3).
+    #[error("{0}")]
+    Disagreement(String),
 }
 
 impl Error {
@@ -55,6 +58,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Input(_) => 2,
+            Error::Disagreement(_) => 3,
             _ => 1,
         }
     }

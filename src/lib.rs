@@ -4,6 +4,7 @@
 //! [`output`]; [`theory`] gives the predictions beside the measurements.
 
 pub mod cli;
+pub mod compare;
 pub mod engine;
 pub mod error;
 pub mod observe;

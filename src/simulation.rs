@@ -24,6 +24,10 @@ pub struct RunOptions {
     pub progress: bool,
     /// Set to true to stop at the next interval boundary.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Sample the grain velocities at the end of every measured interval
+    /// (for the velocity distribution's kurtosis; costs a copy of the
+    /// velocities per interval, so only runs that report it ask).
+    pub sample_velocities: bool,
 }
 
 /// What a run produced.
@@ -87,7 +91,22 @@ pub fn run(scene: &Scene, engine: &mut dyn Engine, opts: &RunOptions) -> Result<
             } else {
                 w_start + (w_end - w_start) * s as f64 / subs as f64
             };
-            engine.advance(t, &mut tallies)?;
+            // Each interval is tallied on its own (for the errors of the run
+            // averages) and added to its window.
+            let mut chunk: Vec<Tally> = tallies
+                .iter()
+                .map(|w| Tally::start(nint, w.kinetic_end))
+                .collect();
+            engine.advance(t, &mut chunk)?;
+            for (r, (w, c)) in tallies.iter_mut().zip(&chunk).enumerate() {
+                recorder.sample(r as u32, c);
+                w.merge(c);
+            }
+            if opts.sample_velocities {
+                for (r, v) in engine.velocities().iter().enumerate() {
+                    recorder.sample_velocities(r as u32, v);
+                }
+            }
             update_bar(&bar, engine, (t - begin) / t0, start);
             if stopped() && s < subs {
                 break;

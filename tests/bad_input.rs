@@ -3,12 +3,13 @@
 
 use std::process::Command;
 
-fn casimir(args: &[&str], out: &std::path::Path) -> (i32, String) {
+fn casimir(args: &[&str], out: &std::path::Path, env: &[(&str, &str)]) -> (i32, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_casimir"))
         .args(args)
         .arg("--out")
         .arg(out)
         .arg("--quiet")
+        .envs(env.iter().copied())
         .output()
         .unwrap();
     (
@@ -18,9 +19,14 @@ fn casimir(args: &[&str], out: &std::path::Path) -> (i32, String) {
 }
 
 fn assert_rejected(args: &[&str], key: &str) {
+    assert_rejected_with(args, key, &[]);
+}
+
+/// As [`assert_rejected`], with environment variables set for the run.
+fn assert_rejected_with(args: &[&str], key: &str, env: &[(&str, &str)]) {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
-    let (code, err) = casimir(args, &out);
+    let (code, err) = casimir(args, &out, env);
     assert_eq!(code, 2, "{args:?}: exit {code}, stderr {err}");
     assert!(err.contains(key), "{args:?}: `{key}` not named in: {err}");
     assert_eq!(
@@ -93,6 +99,179 @@ fn bad_files_and_presets_are_rejected() {
     assert_rejected(&["run", &overlapping], "intruders.list");
     let unversioned = write("nov.toml", "[box]\nsize = 30.0\n");
     assert_rejected(&["run", &unversioned], "version");
+}
+
+/// `nan`, `inf` and `-inf` (TOML literals, in a file or with `--set`) for
+/// every numeric key of the schema.
+#[test]
+fn non_finite_numbers_are_rejected_naming_the_key() {
+    let keys = [
+        "box.size",
+        "box.lx",
+        "box.ly",
+        "grains.density",
+        "grains.count",
+        "collisions.restitution",
+        "collisions.collapse_speed",
+        "bath.gamma",
+        "bath.tau",
+        "intruders.diameter",
+        "intruders.separation",
+        "initial.temperature",
+        "run.duration",
+        "run.equilibration",
+        "run.window",
+        "run.seed",
+        "run.replicas",
+        "gpu.dt",
+        "gpu.steps_per_submit",
+    ];
+    for key in keys {
+        for v in ["nan", "inf", "-inf"] {
+            set(&format!("{key}={v}"), key);
+        }
+    }
+    for (k, entry) in [
+        (".x", "{ x = nan, y = 10.0, diameter = 2.0 }"),
+        (".y", "{ x = 10.0, y = inf, diameter = 2.0 }"),
+        (".diameter", "{ x = 10.0, y = 10.0, diameter = -inf }"),
+    ] {
+        assert_rejected(
+            &[
+                "run",
+                "--preset",
+                "driven-bulk",
+                "--set",
+                &format!("intruders.list=[{entry}]"),
+            ],
+            &format!("intruders.list[0]{k}"),
+        );
+    }
+    // The same literals written in a scene file.
+    let tmp = tempfile::tempdir().unwrap();
+    for (key, line) in [
+        ("box.size", "[box]\nsize = inf"),
+        (
+            "grains.density",
+            "[box]\nsize = 30.0\n[grains]\ndensity = nan",
+        ),
+        (
+            "run.duration",
+            "[box]\nsize = 30.0\n[grains]\ndensity = 0.3\n[run]\nduration = -inf",
+        ),
+    ] {
+        let p = tmp.path().join("nan.toml");
+        let text = format!(
+            "version = 1\n{line}\n{}",
+            if key == "run.duration" {
+                "[collisions]\nrestitution = 0.9\n"
+            } else {
+                "[collisions]\nrestitution = 0.9\n[run]\nduration = 10.0\n"
+            }
+        );
+        std::fs::write(&p, text).unwrap();
+        assert_rejected(&["run", &p.display().to_string()], key);
+    }
+}
+
+/// Scenes too large for the engines' 32-bit indices or for the machine's
+/// memory are refused before anything large is allocated (they used to
+/// abort in the allocator, exit status 134).
+#[test]
+fn scenes_too_large_are_rejected_naming_the_key() {
+    let big = |sets: &[&str], key: &str, env: &[(&str, &str)]| {
+        let mut args = vec!["run", "--preset", "elastic-disks"];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        assert_rejected_with(&args, key, env);
+    };
+    // 3.7·10¹³ grains: more than 32-bit grain indices allow.
+    big(&["box.size=1e7"], "box.size", &[]);
+    set("box.size=1e7", "box.size");
+    big(
+        &["box.size=1e6", "grains.count=5000000000"],
+        "grains.count",
+        &[],
+    );
+    // 10¹⁰ cells of 1 d: more than 32-bit cell indices allow.
+    big(&["box.size=1e5"], "box.size", &[]);
+    big(&["box.size=1e5", "grains.count=1000"], "box.size", &[]);
+    // 1.3·10⁹ grains, about 330 GB: more than MemAvailable (capped at
+    // 100 GB so that a larger machine does not start it).
+    big(
+        &["box.size=6e4"],
+        "box.size",
+        &[("CASIMIR_MAX_MEMORY", "100000000000")],
+    );
+    // The same with the memory capped (CASIMIR_MAX_MEMORY, bytes): what
+    // a scene may use is the lower of that and MemAvailable.
+    let cap = [("CASIMIR_MAX_MEMORY", "100000000")];
+    big(&["box.size=1000"], "box.size", &cap);
+    big(
+        &["box.size=1000", "grains.count=300000"],
+        "grains.count",
+        &cap,
+    );
+    let cap = [("CASIMIR_MAX_MEMORY", "1000000000")];
+    let gpu = ["run.engine=gpu", "gpu.dt=0.001"];
+    let replicas = |n: &str, env: &[(&str, &str)]| {
+        let r = format!("run.replicas={n}");
+        let mut args = vec!["run", "--preset", "paper-l60"];
+        for s in gpu.iter().copied().chain([r.as_str()]) {
+            args.extend(["--set", s]);
+        }
+        assert_rejected_with(&args, "run.replicas", env);
+    };
+    replicas("60000", &cap);
+    replicas("4000000000", &[]);
+    // 9·10⁶ force windows' records, about 3 GB.
+    assert_rejected_with(
+        &["run", "--preset", "paper-l60", "--set", "run.window=0.0011"],
+        "run.window",
+        &cap,
+    );
+    assert_rejected_with(
+        &["run", "--preset", "paper-l60"],
+        "CASIMIR_MAX_MEMORY",
+        &[("CASIMIR_MAX_MEMORY", "lots")],
+    );
+}
+
+/// Windows too short or too many, and runs too long for the clock, used
+/// to run for hours or forever.
+#[test]
+fn runs_that_would_not_end_are_rejected_naming_the_key() {
+    // 10¹³ windows, each 3·10⁻⁹ of a collision time.
+    set("run.window=1e-9", "run.window");
+    // Below 10⁻³ of the mean collision time (0.33 t0) in a short run.
+    assert_rejected(
+        &[
+            "run",
+            "--preset",
+            "paper-l60",
+            "--set",
+            "run.duration=1",
+            "--set",
+            "run.window=1e-4",
+        ],
+        "run.window",
+    );
+    set("run.duration=1e300", "run.duration");
+    set("run.duration=5e9", "run.duration");
+    set("run.equilibration=1e300", "run.equilibration");
+    assert_rejected(
+        &[
+            "run",
+            "--preset",
+            "paper-l60",
+            "--set",
+            "run.equilibration=3e9",
+            "--set",
+            "run.duration=3e9",
+        ],
+        "run.duration",
+    );
 }
 
 /// A preset printed by `casimir scene` is a valid scene file.

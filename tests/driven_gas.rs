@@ -37,7 +37,7 @@ fn driven_bulk_reaches_a_steady_temperature_near_mean_field() {
         "first half {a}, second half {b}"
     );
     // In the steady state the bath injects Γ = 1 e0/t0 per grain on average
-    // (MODEL.md); over 1000 t0 the Poisson noise of the kicks is < 1%.
+    // (docs/model.md); over 1000 t0 the Poisson noise of the kicks is < 1%.
     assert!(
         (o.injection_rate - 1.0).abs() < 0.02,
         "injection {}",

@@ -11,20 +11,21 @@ use casimir::scene::Scene;
 use gpu_support::*;
 
 /// The Poisson bath's variance rate per grain and component on the GPU:
-/// at most one kick of variance Γτ per step, with probability 1 − e^{−h/τ}.
+/// a Poisson(h/τ) number of kicks of variance Γτ per step, Γ on average
+/// (docs/model.md: a kick adds P² = mΓτ per component).
 fn gamma_eff(s: &Scene) -> f64 {
     let b = s.bath.unwrap();
-    b.kick_variance() * -(-s.gpu.dt / b.tau).exp_m1() / s.gpu.dt
+    b.kick_variance() * (s.gpu.dt / b.tau) / s.gpu.dt
 }
 
 #[test]
 fn drift_energy_follows_the_random_walk() {
     let Some(ctx) = device() else { return };
     // Kicks do not depend on the state and collisions conserve momentum, so
-    // from P(0) = 0: ⟨|P(kh)|²⟩ = 2NΓ'kh exactly (Γ' = gamma_eff, 1% below
-    // Γ at h/τ = 0.02), and the rectangle rule gives ⟨∫|P|² dt⟩ =
-    // NΓ'T(T + h). The time average of |P|² over [0, T] of one 2D random
-    // walk has relative standard deviation √(2/3) whatever T, so the test
+    // from P(0) = 0: ⟨|P(kh)|²⟩ = 2NΓ'kh exactly (Γ' = gamma_eff = Γ), and
+    // the rectangle rule gives ⟨∫|P|² dt⟩ = NΓ'T(T + h). The time average
+    // of |P|² over [0, T] of one 2D random walk has relative standard
+    // deviation √(2/3) whatever T, so the test
     // pools 512 replicas over a short T (125 steps, ~370 kicks per replica):
     // standard error 3.6%, tolerance 12%.
     let r = 512;
@@ -81,8 +82,7 @@ fn driven_gas_temperature_without_drift_removal_agrees_with_the_event_engine() {
     // The scene of gpu_physics' driven-gas comparison (L = 20, n = 0.366,
     // α = 0.8, Γ = 1, τ = 0.1) with the drift left in: by t ≈ 50 the centre
     // of mass carries Γt/N ≈ 0.3 per grain, which both engines take out of
-    // the temperature. The GPU's Poisson bias lowers T by 2/3 of 1%;
-    // statistical errors are about 1%; tolerance 4%.
+    // the temperature. Statistical errors are about 1%; tolerance 4%.
     let (gs, mut g, es, mut ev) = driven_pair(ctx, &[]);
     let og = pooled(&mut g, gs.grains, 80.0, 5.0);
     let oe = pooled(&mut ev, es.grains, 320.0, 5.0);

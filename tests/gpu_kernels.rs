@@ -138,13 +138,20 @@ fn assert_acc_close(gpu: &[i128], cpu: &[i128], q: usize) {
 #[test]
 fn kick_matches_twin_in_both_bath_modes() {
     let Some(ctx) = device() else { return };
-    for mode in ["poisson", "white"] {
+    // Poisson mode at the default τ = 0.1 (λ = h/τ = 0.02: at most one kick
+    // a step, nearly always) and at τ = 0.001 (λ = 2: several kicks a step,
+    // their sum drawn as one Gaussian), and white mode.
+    for (mode, tau) in [("poisson", 0.1), ("poisson", 0.001), ("white", 0.1)] {
         let s = driven(
             12.0,
             0.4,
             0.8,
             false,
-            &["run.replicas=2", &format!("gpu.bath_mode=\"{mode}\"")],
+            &[
+                "run.replicas=2",
+                &format!("gpu.bath_mode=\"{mode}\""),
+                &format!("bath.tau={tau}"),
+            ],
         );
         let mut e = engine(&ctx, &s);
         let cfg = config(&e, &s);
@@ -172,6 +179,16 @@ fn kick_matches_twin_in_both_bath_modes() {
         assert_close(&gpu, &cpu, 1e-5, mode);
         assert_acc_close(&e.read_accumulators(), &acc.values, e.quantities());
         assert!(acc.values[Q_KICKS] > 0, "{mode}: some kicks");
+        if tau < 0.01 {
+            // λ = 2 per grain-step: replica 0's count over 3 steps is
+            // Poisson with mean 2·3·N, so within 5√(mean) of it.
+            let expect = 6.0 * s.grains as f64;
+            let got = acc.values[Q_KICKS] as f64;
+            assert!(
+                (got - expect).abs() < 5.0 * expect.sqrt(),
+                "{got} kicks, expected {expect}"
+            );
+        }
     }
 }
 

@@ -27,7 +27,7 @@ fn measure(s: &Scene, e: &mut dyn Engine, t: f64, chunk: f64) -> Recorder {
     rec
 }
 
-/// Henderson: p/(nT) = 1 + 2φχ, χ = (1 − 7φ/16)/(1 − φ)² (MODEL.md).
+/// Henderson: p/(nT) = 1 + 2φχ, χ = (1 − 7φ/16)/(1 − φ)² (docs/model.md).
 fn henderson(n: f64) -> f64 {
     let phi = std::f64::consts::PI * n / 4.0;
     1.0 + 2.0 * phi * (1.0 - 7.0 * phi / 16.0) / (1.0 - phi).powi(2)
@@ -191,9 +191,7 @@ fn driven_gas_agrees_with_the_event_engine() {
     let Some(ctx) = device() else { return };
     // A small driven box (L = 20, n = 0.366, α = 0.8, Γ = 1, τ = 0.1, drift
     // removed so the centre of mass does not random-walk) on both engines.
-    // The GPU's Poisson bath injects Γτ(1 − e^{−h/τ})/h, 1% below Γ at
-    // h/τ = 0.02, which lowers T by 2/3 of that. Statistical errors are about
-    // 1% (measured: T −1.5%, ν −0.3%, p/(nT) +0.4%); tolerance 4%.
+    // Statistical errors are about 1%; tolerance 4%.
     let (gs, mut g, es, mut ev) = driven_pair(ctx, &["bath.remove_drift=true"]);
     let og = pooled(&mut g, gs.grains, 80.0, 5.0);
     let oe = pooled(&mut ev, es.grains, 320.0, 5.0);

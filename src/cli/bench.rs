@@ -56,6 +56,7 @@ impl BenchResult {
 
 /// Times the event engine on `scene` for about `collisions` collisions.
 pub fn bench_event(scene: &Scene, collisions: u64) -> Result<BenchResult> {
+    crate::engine::memory::check(scene)?;
     let mut e = EventEngine::new(scene)?;
     let mut tallies = vec![Tally::start(scene.intruders.len(), 0.0)];
     // A short warm-up so the timed part starts from a running system.

@@ -2,6 +2,7 @@
 //! status 2 and a one-line message naming the key; nothing is written.
 
 pub mod bench;
+pub mod compare;
 pub mod run;
 pub mod theory;
 
@@ -23,6 +24,10 @@ enum Command {
     Run(run::RunArgs),
     /// Print a built-in scene (TOML), or a scene file resolved with every default.
     Scene(run::SceneArgs),
+    /// Run a scene on both engines and compare every observable (exit 0 only if all agree).
+    Validate(compare::ValidateArgs),
+    /// Sweep the GPU time step against the event engine: error against cost.
+    Accuracy(compare::AccuracyArgs),
     /// Measure engine throughput.
     Bench(bench::BenchArgs),
     /// Mean-field state, structure factors and the predicted force.
@@ -35,6 +40,8 @@ pub fn main() -> i32 {
     let result: Result<()> = match &cli.command {
         Command::Run(a) => run::run(a),
         Command::Scene(a) => run::scene(a),
+        Command::Validate(a) => compare::validate(a),
+        Command::Accuracy(a) => compare::accuracy(a),
         Command::Bench(a) => bench::run(a),
         Command::Theory(a) => theory::run(a),
     };

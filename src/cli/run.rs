@@ -79,19 +79,10 @@ pub fn run(a: &RunArgs) -> Result<()> {
     let (scene, name) = a.scene.load()?;
     // The engine is built (and can refuse the scene) before anything is written.
     let mut engine = crate::engine::build(&scene)?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    // First Ctrl-C: stop at the next interval boundary and write what was
-    // measured. Second: leave at once.
-    let _ = ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("\nstopping: writing what was measured so far (Ctrl-C again to abort)");
-    });
     let opts = RunOptions {
         progress: !a.quiet,
-        stop: Some(stop),
+        stop: Some(stop_on_ctrl_c()),
+        ..Default::default()
     };
     let outcome = simulation::run(&scene, engine.as_mut(), &opts)?;
     let summary = Summary::new(&scene, &outcome);
@@ -105,6 +96,20 @@ pub fn run(a: &RunArgs) -> Result<()> {
         println!("outputs in {}", dir.display());
     }
     Ok(())
+}
+
+/// A flag that the first Ctrl-C sets (the run stops at the next interval
+/// boundary and writes what it measured); a second Ctrl-C exits at once.
+pub fn stop_on_ctrl_c() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\nstopping: writing what was measured so far (Ctrl-C again to abort)");
+    });
+    stop
 }
 
 /// Prints a preset's text, or a scene resolved with every default.

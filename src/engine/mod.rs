@@ -4,6 +4,7 @@
 
 pub mod event;
 pub mod gpu;
+pub mod memory;
 
 use crate::error::Result;
 use crate::observe::Tally;
@@ -77,6 +78,9 @@ pub trait Engine {
     fn advance(&mut self, until: f64, tallies: &mut [Tally]) -> Result<()>;
     /// Current kinetic energy of each replica (internal units).
     fn kinetic_energy(&self) -> Vec<f64>;
+    /// Current grain velocities of each replica (internal units), without
+    /// disturbing the trajectory.
+    fn velocities(&mut self) -> Vec<Vec<Vec2>>;
     /// What the engine did so far.
     fn counts(&self) -> EventCounts;
     /// Synchronises and returns the state; continuing afterwards gives the
@@ -86,8 +90,12 @@ pub trait Engine {
     fn restore(&mut self, snapshot: &Snapshot) -> Result<()>;
 }
 
-/// Builds the engine the scene asks for, in its initial state.
+/// Builds the engine the scene asks for, in its initial state. A scene
+/// that would not fit the machine's memory, or whose cells overflow the
+/// engines' 32-bit indices, is refused first (bad input, naming the key),
+/// before anything large is allocated.
 pub fn build(scene: &Scene) -> Result<Box<dyn Engine>> {
+    memory::check(scene)?;
     match scene.engine {
         EngineKind::Event => Ok(Box::new(event::EventEngine::new(scene)?)),
         EngineKind::Gpu => Ok(Box::new(gpu::GpuEngine::new(scene)?)),

@@ -6,11 +6,16 @@
 
 pub mod blocks;
 pub mod histogram;
+pub mod ks;
+pub mod series;
 mod tally;
+pub mod velocity;
 
 pub use blocks::{SeriesStats, pooled_stats, series_stats};
+pub use series::IntervalSeries;
 pub use tally::Tally;
 
+use crate::physics::Vec2;
 use crate::scene::{Intruder, Scene, Units};
 use serde::Serialize;
 
@@ -47,6 +52,44 @@ pub struct Recorder {
     pub totals: Vec<Tally>,
     /// Every completed window, in order of completion.
     pub windows: Vec<WindowRecord>,
+    /// Completed windows per replica (the next window's index).
+    window_counts: Vec<u64>,
+    /// Every measured interval's sums, for the errors of the run averages.
+    pub intervals: IntervalSeries,
+    /// Per replica, the excess kurtosis of a velocity component at each
+    /// velocity sample (only where the run samples velocities).
+    pub velocity_kurtosis: Vec<Vec<f64>>,
+}
+
+/// Standard errors of the run averages in [`Observables`] (same units), from
+/// block averaging of the interval series (pooled over replicas); NaN where
+/// there are too few intervals.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObservableErrors {
+    /// Of the temperature (e0).
+    pub temperature: f64,
+    /// Of the drift energy (e0).
+    pub drift_energy: f64,
+    /// Of the collision frequency (1/t0).
+    pub collision_frequency: f64,
+    /// Of the virial pressure (e0/d²).
+    pub pressure: f64,
+    /// Of p/(nT).
+    pub reduced_pressure: f64,
+    /// Of the relative energy-balance residual.
+    pub energy_balance_relative: f64,
+    /// The fields above whose block errors reached no plateau (the error is
+    /// then a lower bound: the run is short for its correlation time, or,
+    /// for the drift energy without intruders, the series is a random walk
+    /// and only the spread of many replicas measures it).
+    pub without_plateau: Vec<&'static str>,
+}
+
+impl ObservableErrors {
+    /// Whether the error of `field` reached its plateau.
+    pub fn reliable(&self, field: &str) -> bool {
+        !self.without_plateau.contains(&field)
+    }
 }
 
 /// The observables of a run (reported units).
@@ -77,6 +120,11 @@ pub struct Observables {
     pub force_y: Option<SeriesStats>,
     /// Per intruder: statistics of the window force in x and y (e0/d).
     pub intruder_force: Vec<[SeriesStats; 2]>,
+    /// Standard errors of the run averages above.
+    pub stderr: ObservableErrors,
+    /// Excess kurtosis ⟨c⁴⟩/⟨c²⟩² − 3 of one velocity component in the
+    /// centre-of-mass frame (0 for a Maxwellian), if velocities were sampled.
+    pub velocity_kurtosis: Option<SeriesStats>,
 }
 
 impl Recorder {
@@ -90,7 +138,54 @@ impl Recorder {
             replicas: scene.replicas,
             totals: Vec::new(),
             windows: Vec::new(),
+            window_counts: Vec::new(),
+            intervals: IntervalSeries::new(scene.replicas),
+            velocity_kurtosis: Vec::new(),
         }
+    }
+
+    /// The recorders of independent runs of one scene (seeds of the event
+    /// engine, say) as the replicas of one run, in the given order.
+    pub fn pool(parts: Vec<Recorder>) -> Recorder {
+        let mut it = parts.into_iter();
+        let mut out = it.next().expect("at least one recorder to pool");
+        let mut series = vec![std::mem::replace(
+            &mut out.intervals,
+            IntervalSeries::new(1),
+        )];
+        for p in it {
+            let offset = out.replicas;
+            out.window_counts.resize(offset as usize, 0);
+            out.window_counts.extend(p.window_counts);
+            out.totals.extend(p.totals);
+            out.windows.extend(p.windows.into_iter().map(|mut w| {
+                w.replica += offset;
+                w
+            }));
+            if !p.velocity_kurtosis.is_empty() {
+                out.velocity_kurtosis.resize(offset as usize, Vec::new());
+                out.velocity_kurtosis.extend(p.velocity_kurtosis);
+            }
+            series.push(p.intervals);
+            out.replicas += p.replicas;
+        }
+        out.intervals = IntervalSeries::concat(series);
+        out
+    }
+
+    /// Adds one measured interval of replica `replica` to the series behind
+    /// the errors (every interval the run advances, windows or not).
+    pub fn sample(&mut self, replica: u32, tally: &Tally) {
+        self.intervals.push(replica as usize, tally);
+    }
+
+    /// Adds a sample of replica `replica`'s grain velocities.
+    pub fn sample_velocities(&mut self, replica: u32, velocities: &[Vec2]) {
+        let r = replica as usize;
+        if self.velocity_kurtosis.len() <= r {
+            self.velocity_kurtosis.resize(r + 1, Vec::new());
+        }
+        self.velocity_kurtosis[r].push(velocity::excess_kurtosis(velocities));
     }
 
     /// Adds an interval of replica `replica`; `is_window` says it is a whole
@@ -109,7 +204,11 @@ impl Recorder {
             self.totals[r].merge(tally);
         }
         if is_window {
-            let index = self.windows.iter().filter(|w| w.replica == replica).count() as u64;
+            if self.window_counts.len() <= r {
+                self.window_counts.resize(r + 1, 0);
+            }
+            let index = self.window_counts[r];
+            self.window_counts[r] += 1;
             self.windows.push(self.window_record(replica, index, tally));
         }
     }
@@ -123,7 +222,7 @@ impl Recorder {
             .map(|p| [p[0] / tau / f, p[1] / tau / f])
             .collect();
         let (fx, fy) = if per.len() >= 2 {
-            // F12 = (P2 − P1)/(2τ): positive is repulsion (MODEL.md).
+            // F12 = (P2 − P1)/(2τ): positive is repulsion (docs/model.md).
             (0.5 * (per[1][0] - per[0][0]), 0.5 * (per[1][1] - per[0][1]))
         } else {
             (f64::NAN, f64::NAN)
@@ -214,7 +313,60 @@ impl Recorder {
             force: two.then(|| pooled_stats(&self.series(|w| w.force_x))),
             force_y: two.then(|| pooled_stats(&self.series(|w| w.force_y))),
             intruder_force,
+            stderr: self.errors(temp_int, scale / (ng * dur)),
+            velocity_kurtosis: (!self.velocity_kurtosis.is_empty())
+                .then(|| pooled_stats(&self.velocity_kurtosis)),
         }
+    }
+
+    /// Block-averaged errors of the run averages from the interval series,
+    /// in reported units; `temperature` is the pooled temperature and
+    /// `scale` the per-grain rate the energy residual is reported against.
+    fn errors(&self, temperature: f64, scale: f64) -> ObservableErrors {
+        let u = self.units;
+        let n = self.grains as f64;
+        let area = self.free_area;
+        let dens = n / area;
+        let temp = |s: &series::Sums| {
+            (s.kinetic_time_integral - 0.5 * s.momentum2_time_integral / n) / (n * s.duration)
+        };
+        let stats = |f: &dyn Fn(&series::Sums) -> f64| pooled_stats(&self.intervals.map(f));
+        let t = stats(&temp);
+        let drift = stats(&|s| 0.5 * s.momentum2_time_integral / n / (n * s.duration));
+        let nu = stats(&|s| 2.0 * s.collisions / (n * s.duration));
+        let p = stats(&|s| (n * temp(s) + s.virial / (2.0 * s.duration)) / area);
+        // p/(nT) as a ratio of run averages: its error from those of p and T
+        // (first order; their covariance is left out, which overstates it).
+        let p_mean = p.mean;
+        let reduced = (p_mean / (dens * temperature))
+            * ((p.stderr / p_mean).powi(2) + (t.stderr / temperature).powi(2)).sqrt();
+        let res = stats(&|s| s.energy_residual / (n * s.duration));
+        let without_plateau = [
+            ("temperature", t.plateau),
+            ("drift_energy", drift.plateau),
+            ("collision_frequency", nu.plateau),
+            ("pressure", p.plateau),
+            ("reduced_pressure", p.plateau && t.plateau),
+            ("energy_balance_relative", res.plateau),
+        ]
+        .iter()
+        .filter(|f| !f.1)
+        .map(|f| f.0)
+        .collect();
+        ObservableErrors {
+            temperature: t.stderr / u.energy,
+            drift_energy: drift.stderr / u.energy,
+            collision_frequency: nu.stderr * u.time,
+            pressure: p.stderr / u.energy,
+            reduced_pressure: reduced,
+            energy_balance_relative: res.stderr / scale,
+            without_plateau,
+        }
+    }
+
+    /// Per replica, the F12 of each window in order (e0/d).
+    pub fn force_series(&self) -> Vec<Vec<f64>> {
+        self.series(|w| w.force_x)
     }
 
     /// The F12 values of all windows (e0/d).

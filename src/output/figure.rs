@@ -23,6 +23,10 @@ pub struct Series {
     pub label: String,
     /// The points, drawn joined in the given order.
     pub points: Vec<(f64, f64)>,
+    /// Vertical error bar (± this) of each point, if any.
+    pub y_err: Option<Vec<f64>>,
+    /// Draw markers only, not the joining line.
+    pub markers_only: bool,
 }
 
 impl Series {
@@ -31,7 +35,21 @@ impl Series {
         Series {
             label: label.into(),
             points,
+            y_err: None,
+            markers_only: false,
         }
+    }
+
+    /// The same series with vertical error bars.
+    pub fn with_errors(mut self, y_err: Vec<f64>) -> Self {
+        self.y_err = Some(y_err);
+        self
+    }
+
+    /// The same series drawn as markers only.
+    pub fn markers(mut self) -> Self {
+        self.markers_only = true;
+        self
     }
 }
 
@@ -160,28 +178,58 @@ where
         .map_err(|e| plot_error(path, e))?;
     for (i, s) in series.iter().enumerate() {
         let colour = PALETTE[i % PALETTE.len()];
-        let points: Vec<(f64, f64)> = s
-            .points
-            .iter()
-            .copied()
-            .filter(|&(px, py)| {
-                px.is_finite()
-                    && py.is_finite()
-                    && (!labels.log_x || px > 0.0)
-                    && (!labels.log_y || py > 0.0)
-            })
-            .collect();
+        let drawable = |&(px, py): &(f64, f64)| {
+            px.is_finite()
+                && py.is_finite()
+                && (!labels.log_x || px > 0.0)
+                && (!labels.log_y || py > 0.0)
+        };
+        let points: Vec<(f64, f64)> = s.points.iter().copied().filter(drawable).collect();
+        let markers_only = s.markers_only;
+        let line = if markers_only {
+            Vec::new()
+        } else {
+            points.clone()
+        };
         chart
-            .draw_series(LineSeries::new(
-                points.iter().copied(),
-                colour.stroke_width(2),
-            ))
+            .draw_series(LineSeries::new(line, colour.stroke_width(2)))
             .map_err(|e| plot_error(path, e))?
             .label(s.label.clone())
-            .legend(move |(lx, ly)| PathElement::new(vec![(lx, ly), (lx + 20, ly)], colour));
+            .legend(
+                move |(lx, ly)| -> DynElement<'static, SVGBackend, (i32, i32)> {
+                    if markers_only {
+                        Circle::new((lx + 10, ly), 4, colour.filled()).into_dyn()
+                    } else {
+                        PathElement::new(vec![(lx, ly), (lx + 20, ly)], colour).into_dyn()
+                    }
+                },
+            );
+        let size = if s.markers_only { 5 } else { 3 };
         chart
-            .draw_series(points.iter().map(|&p| Circle::new(p, 2, colour.filled())))
+            .draw_series(
+                points
+                    .iter()
+                    .map(|&p| Circle::new(p, size, colour.filled())),
+            )
             .map_err(|e| plot_error(path, e))?;
+        if let Some(err) = &s.y_err {
+            // On a log axis a bar reaching zero or below is cut at a
+            // thousandth of the value.
+            let bars =
+                s.points
+                    .iter()
+                    .zip(err)
+                    .filter(|(p, _)| drawable(p))
+                    .map(|(&(x, y), &e)| {
+                        let lo = if labels.log_y {
+                            (y - e).max(y * 1e-3)
+                        } else {
+                            y - e
+                        };
+                        ErrorBar::new_vertical(x, lo, y, y + e, colour.stroke_width(1), 8)
+                    });
+            chart.draw_series(bars).map_err(|e| plot_error(path, e))?;
+        }
     }
     chart
         .configure_series_labels()

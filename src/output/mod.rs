@@ -2,6 +2,7 @@
 //! `force_histogram.csv`, the resolved `scene.toml`, and figures
 //! (`force_histogram.svg`, `force_series.svg`) when there are force windows.
 
+pub mod compare;
 pub mod figure;
 pub mod summary;
 
@@ -25,7 +26,7 @@ pub fn default_dir(name: &str, seed: u64) -> PathBuf {
         .expect("some suffix is free")
 }
 
-fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T> {
+pub(crate) fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T> {
     r.map_err(|e| Error::io(path, e))
 }
 
@@ -89,7 +90,7 @@ fn write_force_figures(dir: &Path, out: &RunOutcome) -> Result<()> {
     )
 }
 
-fn csv_err(path: &Path, e: csv::Error) -> Error {
+pub(crate) fn csv_err(path: &Path, e: csv::Error) -> Error {
     Error::io(path, std::io::Error::other(e.to_string()))
 }
 

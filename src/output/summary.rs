@@ -40,21 +40,37 @@ pub struct Summary {
     pub complete: bool,
     /// Time-averaged temperature (e0).
     pub temperature: f64,
+    /// Its block-averaged standard error (e0).
+    pub temperature_stderr: f64,
     /// Kinetic energy per grain of the centre-of-mass motion (e0), not
     /// counted in `temperature`.
     pub drift_energy: f64,
+    /// Its standard error (e0).
+    pub drift_energy_stderr: f64,
     /// Mean-field T0 (e0), null without a bath or with α = 1.
     pub temperature_mean_field: Option<f64>,
     /// Collisions per grain per unit time (1/t0).
     pub collision_frequency: f64,
+    /// Its standard error (1/t0).
+    pub collision_frequency_stderr: f64,
     /// Enskog collision frequency at the measured temperature (1/t0).
     pub collision_frequency_enskog: f64,
     /// Virial pressure (e0/d²).
     pub pressure: f64,
+    /// Its standard error (e0/d²).
+    pub pressure_stderr: f64,
     /// p/(n T).
     pub pressure_reduced: f64,
+    /// Its standard error.
+    pub pressure_reduced_stderr: f64,
     /// Henderson's equilibrium value of p/(n T), 1 + 2φχ.
     pub pressure_reduced_henderson: f64,
+    /// The Enskog value for inelastic disks, 1 + (1 + α)φχ (equal to
+    /// Henderson's at α = 1).
+    pub pressure_reduced_enskog: f64,
+    /// The run averages whose block errors reached no plateau: their
+    /// `_stderr` is a lower bound (run longer, or use more replicas).
+    pub errors_without_plateau: Vec<&'static str>,
     /// Energy balance.
     pub energy: EnergySummary,
     /// Event counts.
@@ -116,12 +132,18 @@ pub struct ForceSummary {
     pub windows: usize,
     /// Block length (windows) behind `stderr`.
     pub block: usize,
+    /// Whether the block errors reached a plateau (if not, `stderr` is a
+    /// lower bound: too few windows for their correlation time).
+    pub stderr_reliable: bool,
     /// Mean of the y analogue (e0/d); zero within error.
     pub mean_y: f64,
     /// Its standard error (e0/d).
     pub stderr_y: f64,
-    /// F·D/T, T = mean-field T0 when defined, else the measured temperature.
+    /// F·D/T0 with the mean-field T0 when defined, else F·D/T with the
+    /// measured temperature (`reduced_by` says which).
     pub mean_reduced: f64,
+    /// `"T0"` (mean field) or `"T"` (measured).
+    pub reduced_by: &'static str,
     /// Standard error of F·D/T.
     pub stderr_reduced: f64,
     /// σ_F·D/T.
@@ -184,6 +206,8 @@ impl Summary {
                 std: f.std,
                 windows: f.count,
                 block: f.block,
+                stderr_reliable: f.plateau,
+                reduced_by: if t_mf.is_some() { "T0" } else { "T" },
                 mean_y: fy.mean,
                 stderr_y: fy.stderr,
                 mean_reduced: f.mean * d / t_ref,
@@ -205,13 +229,21 @@ impl Summary {
             duration_planned: scene.duration / scene.units.time,
             complete: out.complete,
             temperature: o.temperature,
+            temperature_stderr: o.stderr.temperature,
             drift_energy: o.drift_energy,
+            drift_energy_stderr: o.stderr.drift_energy,
             temperature_mean_field: t_mf,
             collision_frequency: o.collision_frequency,
+            collision_frequency_stderr: o.stderr.collision_frequency,
             collision_frequency_enskog: eos::collision_frequency(scene.density, o.temperature),
             pressure: o.pressure,
+            pressure_stderr: o.stderr.pressure,
             pressure_reduced: o.reduced_pressure,
+            pressure_reduced_stderr: o.stderr.reduced_pressure,
             pressure_reduced_henderson: 1.0 + 2.0 * phi * eos::contact_value(phi),
+            pressure_reduced_enskog: 1.0
+                + (1.0 + scene.restitution) * phi * eos::contact_value(phi),
+            errors_without_plateau: o.stderr.without_plateau.clone(),
             energy: EnergySummary {
                 injection_rate: o.injection_rate,
                 dissipation_rate: o.dissipation_rate,
@@ -289,8 +321,9 @@ impl Summary {
         );
         let _ = writeln!(
             s,
-            "temperature          {:>12.5} e0{}   (centre-of-mass drift {:.3e} e0 per grain, not included)",
+            "temperature          {:>12.5} ± {:.5} e0{}   (centre-of-mass drift {:.3e} e0 per grain, not included)",
             self.temperature,
+            self.temperature_stderr,
             self.temperature_mean_field
                 .map(|t| format!("   (mean field T0 = {t:.4} e0)"))
                 .unwrap_or_default(),
@@ -298,14 +331,34 @@ impl Summary {
         );
         let _ = writeln!(
             s,
-            "collision frequency  {:>12.5} /t0   (Enskog at this T: {:.4} /t0)",
-            self.collision_frequency, self.collision_frequency_enskog
+            "collision frequency  {:>12.5} ± {:.5} /t0   (Enskog at this T: {:.4} /t0)",
+            self.collision_frequency,
+            self.collision_frequency_stderr,
+            self.collision_frequency_enskog
         );
+        let eos = if self.restitution < 1.0 {
+            format!(
+                "Enskog inelastic {:.4}, Henderson elastic {:.4}",
+                self.pressure_reduced_enskog, self.pressure_reduced_henderson
+            )
+        } else {
+            format!("Henderson {:.4}", self.pressure_reduced_henderson)
+        };
         let _ = writeln!(
             s,
-            "pressure             {:>12.5} e0/d²  p/(nT) = {:.4}  (Henderson {:.4})",
-            self.pressure, self.pressure_reduced, self.pressure_reduced_henderson
+            "pressure             {:>12.5} ± {:.5} e0/d²  p/(nT) = {:.4} ± {:.4}  ({eos})",
+            self.pressure,
+            self.pressure_stderr,
+            self.pressure_reduced,
+            self.pressure_reduced_stderr
         );
+        if !self.errors_without_plateau.is_empty() {
+            let _ = writeln!(
+                s,
+                "  errors without a plateau (lower bounds; run longer): {}",
+                self.errors_without_plateau.join(", ")
+            );
+        }
         let _ = writeln!(
             s,
             "energy per grain     injected {:.5} e0/t0, dissipated {:.5} e0/t0, balance {:.1e}",
@@ -314,13 +367,22 @@ impl Summary {
         if let Some(f) = &self.force {
             let _ = writeln!(
                 s,
-                "force F12            {:>+12.5} ± {:.5} e0/d  (σ = {:.4}, {} windows, block {})",
-                f.mean, f.stderr, f.std, f.windows, f.block
+                "force F12            {:>+12.5} ± {:.5} e0/d  (σ = {:.4}, {} windows, block {}{})",
+                f.mean,
+                f.stderr,
+                f.std,
+                f.windows,
+                f.block,
+                if f.stderr_reliable {
+                    ""
+                } else {
+                    "; no plateau: the error is a lower bound"
+                }
             );
             let _ = writeln!(
                 s,
-                "  reduced F·D/T      {:>+12.4} ± {:.4}   y-force {:+.5} ± {:.5} e0/d",
-                f.mean_reduced, f.stderr_reduced, f.mean_y, f.stderr_y
+                "  reduced F·D/{:<3}    {:>+12.4} ± {:.4}   y-force {:+.5} ± {:.5} e0/d",
+                f.reduced_by, f.mean_reduced, f.stderr_reduced, f.mean_y, f.stderr_y
             );
         }
         for (k, i) in self.intruders.iter().enumerate() {

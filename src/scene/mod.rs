@@ -11,7 +11,10 @@ mod units;
 pub use file::*;
 pub use overrides::{Override, apply as apply_overrides};
 pub use presets::{PRESET_NAMES, preset_text};
-pub use resolve::{min_image_x, resolve};
+pub use resolve::{
+    CLOCK_RESOLUTION_T0, MAX_END_T0, MAX_GRAINS, MAX_WINDOWS, MIN_WINDOW_COLLISION_TIMES,
+    min_image_x, resolve,
+};
 pub use units::Units;
 
 use crate::error::{Error, Result};
@@ -59,6 +62,11 @@ pub struct Scene {
     pub gpu: GpuSettings,
     /// Reported units in internal units.
     pub units: Units,
+    /// The key that set the grain count: `grains.count`, or with
+    /// `grains.density` the box's (`box.size` or `box.lx`). Errors about
+    /// the count (a scene too large for memory, say) name it.
+    #[serde(skip)]
+    pub grains_key: &'static str,
     /// The scene as a file with every default written out.
     #[serde(skip)]
     pub resolved_file: SceneFile,
@@ -119,8 +127,18 @@ impl EngineKind {
 pub enum BathMode {
     /// A Gaussian kick of variance m Γ dt per component every step.
     White,
-    /// A kick of variance m Γ τ with probability 1 − exp(−dt/τ) per step.
+    /// A Poisson(dt/τ) number of kicks of variance m Γ τ each per step.
     Poisson,
+}
+
+impl BathMode {
+    /// The name used in scene files and outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            BathMode::White => "white",
+            BathMode::Poisson => "poisson",
+        }
+    }
 }
 
 /// GPU engine settings (internal units).

@@ -1,7 +1,19 @@
 //! Validation: a [`SceneFile`] becomes a [`Scene`] with every default filled
 //! and every value inside its allowed range, or an error naming the key.
+//!
+//! One function per section of the file, called in this order (box,
+//! intruders, grains, collisions, bath, initial, run, gpu) so that a
+//! section's checks may use the sections before it (the grains the box and
+//! the intruders, the run's window the collision time), which is also the
+//! order in which errors are reported. Each returns the
+//! section's values in the file's units (d, e0, t0) and writes the section
+//! back with every default filled, for `scene.toml`; [`resolve`] only
+//! converts to the engines' units and assembles. A new key touches its
+//! section's function and struct. Every number is checked to be finite
+//! (TOML reads `nan` and `inf`), with an error naming its key.
 
 use super::*;
+use crate::theory::eos;
 use crate::theory::meanfield::HomogeneousState;
 
 /// Default collapse guard, in √(e0/m): contacts slower than this are elastic.
@@ -10,58 +22,412 @@ use crate::theory::meanfield::HomogeneousState;
 /// geometrically).
 pub const DEFAULT_COLLAPSE_SPEED: f64 = 1e-4;
 
-fn positive(key: &str, v: Option<f64>, unit: &str) -> Result<f64> {
-    match v {
-        None => Err(Error::input(key, format!("missing; must be > 0 {unit}"))),
-        Some(x) if x.is_finite() && x > 0.0 => Ok(x),
-        Some(x) => Err(Error::input(key, format!("must be > 0 {unit}, got {x}"))),
-    }
-}
+/// Most grains a scene may have: the engines index grains with 32 bits and
+/// keep `u32::MAX` for "no grain".
+pub const MAX_GRAINS: u64 = u32::MAX as u64 - 1;
+
+/// Most force windows a run may have (`run.duration / run.window`).
+pub const MAX_WINDOWS: f64 = 1e7;
+
+/// Shortest force window, as a fraction of the mean time between a grain's
+/// collisions at the reference temperature: a window must be able to hold
+/// a contact.
+pub const MIN_WINDOW_COLLISION_TIMES: f64 = 1e-3;
+
+/// Finest time step the engines must resolve at the end of a run (t0): the
+/// simulation advances in intervals of at most 1 t0, whose ends must be
+/// distinct and accurate.
+pub const CLOCK_RESOLUTION_T0: f64 = 1e-6;
+
+/// Longest run, `run.equilibration + run.duration` (t0): below it the f64
+/// spacing of the clock (at most ε·t for a time t) stays within
+/// [`CLOCK_RESOLUTION_T0`]; about 4.5·10⁹ t0.
+pub const MAX_END_T0: f64 = CLOCK_RESOLUTION_T0 / f64::EPSILON;
+
+/// Finest position the engines must resolve anywhere in the box (d): the
+/// initial lattice leaves gaps of 10⁻⁶ d.
+pub const POSITION_RESOLUTION: f64 = 1e-6;
+
+/// Longest box side (d): below it the f64 spacing of positions (at most
+/// ε·L) stays within [`POSITION_RESOLUTION`]; about 4.5·10⁹ d.
+pub const MAX_SIDE: f64 = POSITION_RESOLUTION / f64::EPSILON;
 
 /// Checks a scene file and fills defaults.
 pub fn resolve(f: &SceneFile) -> Result<Scene> {
-    match f.version {
-        Some(SCENE_VERSION) => {}
-        Some(v) => {
-            return Err(Error::input(
-                "version",
-                format!("this program reads version {SCENE_VERSION}, got {v}"),
-            ));
-        }
-        None => {
-            return Err(Error::input(
-                "version",
-                format!("missing; write `version = {SCENE_VERSION}`"),
-            ));
-        }
-    }
+    check_version(f.version)?;
+    let bx = resolve_box(&f.box_.clone().unwrap_or_default())?;
+    let intruders = resolve_intruders(f.intruders.as_ref(), bx.lx, bx.ly)?;
+    let grains = resolve_grains(&f.grains.clone().unwrap_or_default(), &bx, &intruders)?;
+    let collisions = resolve_collisions(&f.collisions.clone().unwrap_or_default())?;
+    let bath = resolve_bath(f.bath.as_ref())?;
+    let initial = resolve_initial(
+        &f.initial.clone().unwrap_or_default(),
+        bath.as_ref(),
+        &grains,
+        &collisions,
+    )?;
+    let (units, initial_temperature) = units(bath.as_ref(), &initial);
+    let collision_time = CollisionTime::of(&grains, &collisions, bath.as_ref(), &initial);
+    let run = resolve_run(&f.run.clone().unwrap_or_default(), &collision_time, units)?;
+    let gpu = resolve_gpu(&f.gpu.clone().unwrap_or_default())?;
 
-    // Box.
-    let b = f.box_.clone().unwrap_or_default();
-    let (lx, ly) = match (b.size, b.lx, b.ly) {
-        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
-            return Err(Error::input(
-                "box.size",
-                "sets both sides; give either box.size or box.lx and box.ly",
-            ));
-        }
-        (Some(s), None, None) => {
-            let s = positive("box.size", Some(s), "d")?;
-            (s, s)
-        }
-        (None, lx, ly) => (positive("box.lx", lx, "d")?, positive("box.ly", ly, "d")?),
+    let resolved_file = SceneFile {
+        version: Some(SCENE_VERSION),
+        box_: Some(bx.section()),
+        grains: Some(grains.section()),
+        collisions: Some(collisions.section()),
+        bath: bath.as_ref().map(BathE0::section),
+        intruders: intruders_section(&intruders),
+        initial: Some(initial.section()),
+        run: Some(run.section()),
+        gpu: Some(gpu.section()),
     };
 
-    // Intruders.
-    let intruders = resolve_intruders(f.intruders.as_ref(), lx, ly)?;
-    let free = free_area(lx, ly, &intruders);
+    Ok(Scene {
+        lx: bx.lx,
+        ly: bx.ly,
+        grains: grains.count,
+        density: grains.density,
+        restitution: collisions.restitution,
+        collapse_speed: collisions.collapse_speed * units.speed(),
+        bath: bath.map(|b| Bath {
+            gamma: b.gamma,
+            tau: b.tau * units.time,
+            remove_drift: b.remove_drift,
+        }),
+        intruders,
+        initial_temperature,
+        duration: run.duration * units.time,
+        equilibration: run.equilibration * units.time,
+        window: run.window.map(|w| w * units.time),
+        seed: run.seed,
+        engine: run.engine,
+        replicas: run.replicas,
+        gpu: GpuSettings {
+            dt: gpu.dt * units.time,
+            bath_mode: gpu.bath_mode,
+            steps_per_submit: gpu.steps_per_submit,
+        },
+        units,
+        grains_key: grains.key,
+        resolved_file,
+    })
+}
 
-    // Grains.
-    let g = f.grains.clone().unwrap_or_default();
-    let grains = match (g.count, g.density) {
+// ---------------------------------------------------------------- helpers
+
+/// `x` if it is a finite number, else an error naming `key` and what is
+/// `allowed` (NaN and ±∞ are never in range, whatever the comparison says).
+fn finite(key: &str, x: f64, allowed: &str) -> Result<f64> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(Error::input(
+            key,
+            format!("must be a finite number {allowed}, got {}", Num(x)),
+        ))
+    }
+}
+
+/// A required number > 0 (in `unit`).
+fn positive(key: &str, v: Option<f64>, unit: &str) -> Result<f64> {
+    match v {
+        None => Err(Error::input(key, format!("missing; must be > 0 {unit}"))),
+        Some(x) => {
+            finite(key, x, &format!("> 0 {unit}"))?;
+            if x > 0.0 {
+                Ok(x)
+            } else {
+                Err(Error::input(
+                    key,
+                    format!("must be > 0 {unit}, got {}", Num(x)),
+                ))
+            }
+        }
+    }
+}
+
+/// An optional number >= 0 (in `unit`), `default` when absent.
+fn non_negative(key: &str, v: Option<f64>, default: f64, unit: &str) -> Result<f64> {
+    match v {
+        None => Ok(default),
+        Some(x) => {
+            finite(key, x, &format!(">= 0 {unit}"))?;
+            if x >= 0.0 {
+                Ok(x)
+            } else {
+                Err(Error::input(
+                    key,
+                    format!("must be >= 0 {unit}, got {}", Num(x)),
+                ))
+            }
+        }
+    }
+}
+
+/// A number in a message: as written in a scene file where that is short,
+/// else in exponent form (Rust prints 1e-300 with 300 digits).
+struct Num(f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() || (1e-5..1e16).contains(&a) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
+/// A computed number in a message, to four decimals.
+fn short(x: f64) -> String {
+    if (1e-3..1e6).contains(&x.abs()) {
+        format!("{x:.4}")
+    } else {
+        format!("{x:.4e}")
+    }
+}
+
+/// The f64 spacing at `x`: the distance to the next larger magnitude (NaN
+/// for ±∞ and NaN).
+fn ulp(x: f64) -> f64 {
+    let a = x.abs();
+    f64::from_bits(a.to_bits() + 1) - a
+}
+
+// ---------------------------------------------------------------- version
+
+fn check_version(v: Option<u32>) -> Result<()> {
+    match v {
+        Some(SCENE_VERSION) => Ok(()),
+        Some(v) => Err(Error::input(
+            "version",
+            format!("this program reads version {SCENE_VERSION}, got {v}"),
+        )),
+        None => Err(Error::input(
+            "version",
+            format!("missing; write `version = {SCENE_VERSION}`"),
+        )),
+    }
+}
+
+// ---------------------------------------------------------------- [box]
+
+/// The box (d), and the key that set it.
+struct BoxDims {
+    lx: f64,
+    ly: f64,
+    /// `box.size` or `box.lx`: named when the box is too large.
+    key: &'static str,
+}
+
+fn resolve_box(b: &BoxSection) -> Result<BoxDims> {
+    let side = |key: &str, v: Option<f64>| {
+        let x = positive(key, v, "d")?;
+        if x <= MAX_SIDE {
+            Ok(x)
+        } else {
+            Err(Error::input(
+                key,
+                format!(
+                    "must be at most {MAX_SIDE:.4e} d (beyond, the f64 spacing of positions \
+                     exceeds {POSITION_RESOLUTION:e} d), got {}",
+                    Num(x)
+                ),
+            ))
+        }
+    };
+    match (b.size, b.lx, b.ly) {
+        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => Err(Error::input(
+            "box.size",
+            "sets both sides; give either box.size or box.lx and box.ly",
+        )),
+        (Some(s), None, None) => {
+            let s = side("box.size", Some(s))?;
+            Ok(BoxDims {
+                lx: s,
+                ly: s,
+                key: "box.size",
+            })
+        }
+        (None, lx, ly) => Ok(BoxDims {
+            lx: side("box.lx", lx)?,
+            ly: side("box.ly", ly)?,
+            key: "box.lx",
+        }),
+    }
+}
+
+impl BoxDims {
+    fn section(&self) -> BoxSection {
+        BoxSection {
+            lx: Some(self.lx),
+            ly: Some(self.ly),
+            size: None,
+        }
+    }
+}
+
+// ---------------------------------------------------------------- [intruders]
+
+fn resolve_intruders(sec: Option<&IntrudersSection>, lx: f64, ly: f64) -> Result<Vec<Intruder>> {
+    let Some(sec) = sec else {
+        return Ok(Vec::new());
+    };
+    let list = match (&sec.list, sec.diameter, sec.separation) {
+        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+            return Err(Error::input(
+                "intruders.list",
+                "give either intruders.list or intruders.diameter with intruders.separation",
+            ));
+        }
+        (Some(list), None, None) => intruder_list(list, lx, ly)?,
+        (None, dia, sep) => intruder_pair(dia, sep, lx, ly)?,
+    };
+    check_intruders_fit(&list, lx, ly)?;
+    Ok(list)
+}
+
+/// `intruders.list`: each centre inside the box, each diameter > 0.
+fn intruder_list(list: &[IntruderEntry], lx: f64, ly: f64) -> Result<Vec<Intruder>> {
+    for (k, i) in list.iter().enumerate() {
+        let key = format!("intruders.list[{k}]");
+        let inside = format!("in [0, {lx}) × [0, {ly}) d");
+        finite(&format!("{key}.x"), i.x, &inside)?;
+        finite(&format!("{key}.y"), i.y, &inside)?;
+        if !(i.x >= 0.0 && i.x < lx && i.y >= 0.0 && i.y < ly) {
+            // The coordinate out of the box names the key (x first).
+            let axis = if i.x >= 0.0 && i.x < lx { "y" } else { "x" };
+            return Err(Error::input(
+                format!("{key}.{axis}"),
+                format!("centre ({}, {}) must lie {inside}", Num(i.x), Num(i.y)),
+            ));
+        }
+        positive(&format!("{key}.diameter"), Some(i.diameter), "d")?;
+    }
+    Ok(list
+        .iter()
+        .map(|i| Intruder {
+            x: i.x,
+            y: i.y,
+            diameter: i.diameter,
+        })
+        .collect())
+}
+
+/// `intruders.diameter` and `intruders.separation`: a symmetric pair on the
+/// horizontal line through the box centre.
+fn intruder_pair(dia: Option<f64>, sep: Option<f64>, lx: f64, ly: f64) -> Result<Vec<Intruder>> {
+    let d = positive("intruders.diameter", dia, "d")?;
+    if 2.0 * d >= lx || d + 1.0 >= ly {
+        return Err(Error::input(
+            "intruders.diameter",
+            format!(
+                "must be < min(Lx/2, Ly − d) = {} d so that the pair fits the box, got {}",
+                (0.5 * lx).min(ly - 1.0),
+                Num(d)
+            ),
+        ));
+    }
+    let r = positive("intruders.separation", sep, "d")?;
+    if r <= d || lx - r <= d {
+        return Err(Error::input(
+            "intruders.separation",
+            format!(
+                "must be in ({d}, {}) d so the intruders (D = {d}) overlap neither each other nor their periodic images in Lx = {lx}, got {}",
+                lx - d,
+                Num(r),
+                d = Num(d)
+            ),
+        ));
+    }
+    Ok(vec![
+        Intruder {
+            x: 0.5 * (lx - r),
+            y: 0.5 * ly,
+            diameter: d,
+        },
+        Intruder {
+            x: 0.5 * (lx + r),
+            y: 0.5 * ly,
+            diameter: d,
+        },
+    ])
+}
+
+/// Each intruder narrower than the box less a grain, and no two overlapping
+/// (periodic images included).
+fn check_intruders_fit(list: &[Intruder], lx: f64, ly: f64) -> Result<()> {
+    for (k, a) in list.iter().enumerate() {
+        // An intruder wider than the box would overlap its own image, and a
+        // grain must be able to pass beside it.
+        if a.diameter + 1.0 >= lx.min(ly) {
+            return Err(Error::input(
+                "intruders.diameter",
+                format!(
+                    "must be < min(Lx, Ly) − d = {} d, got {}",
+                    lx.min(ly) - 1.0,
+                    Num(a.diameter)
+                ),
+            ));
+        }
+        for (j, b) in list.iter().enumerate().skip(k + 1) {
+            let dx = min_image_x(a.x - b.x, lx);
+            let dy = min_image_x(a.y - b.y, ly);
+            if (dx * dx + dy * dy).sqrt() <= 0.5 * (a.diameter + b.diameter) {
+                return Err(Error::input(
+                    "intruders.list",
+                    format!("intruders {k} and {j} overlap (periodic box {lx} × {ly} d)"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The intruders as an explicit list (none: no section).
+fn intruders_section(intruders: &[Intruder]) -> Option<IntrudersSection> {
+    (!intruders.is_empty()).then(|| IntrudersSection {
+        diameter: None,
+        separation: None,
+        list: Some(
+            intruders
+                .iter()
+                .map(|i| IntruderEntry {
+                    x: i.x,
+                    y: i.y,
+                    diameter: i.diameter,
+                })
+                .collect(),
+        ),
+    })
+}
+
+/// Minimum-image separation along a periodic axis of length `l`.
+pub fn min_image_x(dx: f64, l: f64) -> f64 {
+    dx - l * (dx / l).round()
+}
+
+// ---------------------------------------------------------------- [grains]
+
+/// The grains: their count and number density over the free area (d⁻²).
+struct Grains {
+    count: usize,
+    density: f64,
+    /// The key that set the count (see [`Scene::grains_key`]).
+    key: &'static str,
+}
+
+fn resolve_grains(g: &GrainsSection, bx: &BoxDims, intruders: &[Intruder]) -> Result<Grains> {
+    let free = free_area(bx.lx, bx.ly, intruders);
+    let covered = bx.lx * bx.ly - free;
+    let (count, key) = match (g.count, g.density) {
         (Some(c), _) => {
             let n = c as f64 / free;
-            if c == 0 || n > MAX_DENSITY {
+            // Also refuses a density of 0 or NaN from a box too large to
+            // have an area.
+            if !(n > 0.0 && n <= MAX_DENSITY) {
                 return Err(Error::input(
                     "grains.count",
                     format!(
@@ -69,25 +435,38 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
                     ),
                 ));
             }
-            c as usize
+            if c > MAX_GRAINS {
+                return Err(Error::input(
+                    "grains.count",
+                    format!(
+                        "must be at most {MAX_GRAINS} (the engines index grains with 32 bits), got {c}"
+                    ),
+                ));
+            }
+            (c as usize, "grains.count")
         }
-        (None, Some(n)) if n.is_finite() && n > 0.0 && n <= MAX_DENSITY => {
-            let c = (n * free).round() as usize;
-            if c == 0 {
+        (None, Some(n)) => {
+            let allowed = format!(
+                "in (0, {MAX_DENSITY}] d⁻² (close packing is 1.1547; the initial lattice reaches {MAX_DENSITY})"
+            );
+            finite("grains.density", n, &allowed)?;
+            if !(n > 0.0 && n <= MAX_DENSITY) {
+                return Err(Error::input(
+                    "grains.density",
+                    format!("must be {allowed}, got {}", Num(n)),
+                ));
+            }
+            let c = (n * free).round();
+            if c > MAX_GRAINS as f64 {
+                return Err(box_too_large(bx, n, c, covered));
+            }
+            if c == 0.0 {
                 return Err(Error::input(
                     "grains.density",
                     format!("gives no grain in the free area {free:.1} d²"),
                 ));
             }
-            c
-        }
-        (None, Some(n)) => {
-            return Err(Error::input(
-                "grains.density",
-                format!(
-                    "must be in (0, {MAX_DENSITY}] d⁻² (close packing is 1.1547; the initial lattice reaches {MAX_DENSITY}), got {n}"
-                ),
-            ));
+            (c as usize, bx.key)
         }
         (None, None) => {
             return Err(Error::input(
@@ -96,17 +475,68 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
             ));
         }
     };
-    let density = grains as f64 / free;
+    Ok(Grains {
+        count,
+        density: count as f64 / free,
+        key,
+    })
+}
 
-    // Contacts.
-    let c = f.collisions.clone().unwrap_or_default();
+/// The box gives `count` grains at density `n`, more than the engines'
+/// 32-bit indices allow: the error names the box key and its largest value
+/// (`covered`: the intruders' area, d²).
+fn box_too_large(bx: &BoxDims, n: f64, count: f64, covered: f64) -> Error {
+    // (An area too large for f64 leaves the covered area NaN: none then.)
+    let covered = if covered.is_finite() { covered } else { 0.0 };
+    let max_area = MAX_GRAINS as f64 / n + covered;
+    let (what, allowed) = if bx.key == "box.size" {
+        (
+            format!("{} d", bx.lx),
+            format!("must be at most {:.0} d", max_area.sqrt().floor()),
+        )
+    } else {
+        (
+            format!("{} × {} d", bx.lx, bx.ly),
+            format!("box.lx × box.ly must be at most {max_area:.4e} d²"),
+        )
+    };
+    Error::input(
+        bx.key,
+        format!(
+            "{what} at grains.density = {n} d⁻² gives {count:.4e} grains, more than the {MAX_GRAINS} \
+             the engines' 32-bit grain indices allow: {allowed}"
+        ),
+    )
+}
+
+impl Grains {
+    fn section(&self) -> GrainsSection {
+        GrainsSection {
+            density: None,
+            count: Some(self.count as u64),
+        }
+    }
+}
+
+// ---------------------------------------------------------------- [collisions]
+
+/// The contact rule; the collapse guard in √(e0/m).
+struct Collisions {
+    restitution: f64,
+    collapse_speed: f64,
+}
+
+fn resolve_collisions(c: &CollisionsSection) -> Result<Collisions> {
     let restitution = match c.restitution {
-        Some(a) if a > 0.0 && a <= 1.0 => a,
         Some(a) => {
-            return Err(Error::input(
-                "collisions.restitution",
-                format!("must be in (0, 1], got {a}"),
-            ));
+            finite("collisions.restitution", a, "in (0, 1]")?;
+            if !(a > 0.0 && a <= 1.0) {
+                return Err(Error::input(
+                    "collisions.restitution",
+                    format!("must be in (0, 1], got {}", Num(a)),
+                ));
+            }
+            a
         }
         None => {
             return Err(Error::input(
@@ -115,35 +545,75 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
             ));
         }
     };
-    let collapse_speed_e0 = match c.collapse_speed {
-        None => DEFAULT_COLLAPSE_SPEED,
-        Some(v) if v.is_finite() && v >= 0.0 => v,
-        Some(v) => {
-            return Err(Error::input(
-                "collisions.collapse_speed",
-                format!("must be >= 0 √(e0/m), got {v}"),
-            ));
-        }
-    };
+    let collapse_speed = non_negative(
+        "collisions.collapse_speed",
+        c.collapse_speed,
+        DEFAULT_COLLAPSE_SPEED,
+        "√(e0/m)",
+    )?;
+    Ok(Collisions {
+        restitution,
+        collapse_speed,
+    })
+}
 
-    // Bath and units.
-    let bath_file = f.bath.clone();
-    let (bath_e0, units) = match &bath_file {
-        Some(bf) => {
-            let gamma = positive("bath.gamma", bf.gamma, "e0/t0")?;
-            let tau = positive("bath.tau", bf.tau, "t0")?;
-            (
-                Some((gamma, tau, bf.remove_drift.unwrap_or(false))),
-                Units::from_gamma(gamma),
-            )
+impl Collisions {
+    fn section(&self) -> CollisionsSection {
+        CollisionsSection {
+            restitution: Some(self.restitution),
+            collapse_speed: Some(self.collapse_speed),
         }
-        None => (None, Units::from_temperature(1.0)),
+    }
+}
+
+// ---------------------------------------------------------------- [bath]
+
+/// The bath in the file's units: Γ (e0/t0), τ (t0).
+struct BathE0 {
+    gamma: f64,
+    tau: f64,
+    remove_drift: bool,
+}
+
+fn resolve_bath(b: Option<&BathSection>) -> Result<Option<BathE0>> {
+    let Some(b) = b else {
+        return Ok(None);
     };
-    let init = f.initial.clone().unwrap_or_default();
-    let initial_e0 = match (init.temperature, &bath_e0) {
+    Ok(Some(BathE0 {
+        gamma: positive("bath.gamma", b.gamma, "e0/t0")?,
+        tau: positive("bath.tau", b.tau, "t0")?,
+        remove_drift: b.remove_drift.unwrap_or(false),
+    }))
+}
+
+impl BathE0 {
+    fn section(&self) -> BathSection {
+        BathSection {
+            gamma: Some(self.gamma),
+            tau: Some(self.tau),
+            remove_drift: Some(self.remove_drift),
+        }
+    }
+}
+
+// ---------------------------------------------------------------- [initial]
+
+/// The initial state: its temperature (e0).
+struct Initial {
+    temperature: f64,
+}
+
+fn resolve_initial(
+    i: &InitialSection,
+    bath: Option<&BathE0>,
+    grains: &Grains,
+    collisions: &Collisions,
+) -> Result<Initial> {
+    let temperature = match (i.temperature, bath) {
         (Some(t), _) => positive("initial.temperature", Some(t), "e0")?,
-        (None, Some(_)) if restitution < 1.0 => {
-            HomogeneousState::driven(density, restitution, 1.0).temperature
+        // In e0 and t0, Γ = 1.
+        (None, Some(_)) if collisions.restitution < 1.0 => {
+            HomogeneousState::driven(grains.density, collisions.restitution, 1.0).temperature
         }
         (None, Some(_)) => {
             return Err(Error::input(
@@ -153,43 +623,93 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         }
         (None, None) => 1.0,
     };
-    // Without a bath the initial temperature is the energy unit, so the
-    // engines start at T = 1 internally and report in units of it.
-    let (units, initial_temperature) = if bath_e0.is_some() {
-        (units, initial_e0 * units.energy)
-    } else {
-        (Units::from_temperature(initial_e0), initial_e0)
-    };
-    let bath = bath_e0.map(|(gamma, tau, remove_drift)| Bath {
-        gamma,
-        tau: tau * units.time,
-        remove_drift,
-    });
+    if !temperature.is_finite() {
+        // The mean-field T0 of a nearly elastic, nearly empty gas.
+        return Err(Error::input(
+            "initial.temperature",
+            format!(
+                "the mean-field T0 at n = {:e} d⁻², α = {} is not a finite number; give \
+                 initial.temperature (> 0 e0)",
+                grains.density, collisions.restitution
+            ),
+        ));
+    }
+    Ok(Initial { temperature })
+}
 
-    // Run.
-    let r = f.run.clone().unwrap_or_default();
-    let duration = positive("run.duration", r.duration, "t0")?;
-    let equilibration = match r.equilibration {
-        None => 0.0,
-        Some(e) if e.is_finite() && e >= 0.0 => e,
-        Some(e) => {
-            return Err(Error::input(
-                "run.equilibration",
-                format!("must be >= 0 t0, got {e}"),
-            ));
+impl Initial {
+    fn section(&self) -> InitialSection {
+        InitialSection {
+            temperature: Some(self.temperature),
         }
-    };
+    }
+}
+
+/// The engines' units, and the initial temperature in them: Γ sets the
+/// units with a bath; without, the initial temperature is the energy unit,
+/// so the engines start at T = 1 internally and report in units of it.
+fn units(bath: Option<&BathE0>, initial: &Initial) -> (Units, f64) {
+    match bath {
+        Some(b) => {
+            let units = Units::from_gamma(b.gamma);
+            (units, initial.temperature * units.energy)
+        }
+        None => (
+            Units::from_temperature(initial.temperature),
+            initial.temperature,
+        ),
+    }
+}
+
+/// The mean time between a grain's collisions (t0), Enskog's 1/ν with
+/// ν = 2 n d χ √(πT/m), at the reference temperature: the initial one, or
+/// the mean-field T0 if the bath keeps the gas hotter (as the GPU engine's
+/// dt limit; the hotter, the shorter).
+struct CollisionTime {
+    /// The reference temperature (e0).
+    temperature: f64,
+    /// 1/ν (t0).
+    time: f64,
+}
+
+impl CollisionTime {
+    fn of(
+        grains: &Grains,
+        collisions: &Collisions,
+        bath: Option<&BathE0>,
+        initial: &Initial,
+    ) -> Self {
+        let mut temperature = initial.temperature;
+        if bath.is_some() && collisions.restitution < 1.0 {
+            let t0 =
+                HomogeneousState::driven(grains.density, collisions.restitution, 1.0).temperature;
+            temperature = temperature.max(t0);
+        }
+        CollisionTime {
+            temperature,
+            time: 1.0 / eos::collision_frequency(grains.density, temperature),
+        }
+    }
+}
+
+// ---------------------------------------------------------------- [run]
+
+/// What to run, times in t0.
+struct Run {
+    duration: f64,
+    equilibration: f64,
+    window: Option<f64>,
+    seed: u64,
+    engine: EngineKind,
+    replicas: u32,
+}
+
+fn resolve_run(r: &RunSection, collision_time: &CollisionTime, units: Units) -> Result<Run> {
+    let (duration, equilibration) = run_length(r.duration, r.equilibration, units.time)?;
     let window = match r.window {
         None => None,
-        Some(w) if w.is_finite() && w > 0.0 && w <= duration => Some(w),
-        Some(w) => {
-            return Err(Error::input(
-                "run.window",
-                format!("must be in (0, run.duration = {duration}] t0, got {w}"),
-            ));
-        }
+        Some(w) => Some(run_window(w, duration, collision_time)?),
     };
-    let seed = r.seed.unwrap_or(1);
     let engine = match r.engine.as_deref().unwrap_or("event") {
         "event" => EngineKind::Event,
         "gpu" => EngineKind::Gpu,
@@ -209,14 +729,119 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
             ),
         ));
     }
+    Ok(Run {
+        duration,
+        equilibration,
+        window,
+        seed: r.seed.unwrap_or(1),
+        engine,
+        replicas,
+    })
+}
 
-    // GPU settings (checked fully by the GPU engine, which knows its limits).
-    let gf = f.gpu.clone().unwrap_or_default();
-    let dt_t0 = match gf.dt {
+/// `run.duration` and `run.equilibration` (t0). Each, and their sum (the
+/// end time), must keep the clock's f64 spacing in the engines' units
+/// within [`CLOCK_RESOLUTION_T0`]: the run advances in intervals of at most
+/// 1 t0, whose ends must be distinct and accurate (beyond about 9·10¹⁵ t0
+/// they are not even distinct, and the run would never end). `t0` is the
+/// time unit in the engines' units.
+fn run_length(duration: Option<f64>, equilibration: Option<f64>, t0: f64) -> Result<(f64, f64)> {
+    let bound = |key: &str, x: f64, what: &str| {
+        // x ≤ MAX_END_T0 implies the spacing bound (ε·t bounds the spacing at
+        // t whatever the scale of t0); the spacing is also checked as such.
+        if x <= MAX_END_T0 && ulp(x * t0) <= CLOCK_RESOLUTION_T0 * t0 {
+            Ok(())
+        } else {
+            Err(Error::input(
+                key,
+                format!(
+                    "{what} at most {MAX_END_T0:.4e} t0 (beyond, the f64 spacing of the clock \
+                     exceeds {CLOCK_RESOLUTION_T0:e} t0), got {} t0",
+                    Num(x)
+                ),
+            ))
+        }
+    };
+    let duration = positive("run.duration", duration, "t0")?;
+    bound("run.duration", duration, "must be")?;
+    let equilibration = non_negative("run.equilibration", equilibration, 0.0, "t0")?;
+    bound("run.equilibration", equilibration, "must be")?;
+    bound(
+        "run.duration",
+        equilibration + duration,
+        "must keep run.equilibration + run.duration",
+    )?;
+    Ok((duration, equilibration))
+}
+
+/// `run.window` (t0): within the run, at most [`MAX_WINDOWS`] of them, and
+/// not shorter than [`MIN_WINDOW_COLLISION_TIMES`] mean collision times.
+fn run_window(w: f64, duration: f64, collision_time: &CollisionTime) -> Result<f64> {
+    let allowed = format!("in (0, run.duration = {duration}] t0");
+    finite("run.window", w, &allowed)?;
+    if !(w > 0.0 && w <= duration) {
+        return Err(Error::input(
+            "run.window",
+            format!("must be {allowed}, got {}", Num(w)),
+        ));
+    }
+    let by_count = duration / MAX_WINDOWS;
+    let by_collisions = MIN_WINDOW_COLLISION_TIMES * collision_time.time;
+    let min = by_count.max(by_collisions);
+    if w < min {
+        let why = format!(
+            "at most {MAX_WINDOWS:e} windows in run.duration = {duration} t0, and at least \
+             {MIN_WINDOW_COLLISION_TIMES:e} of the mean collision time 1/ν = {:.4e} t0 (Enskog, at \
+             T = {} e0)",
+            collision_time.time,
+            short(collision_time.temperature)
+        );
+        let msg = if min <= duration {
+            format!(
+                "must be in [{min:.4e}, {duration}] t0 ({why}), got {}",
+                Num(w)
+            )
+        } else {
+            format!(
+                "must be at least {min:.4e} t0 ({why}), more than the run: lengthen run.duration \
+                 or remove run.window, got {}",
+                Num(w)
+            )
+        };
+        return Err(Error::input("run.window", msg));
+    }
+    Ok(w)
+}
+
+impl Run {
+    fn section(&self) -> RunSection {
+        RunSection {
+            duration: Some(self.duration),
+            equilibration: Some(self.equilibration),
+            window: self.window,
+            seed: Some(self.seed),
+            engine: Some(self.engine.name().to_string()),
+            replicas: Some(self.replicas),
+        }
+    }
+}
+
+// ---------------------------------------------------------------- [gpu]
+
+/// GPU settings, dt in t0 (checked fully by the GPU engine, which knows its
+/// limits).
+struct Gpu {
+    dt: f64,
+    bath_mode: BathMode,
+    steps_per_submit: u32,
+}
+
+fn resolve_gpu(g: &GpuSection) -> Result<Gpu> {
+    let dt = match g.dt {
         None => 0.002,
         Some(dt) => positive("gpu.dt", Some(dt), "t0")?,
     };
-    let bath_mode = match gf.bath_mode.as_deref().unwrap_or("poisson") {
+    let bath_mode = match g.bath_mode.as_deref().unwrap_or("poisson") {
         "white" => BathMode::White,
         "poisson" => BathMode::Poisson,
         other => {
@@ -226,7 +851,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
             ));
         }
     };
-    let steps_per_submit = match gf.steps_per_submit {
+    let steps_per_submit = match g.steps_per_submit {
         None => 256,
         Some(s) if s >= 1 => s,
         Some(s) => {
@@ -236,187 +861,178 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
             ));
         }
     };
+    Ok(Gpu {
+        dt,
+        bath_mode,
+        steps_per_submit,
+    })
+}
 
-    let resolved_file = SceneFile {
-        version: Some(SCENE_VERSION),
-        box_: Some(BoxSection {
-            lx: Some(lx),
-            ly: Some(ly),
-            size: None,
-        }),
-        grains: Some(GrainsSection {
-            density: None,
-            count: Some(grains as u64),
-        }),
-        collisions: Some(CollisionsSection {
-            restitution: Some(restitution),
-            collapse_speed: Some(collapse_speed_e0),
-        }),
-        bath: bath_e0.map(|(gamma, tau, remove_drift)| BathSection {
-            gamma: Some(gamma),
-            tau: Some(tau),
-            remove_drift: Some(remove_drift),
-        }),
-        intruders: (!intruders.is_empty()).then(|| IntrudersSection {
-            diameter: None,
-            separation: None,
-            list: Some(
-                intruders
-                    .iter()
-                    .map(|i| IntruderEntry {
-                        x: i.x,
-                        y: i.y,
-                        diameter: i.diameter,
-                    })
-                    .collect(),
-            ),
-        }),
-        initial: Some(InitialSection {
-            temperature: Some(initial_e0),
-        }),
-        run: Some(RunSection {
-            duration: Some(duration),
-            equilibration: Some(equilibration),
-            window,
-            seed: Some(seed),
-            engine: Some(engine.name().to_string()),
-            replicas: Some(replicas),
-        }),
-        gpu: Some(GpuSection {
-            dt: Some(dt_t0),
+impl Gpu {
+    fn section(&self) -> GpuSection {
+        GpuSection {
+            dt: Some(self.dt),
             bath_mode: Some(
-                match bath_mode {
+                match self.bath_mode {
                     BathMode::White => "white",
                     BathMode::Poisson => "poisson",
                 }
                 .into(),
             ),
-            steps_per_submit: Some(steps_per_submit),
-        }),
-    };
-
-    Ok(Scene {
-        lx,
-        ly,
-        grains,
-        density,
-        restitution,
-        collapse_speed: collapse_speed_e0 * units.speed(),
-        bath,
-        intruders,
-        initial_temperature,
-        duration: duration * units.time,
-        equilibration: equilibration * units.time,
-        window: window.map(|w| w * units.time),
-        seed,
-        engine,
-        replicas,
-        gpu: GpuSettings {
-            dt: dt_t0 * units.time,
-            bath_mode,
-            steps_per_submit,
-        },
-        units,
-        resolved_file,
-    })
+            steps_per_submit: Some(self.steps_per_submit),
+        }
+    }
 }
 
-fn resolve_intruders(sec: Option<&IntrudersSection>, lx: f64, ly: f64) -> Result<Vec<Intruder>> {
-    let Some(sec) = sec else {
-        return Ok(Vec::new());
-    };
-    let list = match (&sec.list, sec.diameter, sec.separation) {
-        (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
-            return Err(Error::input(
-                "intruders.list",
-                "give either intruders.list or intruders.diameter with intruders.separation",
-            ));
-        }
-        (Some(list), None, None) => {
-            for (k, i) in list.iter().enumerate() {
-                let key = format!("intruders.list[{k}]");
-                if !(i.x >= 0.0 && i.x < lx && i.y >= 0.0 && i.y < ly) {
-                    return Err(Error::input(
-                        format!("{key}.x"),
-                        format!(
-                            "centre ({}, {}) must lie in [0, {lx}) × [0, {ly}) d",
-                            i.x, i.y
-                        ),
-                    ));
-                }
-                positive(&format!("{key}.diameter"), Some(i.diameter), "d")?;
-            }
-            list.iter()
-                .map(|i| Intruder {
-                    x: i.x,
-                    y: i.y,
-                    diameter: i.diameter,
-                })
-                .collect::<Vec<_>>()
-        }
-        (None, dia, sep) => {
-            let d = positive("intruders.diameter", dia, "d")?;
-            if 2.0 * d >= lx || d + 1.0 >= ly {
-                return Err(Error::input(
-                    "intruders.diameter",
-                    format!(
-                        "must be < min(Lx/2, Ly − d) = {} d so that the pair fits the box, got {d}",
-                        (0.5 * lx).min(ly - 1.0)
-                    ),
-                ));
-            }
-            let r = positive("intruders.separation", sep, "d")?;
-            if r <= d || lx - r <= d {
-                return Err(Error::input(
-                    "intruders.separation",
-                    format!(
-                        "must be in ({d}, {}) d so the intruders (D = {d}) overlap neither each other nor their periodic images in Lx = {lx}, got {r}",
-                        lx - d
-                    ),
-                ));
-            }
-            vec![
-                Intruder {
-                    x: 0.5 * (lx - r),
-                    y: 0.5 * ly,
-                    diameter: d,
-                },
-                Intruder {
-                    x: 0.5 * (lx + r),
-                    y: 0.5 * ly,
-                    diameter: d,
-                },
-            ]
-        }
-    };
-    for (k, a) in list.iter().enumerate() {
-        // An intruder wider than the box would overlap its own image, and a
-        // grain must be able to pass beside it.
-        if a.diameter + 1.0 >= lx.min(ly) {
-            return Err(Error::input(
-                "intruders.diameter",
-                format!(
-                    "must be < min(Lx, Ly) − d = {} d, got {}",
-                    lx.min(ly) - 1.0,
-                    a.diameter
-                ),
-            ));
-        }
-        for (j, b) in list.iter().enumerate().skip(k + 1) {
-            let dx = min_image_x(a.x - b.x, lx);
-            let dy = min_image_x(a.y - b.y, ly);
-            if (dx * dx + dy * dy).sqrt() <= 0.5 * (a.diameter + b.diameter) {
-                return Err(Error::input(
-                    "intruders.list",
-                    format!("intruders {k} and {j} overlap (periodic box {lx} × {ly} d)"),
-                ));
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene(name: &str, sets: &[&str]) -> Result<Scene> {
+        let o: Vec<Override> = sets.iter().map(|s| s.parse().unwrap()).collect();
+        preset(name, &o)
+    }
+
+    fn refused(name: &str, sets: &[&str], key: &str) -> String {
+        let e = scene(name, sets).expect_err(&format!("{sets:?} accepted"));
+        let Error::Input(e) = e else {
+            panic!("{sets:?}: not an input error: {e}")
+        };
+        assert_eq!(e.key, key, "{sets:?}: {e}");
+        e.message
+    }
+
+    /// Rerunning `scene.toml` repeats the scene: the resolved file resolves
+    /// to the same scene.
+    #[test]
+    fn resolved_file_resolves_to_the_same_scene() {
+        for name in PRESET_NAMES {
+            for sets in [
+                &[][..],
+                &["run.engine=gpu", "run.replicas=3", "gpu.bath_mode=white"][..],
+                &["box.lx=70", "grains.count=900", "run.window=2"][..],
+            ] {
+                let Ok(s) = scene(name, sets) else { continue };
+                let again = parse(&s.to_toml(), "resolved", &[]).unwrap();
+                assert_eq!(
+                    Scene {
+                        grains_key: s.grains_key,
+                        ..again.clone()
+                    },
+                    s,
+                    "{name} {sets:?}"
+                );
+                assert_eq!(again.to_toml(), s.to_toml());
             }
         }
     }
-    Ok(list)
-}
 
-/// Minimum-image separation along a periodic axis of length `l`.
-pub fn min_image_x(dx: f64, l: f64) -> f64 {
-    dx - l * (dx / l).round()
+    #[test]
+    fn the_end_time_bound_keeps_the_clock_spacing() {
+        assert!((4.5e9..4.51e9).contains(&MAX_END_T0));
+        for t0 in [1e-100, 1e-7, 0.3, 1.0, 7.9, 1e5, 1e100] {
+            let end = MAX_END_T0 * t0;
+            assert!(ulp(end) <= CLOCK_RESOLUTION_T0 * t0, "t0 = {t0}");
+        }
+        assert!(ulp(f64::INFINITY).is_nan());
+        refused("paper-l60", &["run.duration=1e300"], "run.duration");
+        refused("paper-l60", &["run.duration=4.6e9"], "run.duration");
+        refused(
+            "paper-l60",
+            &["run.equilibration=1e10"],
+            "run.equilibration",
+        );
+        refused(
+            "paper-l60",
+            &["run.equilibration=3e9", "run.duration=3e9"],
+            "run.duration",
+        );
+        // Without a bath t0 comes from the temperature: the bound is in t0.
+        refused(
+            "elastic-disks",
+            &["initial.temperature=1e6", "run.duration=5e9"],
+            "run.duration",
+        );
+        scene(
+            "elastic-disks",
+            &["run.equilibration=1e9", "run.duration=3e9"],
+        )
+        .unwrap();
+    }
+
+    #[test]
+    fn windows_are_bounded_by_count_and_collision_time() {
+        // paper-l60: 1/ν0 = 0.330 t0 at T0 = 1.84 e0, 10020 t0 of run.
+        let m = refused("paper-l60", &["run.window=1e-9"], "run.window");
+        assert!(m.contains("[1.0020e-3, 10020] t0"), "{m}");
+        scene("paper-l60", &["run.window=1.01e-3"]).unwrap();
+        // A short run: the collision time is the bound.
+        let sets = ["run.duration=1", "run.window=1e-4"];
+        let m = refused("paper-l60", &sets, "run.window");
+        assert!(m.contains("[3.3034e-4, 1] t0"), "{m}");
+        let m = refused(
+            "paper-l60",
+            &["run.duration=1e-4", "run.window=1e-4"],
+            "run.window",
+        );
+        assert!(m.contains("more than the run"), "{m}");
+    }
+
+    #[test]
+    fn grain_counts_beyond_32_bit_indices_are_refused() {
+        let m = refused("elastic-disks", &["box.size=1e7"], "box.size");
+        assert!(m.contains("must be at most 108327 d"), "{m}");
+        refused("elastic-disks", &["box.lx=1e7", "box.ly=1e6"], "box.lx");
+        refused(
+            "elastic-disks",
+            &["box.size=1e6", "grains.count=4294967295"],
+            "grains.count",
+        );
+        let s = scene(
+            "elastic-disks",
+            &["box.size=1e6", "grains.count=4294967294"],
+        )
+        .unwrap();
+        assert_eq!((s.grains, s.grains_key), (4_294_967_294, "grains.count"));
+        assert_eq!(scene("elastic-disks", &[]).unwrap().grains_key, "box.size");
+        refused("elastic-disks", &["box.size=1e200"], "box.size");
+    }
+
+    #[test]
+    fn non_finite_numbers_are_refused_naming_the_key() {
+        let keys = [
+            ("paper-l60", "box.size"),
+            ("paper-l60", "box.lx"),
+            ("paper-l60", "box.ly"),
+            ("paper-l60", "grains.density"),
+            ("paper-l60", "collisions.restitution"),
+            ("paper-l60", "collisions.collapse_speed"),
+            ("paper-l60", "bath.gamma"),
+            ("paper-l60", "bath.tau"),
+            ("paper-l60", "intruders.diameter"),
+            ("paper-l60", "intruders.separation"),
+            ("paper-l60", "initial.temperature"),
+            ("paper-l60", "run.duration"),
+            ("paper-l60", "run.equilibration"),
+            ("paper-l60", "run.window"),
+            ("paper-l60", "gpu.dt"),
+        ];
+        for (name, key) in keys {
+            for v in ["nan", "inf", "-inf"] {
+                let m = refused(name, &[&format!("{key}={v}")], key);
+                assert!(m.contains("finite"), "{key}={v}: {m}");
+            }
+        }
+        for (field, key) in [("x", "x"), ("y", "y"), ("diameter", "diameter")] {
+            for v in ["nan", "inf", "-inf"] {
+                let mut e = [("x", "10.0"), ("y", "10.0"), ("diameter", "2.0")];
+                e.iter_mut().find(|(f, _)| *f == field).unwrap().1 = v;
+                let list = format!(
+                    "intruders.list=[{{ x = {}, y = {}, diameter = {} }}]",
+                    e[0].1, e[1].1, e[2].1
+                );
+                refused("driven-bulk", &[&list], &format!("intruders.list[0].{key}"));
+            }
+        }
+    }
 }

@@ -756,6 +756,11 @@ impl Engine for EventEngine {
         self.counts
     }
 
+    fn velocities(&mut self) -> Vec<Vec<Vec2>> {
+        // Velocities change only at events, so no grain needs moving.
+        vec![EventEngine::velocities(self)]
+    }
+
     fn snapshot(&mut self) -> Snapshot {
         self.resync();
         Snapshot {
@@ -764,7 +769,7 @@ impl Engine for EventEngine {
             counts: self.counts,
             replicas: vec![ReplicaState {
                 positions: self.g.iter().map(|g| g.pos).collect(),
-                velocities: self.velocities(),
+                velocities: EventEngine::velocities(self),
                 kick_counts: self.kick.iter().map(|k| k.count).collect(),
                 stream_ids: self.kick.iter().map(|k| k.id).collect(),
                 next_kick: self.s.iter().map(|s| s.next_kick).collect(),

@@ -41,6 +41,7 @@ impl GpuBenchResult {
 /// (pipeline compilation and first submissions are not timed). The steps
 /// run as one interval, so the only readback is at its end.
 pub fn bench(scene: &Scene, steps: u64) -> Result<GpuBenchResult> {
+    crate::engine::memory::check(scene)?;
     let mut e = GpuEngine::new(scene)?;
     let nint = scene.intruders.len();
     let k = scene.replicas as usize;

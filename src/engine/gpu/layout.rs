@@ -14,6 +14,12 @@ pub const CELL_WG: u32 = 256;
 /// Most intruders a scene may have on the GPU (the size of [`Walls`]).
 /// Keep in sync with `MAX_INTRUDERS` in shaders/common.wgsl.
 pub const MAX_INTRUDERS: usize = 8;
+/// Most kicks a grain takes in one step in Poisson mode (keep in sync with
+/// shaders/kick.wgsl); [`MAX_KICKS_PER_STEP`] keeps the mean far below it.
+pub const MAX_KICKS: u32 = 64;
+/// Largest mean number of kicks per grain and step, dt/τ, that Poisson mode
+/// accepts: P(k > MAX_KICKS) < 10⁻³⁰ at this mean.
+pub const MAX_KICKS_PER_STEP: f64 = 10.0;
 
 /// Accumulated quantity: Σ over steps and grains of ½v²·h (fixed point).
 pub const Q_KE_INTEGRAL: usize = 0;
@@ -116,10 +122,11 @@ pub struct StepUniform {
     pub h: f32,
     /// Standard deviation of a kick's velocity components.
     pub kick_sigma: f32,
-    /// Probability that a grain is kicked in this step (Poisson mode).
+    /// Probability that a grain is kicked at least once in this step,
+    /// 1 − e^{−λ} (Poisson mode).
     pub kick_prob: f32,
-    /// Padding to 16 bytes.
-    pub _pad: f32,
+    /// Mean number of kicks per grain in this step, λ = h/τ (Poisson mode).
+    pub kick_mean: f32,
 }
 
 /// The GPU's step counter and speed-limit flag (storage, binding 2). Keep in

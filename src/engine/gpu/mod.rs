@@ -7,10 +7,14 @@
 //!    (stream, r·N + i, step)), only when the scene has a bath;
 //! 2. cell list by counting (atomics), a two-level prefix sum, scatter, and a
 //!    sort of each cell by grain index (deterministic);
-//! 3. [`JACOBI_PASSES`] passes of swept contact detection and resolution
-//!    with the exact inelastic rule against grains and intruders;
-//! 4. streaming with the final velocities plus the contact-time corrections,
-//!    and the per-step observables;
+//! 3. [`CONTACT_ROUNDS`] rounds of contact search and resolution: each grain
+//!    finds its earliest contact in the rest of the step (swept test against
+//!    the grains of the 3×3 neighbouring cells and the intruders, from its
+//!    local time); a grain whose earliest contact is an intruder, or a pair
+//!    that are each other's earliest contact, collide at that time with the
+//!    exact inelastic rule, and the grain's line and local time move on;
+//! 4. streaming to the end of the step with the final velocities, and the
+//!    per-step observables;
 //! 5. the squared total momentum of each replica (one invocation per
 //!    replica), only when the scene has a bath or intruders: without both
 //!    the total momentum keeps its initial value, zero.
@@ -20,34 +24,58 @@
 //! end, so they are exact sums of the f32 per-grain contributions
 //! (quantised to 2⁻³²) and do not depend on scheduling.
 //!
-//! Approximations, all of order dt or rounding:
-//! - state in f32: positions resolve L·2⁻²⁴ (5·10⁻⁶ d at L = 80 d),
-//!   velocities 6·10⁻⁸ relative;
-//! - a grain with several contacts in one step gets the sum of impulses
-//!   computed from the same input velocities (a Jacobi pass), and a second
-//!   pass resolves pairs that the first pass left approaching; the contact
-//!   times of the second pass are computed as if the new velocities held
-//!   from the start of the step. Binary collisions are exact. The energy
-//!   this scheme makes or loses shows up as the energy-balance residual;
-//! - momentum: the two grains of a pair get bit-identical opposite impulses,
-//!   so momentum is conserved up to the f32 rounding of the velocity sums;
-//! - pairs that overlap (from the Jacobi scheme or rounding) and approach
+//! What the engine gives up against the exact event engine, and where each
+//! effect is bounded (the net bias of every observable against the event
+//! engine is measured by `casimir accuracy` and stated in [`bias`]):
+//! - f32 state: positions resolve L·2⁻²⁴ (5·10⁻⁶ d at L = 80 d), velocities
+//!   6·10⁻⁸ relative, and positions advanced step by step accumulate one
+//!   rounding per step. Bounded by the elastic gas's energy conservation
+//!   (drift < 10⁻⁴ over 22 500 steps, tests/gpu_physics.rs) and by exact
+//!   two-grain contacts (tests/exact_contacts.rs: ∫E dt to 10⁻⁴ after 250
+//!   steps, momentum transfers to intruders to 10⁻⁵);
+//! - contacts per step: a grain takes part in at most [`CONTACT_ROUNDS`]
+//!   contacts in a step, and in a round only grains whose earliest contacts
+//!   are mutual collide. A contact left over (a grain's third in one step, or
+//!   one whose partner first meets a third grain) is made at the start of the
+//!   next step, at the pair's overlapping positions: it comes up to one step
+//!   late, with the normal of the overlapping pair, and its virial uses the
+//!   overlapping distance. Overlaps stay below the relative displacement of
+//!   a step (tests/gpu_stability.rs: depth < 0.05 d in dense, strongly
+//!   inelastic, fast and crowded-intruder scenes); the effect on T, ν, p
+//!   and the force is what the dt sweep measures;
+//! - pairs that overlap (from a late contact or rounding) and approach
 //!   collide at once; overlapping pairs that recede are left to separate;
-//! - ∫E dt is the sum over steps of the end-of-step kinetic energy times h
-//!   (the rectangle rule: kicks and contacts move energy within a step), and
-//!   ∫|P|² dt likewise of the end-of-step |P|² (P from the exact fixed-point
-//!   Σv, squared in f32); a scene without bath and intruders reports 0;
-//! - Poisson mode: at most one kick per grain per step, with probability
-//!   1 − exp(−h/τ) (the 24-bit uniform quantises it to 6·10⁻⁸), so the
-//!   injected power is Γ τ (1 − e^{−h/τ})/h ≈ Γ (1 − h/2τ);
-//! - white mode: a Gaussian kick of variance Γ h per component each step;
+//! - momentum: the two grains of a pair get bit-identical opposite impulses,
+//!   so momentum is conserved up to the f32 rounding of the velocity sums
+//!   (tests/gpu_drift.rs: the drift follows the kicks' random walk);
+//! - kicks come at the start of a step instead of at Poisson times within
+//!   it; ∫E dt is exact for that (the end-of-step energy times h plus, for
+//!   each contact, the energy it dissipated times its time in the step;
+//!   tests/exact_contacts.rs), and ∫|P|² dt is the end-of-step |P|² times h
+//!   (P from the exact fixed-point Σv, squared in f32), exact between kicks
+//!   because collisions conserve P; with intruders, P changes at contacts
+//!   within the step, an O(h) error in the drift energy only;
+//! - Poisson mode: the number of kicks a grain gets in a step is drawn from
+//!   the Poisson distribution of mean h/τ (the 24-bit uniform quantises its
+//!   probabilities to 6·10⁻⁸), and their sum is one Gaussian kick, so the
+//!   bath injects Γ on average at any h/τ (tests/gpu_bath.rs; twin tests of
+//!   the count's mean, variance and P(0)); h/τ is limited to
+//!   [`layout::MAX_KICKS_PER_STEP`];
+//! - white mode: a Gaussian kick of variance Γ h per component every step,
+//!   the τ → 0 limit of the bath; it differs from the event engine's bath at
+//!   finite τ by the model's τ dependence (docs/model.md; on driven-bulk
+//!   the event engine gives T = 2.003 ± 0.002, 2.011 ± 0.004 and
+//!   2.004 ± 0.004 e0 at τ = 0.1, 0.03 and 0.01 t0: none resolved at the
+//!   0.2–0.4% level);
 //! - a step never finds a contact with a grain more than 1 + 2·[`SKIN`] d
 //!   away, so grains faster than SKIN/dt would miss contacts: `gpu.dt` is
 //!   limited by [`max_dt`] and an interval in which any grain exceeded
-//!   SKIN/dt is refused with an error;
-//! - an `until` within 10⁻⁹ dt of a whole number of steps counts as reached.
+//!   SKIN/dt is refused with an error (tests/gpu_stability.rs);
+//! - an `until` within 10⁻⁹ dt of a whole number of steps counts as reached
+//!   (tests/gpu_physics.rs: interval ends are exact).
 
 pub mod bench;
+pub mod bias;
 pub mod context;
 pub mod layout;
 pub mod pipelines;
@@ -241,6 +269,20 @@ impl GpuEngine {
                 ),
             ));
         }
+        if let (Some(b), BathMode::Poisson) = (scene.bath, scene.gpu.bath_mode) {
+            if dt / b.tau > MAX_KICKS_PER_STEP {
+                return Err(Error::input(
+                    "gpu.dt",
+                    format!(
+                        "{} t0 is more than {MAX_KICKS_PER_STEP} times bath.tau = {} t0: the \
+                         Poisson bath draws at most {MAX_KICKS} kicks per grain and step; lower \
+                         gpu.dt or use gpu.bath_mode = \"white\"",
+                        dt / t0,
+                        b.tau / t0
+                    ),
+                ));
+            }
+        }
         if scene.intruders.len() > MAX_INTRUDERS {
             return Err(Error::input(
                 "intruders",
@@ -384,7 +426,7 @@ impl GpuEngine {
                     h: 0.0,
                     kick_sigma: 0.0,
                     kick_prob: 0.0,
-                    _pad: 0.0,
+                    kick_mean: 0.0,
                 }),
                 uniform,
             ),
@@ -477,16 +519,18 @@ impl GpuEngine {
 
     /// The step uniform for a step of length `h`.
     pub fn step_uniform(&self, h: f64) -> StepUniform {
-        let (sigma, prob) = match (self.bath, self.bath_mode) {
-            (None, _) => (0.0, 0.0),
-            (Some(b), BathMode::White) => ((b.gamma * h).sqrt(), 1.0),
-            (Some(b), BathMode::Poisson) => (b.kick_variance().sqrt(), -(-h / b.tau).exp_m1()),
+        let (sigma, prob, mean) = match (self.bath, self.bath_mode) {
+            (None, _) => (0.0, 0.0, 0.0),
+            (Some(b), BathMode::White) => ((b.gamma * h).sqrt(), 1.0, 1.0),
+            (Some(b), BathMode::Poisson) => {
+                (b.kick_variance().sqrt(), -(-h / b.tau).exp_m1(), h / b.tau)
+            }
         };
         StepUniform {
             h: h as f32,
             kick_sigma: sigma as f32,
             kick_prob: prob as f32,
-            _pad: 0.0,
+            kick_mean: mean as f32,
         }
     }
 
@@ -929,6 +973,17 @@ impl Engine for GpuEngine {
 
     fn counts(&self) -> EventCounts {
         self.counts
+    }
+
+    fn velocities(&mut self) -> Vec<Vec<Vec2>> {
+        self.read_grains()
+            .chunks(self.grains as usize)
+            .map(|c| {
+                c.iter()
+                    .map(|x| Vec2::new(x[2] as f64, x[3] as f64))
+                    .collect()
+            })
+            .collect()
     }
 
     fn snapshot(&mut self) -> Snapshot {

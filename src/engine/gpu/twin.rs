@@ -100,18 +100,36 @@ pub fn kick(
             [2, g as u32, step as u32, (step >> 32) as u32],
             [p.key0, p.key1],
         );
-        let kicked = cfg.white || unit24(w[0]) <= su.kick_prob;
-        if kicked {
+        let kicks = if cfg.white {
+            1
+        } else {
+            poisson_count(su, unit24(w[0]))
+        };
+        if kicks > 0 {
             let b = box_muller(unit24(w[2]), unit24(w[3]));
-            let dv = [su.kick_sigma * b[0], su.kick_sigma * b[1]];
+            let sigma = su.kick_sigma * (kicks as f32).sqrt();
+            let dv = [sigma * b[0], sigma * b[1]];
             let v = [s[2], s[3]];
             s[2] = v[0] + dv[0];
             s[3] = v[1] + dv[1];
             let r = g / p.grains as usize;
             acc.fixed(r, Q_INJECTED, dot(v, dv) + 0.5 * dot(dv, dv));
-            acc.count(r, Q_KICKS, 1);
+            acc.count(r, Q_KICKS, kicks);
         }
     }
+}
+
+/// Kicks in a step for the uniform `u`, as shaders/kick.wgsl `poisson_count`.
+pub fn poisson_count(su: &StepUniform, u: f32) -> u32 {
+    let mut k = 0u32;
+    let mut survival = su.kick_prob;
+    let mut term = 1.0 - su.kick_prob;
+    while u <= survival && k < MAX_KICKS {
+        k += 1;
+        term = term * su.kick_mean / k as f32;
+        survival -= term;
+    }
+    k
 }
 
 /// The cell list the four cell kernels build: grains by cell, ascending
@@ -293,7 +311,9 @@ pub fn resolve(
                 acc.fixed(r, Q_MOMENTUM + 2 * m, -imp[0]);
                 acc.fixed(r, Q_MOMENTUM + 2 * m + 1, -imp[1]);
                 if !cfg.elastic {
-                    acc.fixed(r, Q_DISSIPATED, 0.5 * (1.0 - e * e) * vn * vn);
+                    let lost = 0.5 * (1.0 - e * e) * vn * vn;
+                    acc.fixed(r, Q_DISSIPATED, lost);
+                    acc.fixed(r, Q_KE_INTEGRAL, lost * tc);
                     acc.count(r, Q_GUARDED, guarded);
                 }
             }
@@ -323,7 +343,9 @@ pub fn resolve(
                     acc.count(r, Q_COLLISIONS, 1);
                     acc.fixed(r, Q_VIRIAL, dist * jn);
                     if !cfg.elastic {
-                        acc.fixed(r, Q_DISSIPATED, 0.25 * (1.0 - e * e) * vn * vn);
+                        let lost = 0.25 * (1.0 - e * e) * vn * vn;
+                        acc.fixed(r, Q_DISSIPATED, lost);
+                        acc.fixed(r, Q_KE_INTEGRAL, lost * tc);
                         acc.count(r, Q_GUARDED, guarded);
                     }
                 }
@@ -433,4 +455,52 @@ pub fn step(
         momentum(p, su, acc);
     }
     too_fast
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The kick count of Poisson mode is Poisson(λ) distributed: over 10⁶
+    /// Philox uniforms its mean and variance are λ and P(0) = e^{−λ}, each
+    /// within 5 standard errors (se of the mean √(λ/n), of the variance
+    /// √((λ + 2λ²)/n), of P(0) √(p(1−p)/n)), at the λ = h/τ of the default
+    /// scene (0.02), of a short τ (0.5) and near the accepted limit (8).
+    #[test]
+    fn poisson_kick_counts_have_poisson_mean_variance_and_zero_class() {
+        let n = 1_000_000u32;
+        for lambda in [0.02f64, 0.5, 8.0] {
+            let su = StepUniform {
+                h: 0.0,
+                kick_sigma: 1.0,
+                kick_prob: -(-lambda).exp_m1() as f32,
+                kick_mean: lambda as f32,
+            };
+            let (mut s1, mut s2, mut zeros) = (0.0, 0.0, 0u32);
+            for i in 0..n {
+                let w = philox4x32_10([2, i, 7, 0], [11, 13]);
+                let k = poisson_count(&su, unit24(w[0])) as f64;
+                s1 += k;
+                s2 += k * k;
+                zeros += (k == 0.0) as u32;
+            }
+            let nf = n as f64;
+            let mean = s1 / nf;
+            let var = s2 / nf - mean * mean;
+            let p0 = zeros as f64 / nf;
+            let e0 = (-lambda).exp();
+            assert!(
+                (mean - lambda).abs() < 5.0 * (lambda / nf).sqrt(),
+                "λ = {lambda}: mean {mean}"
+            );
+            assert!(
+                (var - lambda).abs() < 5.0 * ((lambda + 2.0 * lambda * lambda) / nf).sqrt(),
+                "λ = {lambda}: variance {var}"
+            );
+            assert!(
+                (p0 - e0).abs() < 5.0 * (e0 * (1.0 - e0) / nf).sqrt() + 1e-7,
+                "λ = {lambda}: P(0) {p0} vs {e0}"
+            );
+        }
+    }
 }

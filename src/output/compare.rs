@@ -1,0 +1,277 @@
+//! Outputs of the engine comparisons: `validate.json` and `validate.csv`
+//! (one line per observable), `accuracy.json`, `accuracy.csv` and the
+//! error-against-cost figure `accuracy.svg`; and their printed tables.
+
+use super::figure::{self, Series};
+use super::{csv_err, io};
+use crate::compare::Comparison;
+use crate::compare::accuracy::{OBSERVABLES, Sweep};
+use crate::error::Result;
+use std::fmt::Write as _;
+use std::path::Path;
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or(String::new(), |v| v.to_string())
+}
+
+/// Writes `validate.json` and `validate.csv` into `dir`.
+pub fn write_validation(dir: &Path, c: &Comparison) -> Result<()> {
+    io(dir, std::fs::create_dir_all(dir))?;
+    let p = dir.join("validate.json");
+    let json = serde_json::to_string_pretty(c).expect("a comparison serialises");
+    io(&p, std::fs::write(&p, json + "\n"))?;
+    let p = dir.join("validate.csv");
+    let mut w = csv::Writer::from_path(&p).map_err(|e| csv_err(&p, e))?;
+    w.write_record([
+        "name",
+        "unit",
+        "event",
+        "event_stderr",
+        "gpu",
+        "gpu_stderr",
+        "allowance",
+        "statistic",
+        "p_value",
+        "errors_reliable",
+        "agree",
+    ])
+    .map_err(|e| csv_err(&p, e))?;
+    for l in &c.observables {
+        w.write_record([
+            l.name.clone(),
+            l.unit.to_string(),
+            opt(l.event),
+            opt(l.event_stderr),
+            opt(l.gpu),
+            opt(l.gpu_stderr),
+            l.allowance.to_string(),
+            opt(l.statistic),
+            opt(l.p_value),
+            l.errors_reliable.to_string(),
+            l.agree.to_string(),
+        ])
+        .map_err(|e| csv_err(&p, e))?;
+    }
+    w.flush().map_err(|e| crate::error::Error::io(&p, e))
+}
+
+/// The comparison as a table for the terminal.
+pub fn validation_table(c: &Comparison) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "GPU: dt = {} t0, {} bath, {} replicas on {} ({}); event: {} seeds; {:.1} t0 measured each",
+        c.gpu.dt,
+        c.gpu.bath_mode,
+        c.gpu.replicas,
+        c.gpu.adapter,
+        c.gpu.backend,
+        c.event.seeds,
+        c.duration
+    );
+    let _ = writeln!(
+        s,
+        "{:<22} {:>26} {:>26} {:>8} {:>10}  agree",
+        "observable", "event ± stderr", "gpu ± stderr", "z", "allowance"
+    );
+    for l in &c.observables {
+        let pair = |v: Option<f64>, e: Option<f64>| match (v, e) {
+            (Some(v), Some(e)) => format!("{v:.6} ± {e:.6}"),
+            _ => String::new(),
+        };
+        let (ev, gp) = match (l.statistic, l.p_value) {
+            (Some(d), Some(p)) => (format!("KS D = {d:.4}"), format!("p = {p:.3}")),
+            _ => (pair(l.event, l.event_stderr), pair(l.gpu, l.gpu_stderr)),
+        };
+        let _ = writeln!(
+            s,
+            "{:<22} {:>26} {:>26} {:>8.2} {:>10.3e}  {}{}",
+            l.name,
+            ev,
+            gp,
+            l.z(),
+            l.allowance,
+            if l.agree { "yes" } else { "NO" },
+            if l.errors_reliable {
+                ""
+            } else {
+                " (error without plateau)"
+            }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "cost: gpu {:.3e}, event {:.3e} s per grain per t0 (event: one core)",
+        c.gpu.seconds_per_grain_t0, c.event.seconds_per_grain_t0
+    );
+    let _ = write!(
+        s,
+        "{}",
+        if c.agree {
+            "the engines agree"
+        } else {
+            "the engines DISAGREE"
+        }
+    );
+    s
+}
+
+/// Writes `accuracy.json`, `accuracy.csv` and `accuracy.svg` into `dir`.
+pub fn write_accuracy(dir: &Path, sw: &Sweep) -> Result<()> {
+    io(dir, std::fs::create_dir_all(dir))?;
+    let p = dir.join("accuracy.json");
+    let json = serde_json::to_string_pretty(sw).expect("a sweep serialises");
+    io(&p, std::fs::write(&p, json + "\n"))?;
+    let p = dir.join("accuracy.csv");
+    let mut w = csv::Writer::from_path(&p).map_err(|e| csv_err(&p, e))?;
+    w.write_record([
+        "bath_mode",
+        "dt",
+        "observable",
+        "relative_error",
+        "relative_error_stderr",
+        "gpu",
+        "gpu_stderr",
+        "event",
+        "event_stderr",
+        "gpu_seconds_per_grain_t0",
+        "event_seconds_per_grain_t0",
+        "adapter",
+        "backend",
+    ])
+    .map_err(|e| csv_err(&p, e))?;
+    for x in &sw.points {
+        w.write_record([
+            x.bath_mode.to_string(),
+            x.dt.to_string(),
+            x.observable.to_string(),
+            x.relative_error.to_string(),
+            x.relative_error_stderr.to_string(),
+            x.gpu.to_string(),
+            x.gpu_stderr.to_string(),
+            x.event.to_string(),
+            x.event_stderr.to_string(),
+            x.gpu_seconds_per_grain_t0.to_string(),
+            x.event_seconds_per_grain_t0.to_string(),
+            sw.adapter.clone(),
+            sw.backend.clone(),
+        ])
+        .map_err(|e| csv_err(&p, e))?;
+    }
+    w.flush().map_err(|e| crate::error::Error::io(&p, e))?;
+    accuracy_figure(&dir.join("accuracy.svg"), sw)
+}
+
+/// |relative error| against GPU cost, log-log, one curve per observable and
+/// bath mode, and the event engine at its cost and its own statistical
+/// error of T.
+fn accuracy_figure(path: &Path, sw: &Sweep) -> Result<()> {
+    let mut series = Vec::new();
+    let modes: Vec<&str> = {
+        let mut m: Vec<&str> = sw.points.iter().map(|p| p.bath_mode).collect();
+        m.dedup();
+        m
+    };
+    for mode in &modes {
+        for o in OBSERVABLES {
+            let pts: Vec<_> = sw
+                .points
+                .iter()
+                .filter(|p| p.bath_mode == *mode && p.observable == o)
+                .collect();
+            if pts.is_empty() {
+                continue;
+            }
+            series.push(
+                Series::new(
+                    format!("{o} ({mode})"),
+                    pts.iter()
+                        .map(|p| (p.gpu_seconds_per_grain_t0, p.relative_error.abs()))
+                        .collect(),
+                )
+                .with_errors(pts.iter().map(|p| p.relative_error_stderr).collect()),
+            );
+        }
+    }
+    if let Some(t) = sw.points.iter().find(|p| p.observable == "temperature") {
+        series.push(
+            Series::new(
+                "event engine (exact; its statistical error of T)",
+                vec![(sw.event_seconds_per_grain_t0, t.event_stderr / t.event)],
+            )
+            .markers(),
+        );
+    }
+    figure::line_plot(
+        path,
+        &format!("GPU error against cost on {} ({})", sw.adapter, sw.backend),
+        "compute seconds per grain per t0",
+        "|relative error| against the event engine",
+        &series,
+        true,
+        true,
+    )
+}
+
+/// The sweep as tables for the terminal.
+pub fn accuracy_table(sw: &Sweep) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "GPU on {} ({}), {} replicas; event engine {} seeds; {:.1} t0 measured each",
+        sw.adapter, sw.backend, sw.gpu_replicas, sw.event_seeds, sw.duration
+    );
+    let _ = writeln!(
+        s,
+        "{:<8} {:>10} {:<20} {:>12} {:>10} {:>14}",
+        "bath", "dt (t0)", "observable", "rel. error", "± stderr", "gpu s/grain/t0"
+    );
+    for p in &sw.points {
+        let _ = writeln!(
+            s,
+            "{:<8} {:>10.6} {:<20} {:>+12.5} {:>10.5} {:>14.3e}",
+            p.bath_mode,
+            p.dt,
+            p.observable,
+            p.relative_error,
+            p.relative_error_stderr,
+            p.gpu_seconds_per_grain_t0
+        );
+    }
+    let _ = writeln!(
+        s,
+        "event engine: {:.3e} s per grain per t0 (one core)",
+        sw.event_seconds_per_grain_t0
+    );
+    let _ = writeln!(s, "fits of the relative error to c·dt^p:");
+    for f in &sw.fits {
+        let order = match (f.order, f.order_stderr) {
+            (Some(p), Some(e)) => format!("p = {p:.2} ± {e:.2}"),
+            _ => "not resolved".into(),
+        };
+        let _ = writeln!(
+            s,
+            "  {:<8} {:<20} c = {:+.4e} ± {:.1e}, {order}, χ²/dof = {:.2}",
+            f.bath_mode, f.observable, f.coefficient, f.coefficient_stderr, f.chi2_per_dof
+        );
+    }
+    for r in &sw.recommended {
+        let _ = match (r.dt, r.speedup) {
+            (Some(dt), Some(x)) => writeln!(
+                s,
+                "{} bath, T within {}%: dt = {dt:.6} t0 ({}), GPU speed-up over the event engine {x:.3}×",
+                r.bath_mode,
+                100.0 * r.target,
+                r.basis
+            ),
+            _ => writeln!(
+                s,
+                "{} bath, T within {}%: {}",
+                r.bath_mode,
+                100.0 * r.target,
+                r.basis
+            ),
+        };
+    }
+    s
+}

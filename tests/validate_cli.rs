@@ -1,0 +1,136 @@
+//! `casimir validate` as scripts use it: exit status 0 when the engines
+//! agree, 3 when they do not, 2 for bad input; `validate.json` carries the
+//! fields other tools read.
+
+mod gpu_support;
+
+use std::path::Path;
+use std::process::Command;
+
+/// A small driven box (L = 12, n = 0.366, α = 0.8), 4 GPU replicas against 4
+/// event seeds for 20 t0.
+const SMALL: &str = r#"
+version = 1
+[box]
+size = 12.0
+[grains]
+density = 0.366
+[collisions]
+restitution = 0.8
+[bath]
+gamma = 1.0
+tau = 0.1
+[run]
+duration = 20.0
+equilibration = 5.0
+seed = 2
+engine = "gpu"
+replicas = 4
+"#;
+
+fn validate(dir: &Path, extra: &[&str]) -> (i32, serde_json::Value) {
+    let scene = dir.join("small.toml");
+    std::fs::write(&scene, SMALL).unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_casimir"))
+        .arg("validate")
+        .arg(&scene)
+        .args(extra)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    let code = o.status.code().unwrap_or(-1);
+    let text = std::fs::read_to_string(out.join("validate.json")).unwrap_or_else(|e| {
+        panic!(
+            "no validate.json ({e}); exit {code}, stderr {}",
+            String::from_utf8_lossy(&o.stderr)
+        )
+    });
+    (code, serde_json::from_str(&text).unwrap())
+}
+
+/// The same scene on both engines agrees (exit 0), and the GPU run with α
+/// changed from 0.8 to 0.5 does not (exit 3): the temperature falls by
+/// about a third (mean field T0 ∝ (1 − α²)^(−2/3): 1.84 → 1.14 e0), tens of
+/// standard errors.
+#[test]
+fn validate_exits_zero_on_agreement_and_three_on_a_scene_changed_for_one_engine() {
+    if gpu_support::device().is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let (code, v) = validate(tmp.path(), &[]);
+    assert_eq!(code, 0, "{v:#}");
+    assert_eq!(v["agree"], true);
+    assert_eq!(v["gpu"]["bath_mode"], "poisson");
+    assert!(v["gpu"]["dt"].as_f64().unwrap() > 0.0);
+    assert!(v["gpu"]["adapter"].is_string());
+    let names: Vec<&str> = v["observables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["name"].as_str().unwrap())
+        .collect();
+    for n in [
+        "temperature",
+        "drift_energy",
+        "collision_frequency",
+        "pressure",
+        "velocity_kurtosis",
+    ] {
+        assert!(names.contains(&n), "{n} missing from {names:?}");
+    }
+    for l in v["observables"].as_array().unwrap() {
+        for k in [
+            "event",
+            "event_stderr",
+            "gpu",
+            "gpu_stderr",
+            "allowance",
+            "agree",
+        ] {
+            assert!(l.get(k).is_some(), "{} lacks {k}", l["name"]);
+        }
+    }
+
+    let tmp = tempfile::tempdir().unwrap();
+    let (code, v) = validate(tmp.path(), &["--gpu-set", "collisions.restitution=0.5"]);
+    assert_eq!(code, 3, "{v:#}");
+    assert_eq!(v["agree"], false);
+    let t = v["observables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["name"] == "temperature")
+        .unwrap();
+    assert_eq!(t["agree"], false);
+    assert!(t["gpu"].as_f64().unwrap() < 0.8 * t["event"].as_f64().unwrap());
+}
+
+/// Bad input to validate: exit 2 naming the flag, nothing written.
+#[test]
+fn validate_refuses_bad_flags_naming_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    for (args, key) in [
+        (vec!["--dt=-1"], "--dt"),
+        (vec!["--dt", "0.5"], "gpu.dt"),
+        (vec!["--event-seeds", "0"], "--event-seeds"),
+        (vec!["--gpu-set", "grains.colour=3"], "grains.colour"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_casimir"))
+            .args(["validate", "--preset", "paper-l60"])
+            .args(&args)
+            .arg("--out")
+            .arg(&out)
+            .arg("--quiet")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(key), "{args:?}: {err}");
+        assert!(!out.exists());
+    }
+}
