@@ -51,6 +51,9 @@ pub enum Error {
     /// A comparison of the engines found them different (exit status 3).
     #[error("{0}")]
     Disagreement(String),
+    /// A comparison of the engines could not decide (exit status 4).
+    #[error("{0}")]
+    Undecided(String),
 }
 
 impl Error {
@@ -59,6 +62,7 @@ impl Error {
         match self {
             Error::Input(_) => 2,
             Error::Disagreement(_) => 3,
+            Error::Undecided(_) => 4,
             _ => 1,
         }
     }

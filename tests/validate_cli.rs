@@ -7,12 +7,14 @@ mod gpu_support;
 use std::path::Path;
 use std::process::Command;
 
-/// A small driven box (L = 12, n = 0.366, α = 0.8), 4 GPU replicas against 4
-/// event seeds for 20 t0.
+/// A small driven box (L = 8, n = 0.366, α = 0.8: 23 grains), 16 GPU
+/// replicas against 16 event seeds for 8 t0: each copy is too short for its
+/// own block errors to reach a plateau, so the errors come from the spread
+/// of the 16 copies, which makes them trustworthy (and the verdict decided).
 const SMALL: &str = r#"
 version = 1
 [box]
-size = 12.0
+size = 8.0
 [grains]
 density = 0.366
 [collisions]
@@ -21,11 +23,11 @@ restitution = 0.8
 gamma = 1.0
 tau = 0.1
 [run]
-duration = 20.0
-equilibration = 5.0
+duration = 8.0
+equilibration = 4.0
 seed = 2
 engine = "gpu"
-replicas = 4
+replicas = 16
 "#;
 
 fn validate(dir: &Path, extra: &[&str]) -> (i32, serde_json::Value) {

@@ -2,7 +2,7 @@
 //! scene, once or over a sweep of the GPU time step.
 
 use super::run::{SceneSource, stop_on_ctrl_c};
-use crate::compare::{self, accuracy};
+use crate::compare::{self, Verdict, accuracy};
 use crate::engine::gpu::GpuContext;
 use crate::error::{Error, Result};
 use crate::output::compare as out;
@@ -101,19 +101,25 @@ pub fn validate(a: &ValidateArgs) -> Result<()> {
     out::write_validation(&dir, &c)?;
     println!("{}", out::validation_table(&c));
     println!("outputs in {}", dir.display());
-    if c.agree {
-        Ok(())
-    } else {
-        let names: Vec<&str> = c
-            .observables
+    let names = |v: Verdict| {
+        c.observables
             .iter()
-            .filter(|l| !l.agree)
+            .filter(|l| l.verdict == v)
             .map(|l| l.name.as_str())
-            .collect();
-        Err(Error::Disagreement(format!(
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match c.verdict {
+        Verdict::Agree => Ok(()),
+        Verdict::Disagree => Err(Error::Disagreement(format!(
             "the engines disagree on {}",
-            names.join(", ")
-        )))
+            names(Verdict::Disagree)
+        ))),
+        Verdict::Undecided => Err(Error::Undecided(format!(
+            "the engines cannot be told apart or together on {}: the difference exceeds \
+             errors that reached no plateau (run longer, or use more replicas and seeds)",
+            names(Verdict::Undecided)
+        ))),
     }
 }
 

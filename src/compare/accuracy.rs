@@ -34,6 +34,10 @@ pub fn default_dts(scene: &Scene) -> Result<Vec<f64>> {
     Ok((0..5).map(|k| top / f64::powi(2.0, k)).collect())
 }
 
+/// Observables whose error is judged absolutely (their value is near zero,
+/// so a relative error means little): the fits use `error` for them.
+pub const ABSOLUTE: [&str; 1] = ["velocity_kurtosis"];
+
 /// One (bath mode, dt, observable) of the sweep (reported units).
 #[derive(Debug, Clone, Serialize)]
 pub struct Point {
@@ -51,6 +55,10 @@ pub struct Point {
     pub event: f64,
     /// Its standard error.
     pub event_stderr: f64,
+    /// gpu − event (the observable's unit).
+    pub error: f64,
+    /// Its standard error from both runs.
+    pub error_stderr: f64,
     /// (gpu − event)/|event|.
     pub relative_error: f64,
     /// Its standard error from both runs.
@@ -61,16 +69,18 @@ pub struct Point {
     pub event_seconds_per_grain_t0: f64,
 }
 
-/// The fit relative_error = c·dt^p of one observable in one bath mode.
+/// The fit relative_error = c·dt^p (`error` for the [`ABSOLUTE`]
+/// observables) of one observable in one bath mode.
 #[derive(Debug, Clone, Serialize)]
 pub struct Fit {
     /// Bath mode.
     pub bath_mode: &'static str,
     /// Observable.
     pub observable: &'static str,
-    /// c (relative error at dt = 1 t0).
+    /// c (the error at dt = 1 t0) at the best p; where the order is not
+    /// resolved, c of the linear fit (p = 1), a bound on a first-order bias.
     pub coefficient: f64,
-    /// Its standard error at the best p.
+    /// Its standard error.
     pub coefficient_stderr: f64,
     /// The order p; null where the error is not resolved (|c| < 2 se(c)).
     pub order: Option<f64>,
@@ -196,6 +206,8 @@ pub fn sweep(
                     gpu_stderr: g.1,
                     event: e.0,
                     event_stderr: e.1,
+                    error: g.0 - e.0,
+                    error_stderr: (g.1 * g.1 + e.1 * e.1).sqrt(),
                     relative_error: rel,
                     relative_error_stderr: rel_se,
                     gpu_seconds_per_grain_t0: cost,
@@ -250,10 +262,19 @@ pub fn sweep(
 /// Weighted least squares of err = c·dt^p over p on a grid (c linear for
 /// each p); `None` with fewer than two points.
 pub fn fit(points: &[&Point]) -> Option<Fit> {
+    let absolute = points
+        .first()
+        .is_some_and(|p| ABSOLUTE.contains(&p.observable));
     let pts: Vec<(f64, f64, f64)> = points
         .iter()
-        .filter(|p| p.relative_error_stderr > 0.0 && p.relative_error.is_finite())
-        .map(|p| (p.dt, p.relative_error, p.relative_error_stderr))
+        .map(|p| {
+            if absolute {
+                (p.dt, p.error, p.error_stderr)
+            } else {
+                (p.dt, p.relative_error, p.relative_error_stderr)
+            }
+        })
+        .filter(|p| p.2 > 0.0 && p.1.is_finite())
         .collect();
     if pts.len() < 2 {
         return None;
@@ -287,6 +308,12 @@ pub fn fit(points: &[&Point]) -> Option<Fit> {
     let hi = inside.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let resolved = c.abs() >= 2.0 * c_se;
     let dof = (pts.len() as f64 - 2.0).max(1.0);
+    let (c, c_se) = if resolved {
+        (c, c_se)
+    } else {
+        let (c1, se1, _) = at(1.0);
+        (c1, se1)
+    };
     Some(Fit {
         bath_mode: "",
         observable: "",
@@ -362,6 +389,8 @@ mod tests {
             gpu_stderr: 0.0,
             event: 1.0,
             event_stderr: 0.0,
+            error: e,
+            error_stderr: s,
             relative_error: e,
             relative_error_stderr: s,
             gpu_seconds_per_grain_t0: 1.0 / dt,

@@ -191,8 +191,42 @@ pub struct Line {
     pub p_value: Option<f64>,
     /// Whether both errors reached their block-averaging plateau.
     pub errors_reliable: bool,
-    /// Whether the two agree.
+    /// `agree`; `disagree`; or `undecided`: the difference exceeds errors
+    /// that reached no plateau (so are lower bounds), which shows neither.
+    pub verdict: Verdict,
+    /// Whether the two agree (`verdict` is `agree`).
     pub agree: bool,
+}
+
+/// The outcome of a comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// Within the combined errors plus the allowance.
+    Agree,
+    /// Outside them, with errors that reached their plateau.
+    Disagree,
+    /// Outside them, but the errors are lower bounds.
+    Undecided,
+}
+
+impl Verdict {
+    fn of(within: bool, reliable: bool) -> Self {
+        match (within, reliable) {
+            (true, _) => Verdict::Agree,
+            (false, true) => Verdict::Disagree,
+            (false, false) => Verdict::Undecided,
+        }
+    }
+
+    /// The worst of a set of verdicts (disagree over undecided over agree).
+    pub fn worst(vs: impl IntoIterator<Item = Verdict>) -> Verdict {
+        vs.into_iter().fold(Verdict::Agree, |a, b| match (a, b) {
+            (Verdict::Disagree, _) | (_, Verdict::Disagree) => Verdict::Disagree,
+            (Verdict::Undecided, _) | (_, Verdict::Undecided) => Verdict::Undecided,
+            _ => Verdict::Agree,
+        })
+    }
 }
 
 impl Line {
@@ -205,8 +239,9 @@ impl Line {
         reliable: bool,
     ) -> Self {
         let combined = (e.1 * e.1 + g.1 * g.1).sqrt();
-        let agree =
+        let within =
             combined.is_finite() && (g.0 - e.0).abs() <= AGREE_SIGMAS * combined + allowance;
+        let verdict = Verdict::of(within, reliable && combined.is_finite());
         Line {
             name: name.into(),
             unit,
@@ -218,7 +253,8 @@ impl Line {
             statistic: None,
             p_value: None,
             errors_reliable: reliable,
-            agree,
+            verdict,
+            agree: verdict == Verdict::Agree,
         }
     }
 
@@ -264,6 +300,8 @@ pub struct Comparison {
     pub version: u32,
     /// Whether every line agrees.
     pub agree: bool,
+    /// The worst line's verdict.
+    pub verdict: Verdict,
     /// Standard errors allowed beyond the allowance.
     pub sigmas: f64,
     /// Measured time per copy (t0).
@@ -406,6 +444,7 @@ pub fn compare(scene: &Scene, event: &EngineRun, gpu: &EngineRun) -> Comparison 
             statistic: Some(t.statistic),
             p_value: Some(t.p_value),
             errors_reliable: rel,
+            verdict: Verdict::of(t.p_value >= KS_MIN_P, rel),
             agree: t.p_value >= KS_MIN_P,
         });
     }
@@ -423,6 +462,7 @@ pub fn compare(scene: &Scene, event: &EngineRun, gpu: &EngineRun) -> Comparison 
     Comparison {
         version: 1,
         agree: lines.iter().all(|l| l.agree),
+        verdict: Verdict::worst(lines.iter().map(|l| l.verdict)),
         sigmas: AGREE_SIGMAS,
         duration: oe.duration,
         gpu: GpuSide {
@@ -455,4 +495,29 @@ pub fn check(scene: &Scene, dt: Option<f64>, extra: &[String]) -> Result<Scene> 
         ));
     }
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Differences within the errors agree whatever the errors' quality;
+    /// beyond them they disagree only with errors that reached a plateau
+    /// (lower-bound errors cannot show a difference), and the worst line
+    /// decides the run.
+    #[test]
+    fn verdicts_follow_the_reliability_of_the_errors() {
+        let l = |e: f64, g: f64, se: f64, rel: bool| {
+            Line::values("x", "1", (e, se), (g, se), 0.0, rel).verdict
+        };
+        assert_eq!(l(1.0, 1.01, 0.01, true), Verdict::Agree);
+        assert_eq!(l(1.0, 1.01, 0.01, false), Verdict::Agree);
+        assert_eq!(l(1.0, 1.5, 0.01, true), Verdict::Disagree);
+        assert_eq!(l(1.0, 1.5, 0.01, false), Verdict::Undecided);
+        assert_eq!(l(1.0, 1.0, f64::NAN, true), Verdict::Undecided);
+        use Verdict::*;
+        assert_eq!(Verdict::worst([Agree, Undecided, Agree]), Undecided);
+        assert_eq!(Verdict::worst([Undecided, Disagree]), Disagree);
+        assert_eq!(Verdict::worst([]), Agree);
+    }
 }

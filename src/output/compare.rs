@@ -4,8 +4,8 @@
 
 use super::figure::{self, Series};
 use super::{csv_err, io};
-use crate::compare::Comparison;
-use crate::compare::accuracy::{OBSERVABLES, Sweep};
+use crate::compare::accuracy::{ABSOLUTE, OBSERVABLES, Sweep};
+use crate::compare::{Comparison, Verdict};
 use crate::error::Result;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -33,6 +33,7 @@ pub fn write_validation(dir: &Path, c: &Comparison) -> Result<()> {
         "statistic",
         "p_value",
         "errors_reliable",
+        "verdict",
         "agree",
     ])
     .map_err(|e| csv_err(&p, e))?;
@@ -48,6 +49,7 @@ pub fn write_validation(dir: &Path, c: &Comparison) -> Result<()> {
             opt(l.statistic),
             opt(l.p_value),
             l.errors_reliable.to_string(),
+            format!("{:?}", l.verdict).to_lowercase(),
             l.agree.to_string(),
         ])
         .map_err(|e| csv_err(&p, e))?;
@@ -91,7 +93,11 @@ pub fn validation_table(c: &Comparison) -> String {
             gp,
             l.z(),
             l.allowance,
-            if l.agree { "yes" } else { "NO" },
+            match l.verdict {
+                Verdict::Agree => "yes",
+                Verdict::Disagree => "NO",
+                Verdict::Undecided => "undecided",
+            },
             if l.errors_reliable {
                 ""
             } else {
@@ -107,10 +113,10 @@ pub fn validation_table(c: &Comparison) -> String {
     let _ = write!(
         s,
         "{}",
-        if c.agree {
-            "the engines agree"
-        } else {
-            "the engines DISAGREE"
+        match c.verdict {
+            Verdict::Agree => "the engines agree",
+            Verdict::Disagree => "the engines DISAGREE",
+            Verdict::Undecided => "undecided: some errors reached no plateau",
         }
     );
     s
@@ -130,6 +136,8 @@ pub fn write_accuracy(dir: &Path, sw: &Sweep) -> Result<()> {
         "observable",
         "relative_error",
         "relative_error_stderr",
+        "error",
+        "error_stderr",
         "gpu",
         "gpu_stderr",
         "event",
@@ -147,6 +155,8 @@ pub fn write_accuracy(dir: &Path, sw: &Sweep) -> Result<()> {
             x.observable.to_string(),
             x.relative_error.to_string(),
             x.relative_error_stderr.to_string(),
+            x.error.to_string(),
+            x.error_stderr.to_string(),
             x.gpu.to_string(),
             x.gpu_stderr.to_string(),
             x.event.to_string(),
@@ -163,8 +173,8 @@ pub fn write_accuracy(dir: &Path, sw: &Sweep) -> Result<()> {
 }
 
 /// |relative error| against GPU cost, log-log, one curve per observable and
-/// bath mode, and the event engine at its cost and its own statistical
-/// error of T.
+/// bath mode (the absolutely judged ones are in the CSV only), and the event
+/// engine at its cost and its own statistical error of T.
 fn accuracy_figure(path: &Path, sw: &Sweep) -> Result<()> {
     let mut series = Vec::new();
     let modes: Vec<&str> = {
@@ -173,11 +183,11 @@ fn accuracy_figure(path: &Path, sw: &Sweep) -> Result<()> {
         m
     };
     for mode in &modes {
-        for o in OBSERVABLES {
+        for o in OBSERVABLES.iter().filter(|o| !ABSOLUTE.contains(o)) {
             let pts: Vec<_> = sw
                 .points
                 .iter()
-                .filter(|p| p.bath_mode == *mode && p.observable == o)
+                .filter(|p| p.bath_mode == *mode && p.observable == *o)
                 .collect();
             if pts.is_empty() {
                 continue;
@@ -202,7 +212,7 @@ fn accuracy_figure(path: &Path, sw: &Sweep) -> Result<()> {
             .markers(),
         );
     }
-    figure::line_plot(
+    figure::line_plot_legend_left(
         path,
         &format!("GPU error against cost on {} ({})", sw.adapter, sw.backend),
         "compute seconds per grain per t0",
@@ -224,18 +234,22 @@ pub fn accuracy_table(sw: &Sweep) -> String {
     let _ = writeln!(
         s,
         "{:<8} {:>10} {:<20} {:>12} {:>10} {:>14}",
-        "bath", "dt (t0)", "observable", "rel. error", "± stderr", "gpu s/grain/t0"
+        "bath", "dt (t0)", "observable", "error", "± stderr", "gpu s/grain/t0"
     );
     for p in &sw.points {
+        let (e, se, unit) = if ABSOLUTE.contains(&p.observable) {
+            (p.error, p.error_stderr, " (abs.)")
+        } else {
+            (
+                100.0 * p.relative_error,
+                100.0 * p.relative_error_stderr,
+                " %",
+            )
+        };
         let _ = writeln!(
             s,
-            "{:<8} {:>10.6} {:<20} {:>+12.5} {:>10.5} {:>14.3e}",
-            p.bath_mode,
-            p.dt,
-            p.observable,
-            p.relative_error,
-            p.relative_error_stderr,
-            p.gpu_seconds_per_grain_t0
+            "{:<8} {:>10.6} {:<20} {:>+12.4} {:>10.4}{unit:<7} {:>14.3e}",
+            p.bath_mode, p.dt, p.observable, e, se, p.gpu_seconds_per_grain_t0
         );
     }
     let _ = writeln!(
@@ -247,7 +261,7 @@ pub fn accuracy_table(sw: &Sweep) -> String {
     for f in &sw.fits {
         let order = match (f.order, f.order_stderr) {
             (Some(p), Some(e)) => format!("p = {p:.2} ± {e:.2}"),
-            _ => "not resolved".into(),
+            _ => "order not resolved (c of the linear fit)".into(),
         };
         let _ = writeln!(
             s,

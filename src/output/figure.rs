@@ -56,14 +56,18 @@ impl Series {
 /// Width and height of the figures in pixels.
 const SIZE: (u32, u32) = (800, 560);
 
-/// Colours cycled over the series.
-const PALETTE: [RGBColor; 6] = [
+/// Colours cycled over the series (the "tab10" set: ten that stay apart).
+const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
 ];
 
 fn plot_error(path: &Path, e: impl std::fmt::Display) -> Error {
@@ -112,6 +116,41 @@ pub fn line_plot(
     log_x: bool,
     log_y: bool,
 ) -> Result<()> {
+    let labels = Labels {
+        title,
+        x_label,
+        y_label,
+        log_x,
+        log_y,
+        legend: SeriesLabelPosition::UpperRight,
+    };
+    plot(path, &labels, series)
+}
+
+/// [`line_plot`] with the legend in the upper left corner, for figures whose
+/// data crowd the right.
+pub fn line_plot_legend_left(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    log_x: bool,
+    log_y: bool,
+) -> Result<()> {
+    let labels = Labels {
+        title,
+        x_label,
+        y_label,
+        log_x,
+        log_y,
+        legend: SeriesLabelPosition::UpperLeft,
+    };
+    plot(path, &labels, series)
+}
+
+fn plot(path: &Path, labels: &Labels, series: &[Series]) -> Result<()> {
+    let (log_x, log_y) = (labels.log_x, labels.log_y);
     let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
     let ys = series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
     let no_data = || {
@@ -122,20 +161,13 @@ pub fn line_plot(
     };
     let (x0, x1) = range(xs, log_x).ok_or_else(no_data)?;
     let (y0, y1) = range(ys, log_y).ok_or_else(no_data)?;
-    let labels = Labels {
-        title,
-        x_label,
-        y_label,
-        log_x,
-        log_y,
-    };
     match (log_x, log_y) {
-        (false, false) => draw(path, &labels, series, x0..x1, y0..y1),
-        (true, false) => draw(path, &labels, series, (x0..x1).log_scale(), y0..y1),
-        (false, true) => draw(path, &labels, series, x0..x1, (y0..y1).log_scale()),
+        (false, false) => draw(path, labels, series, x0..x1, y0..y1),
+        (true, false) => draw(path, labels, series, (x0..x1).log_scale(), y0..y1),
+        (false, true) => draw(path, labels, series, x0..x1, (y0..y1).log_scale()),
         (true, true) => draw(
             path,
-            &labels,
+            labels,
             series,
             (x0..x1).log_scale(),
             (y0..y1).log_scale(),
@@ -150,6 +182,7 @@ struct Labels<'a> {
     y_label: &'a str,
     log_x: bool,
     log_y: bool,
+    legend: SeriesLabelPosition,
 }
 
 fn draw<X, Y>(path: &Path, labels: &Labels, series: &[Series], x: X, y: Y) -> Result<()>
@@ -233,6 +266,7 @@ where
     }
     chart
         .configure_series_labels()
+        .position(labels.legend.clone())
         .label_font(("sans-serif", 14))
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)

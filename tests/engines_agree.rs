@@ -1,0 +1,254 @@
+//! The GPU engine judged by the exact event engine: at a small dt the two
+//! agree on the temperature within 1%, the collision frequency and pressure
+//! within 2% and σ_F within 5% (these allowances plus three combined
+//! standard errors), on driven-bulk and on paper-l60; and the GPU's error
+//! shrinks with dt. The CI versions are short (a software adapter runs
+//! them); the `#[ignore]` versions are the measurements behind the README's
+//! accuracy table.
+
+mod common;
+mod gpu_support;
+
+use casimir::compare::{self, EngineRun, Line};
+use casimir::engine::Engine;
+use casimir::engine::gpu::{GpuContext, GpuEngine, layout::Grain, max_dt};
+use casimir::observe::Tally;
+use casimir::scene::{BathMode, Scene};
+use casimir::simulation::RunOptions;
+
+/// The issue's allowances beyond the statistical error: (observable,
+/// relative allowance).
+const ALLOWANCES: [(&str, f64); 4] = [
+    ("temperature", 0.01),
+    ("collision_frequency", 0.02),
+    ("pressure", 0.02),
+    ("force_std", 0.05),
+];
+
+/// Both engines on `scene`: the GPU at `dt` (t0) in `mode`, the event engine
+/// with `seeds` seeds; returns the comparison lines.
+fn both(
+    ctx: &GpuContext,
+    scene: &Scene,
+    dt: f64,
+    mode: BathMode,
+    seeds: u32,
+) -> (Vec<Line>, EngineRun, EngineRun) {
+    let opts = RunOptions::default();
+    let (gs, gpu) = compare::run_gpu(scene, ctx, Some(dt), Some(mode), &[], &opts).unwrap();
+    let event = compare::run_event(scene, seeds, &opts).unwrap();
+    let c = compare::compare(&gs, &event, &gpu);
+    (c.observables, event, gpu)
+}
+
+/// Asserts the allowances on `lines`, printing every line.
+fn assert_agree(name: &str, lines: &[Line]) {
+    for l in lines {
+        eprintln!(
+            "{name}: {:<20} event {:>10.5} ± {:.5}  gpu {:>10.5} ± {:.5}  z {:+.2}",
+            l.name,
+            l.event.unwrap_or(f64::NAN),
+            l.event_stderr.unwrap_or(f64::NAN),
+            l.gpu.unwrap_or(f64::NAN),
+            l.gpu_stderr.unwrap_or(f64::NAN),
+            l.z()
+        );
+    }
+    for (obs, tol) in ALLOWANCES {
+        let Some(l) = lines.iter().find(|l| l.name == obs) else {
+            continue;
+        };
+        let (e, g) = (l.event.unwrap(), l.gpu.unwrap());
+        let se = l.event_stderr.unwrap().hypot(l.gpu_stderr.unwrap());
+        assert!(
+            (g - e).abs() <= 3.0 * se + tol * e.abs(),
+            "{name}: {obs}: gpu {g} vs event {e} (± {se}, allowance {tol})"
+        );
+    }
+}
+
+/// paper-l60 (L = 60, 1 281 grains, two intruders) at dt = 0.002 t0, 10 t0
+/// in windows of 0.5 t0 after 10 t0 of equilibration (the temperature
+/// relaxes from T0 = 1.84 to 1.94 e0 in a few t0), against 8 event seeds.
+/// Statistical errors are ~0.6% for T and ~15% for σ_F over 20 windows, so
+/// this catches gross disagreement; the ignored version below, with
+/// driven-bulk too, is the real check.
+#[test]
+fn gpu_agrees_with_event_engine_on_paper_l60_short() {
+    let Some(ctx) = gpu_support::device() else {
+        return;
+    };
+    let s = common::preset(
+        "paper-l60",
+        &[
+            "run.duration=10",
+            "run.equilibration=10",
+            "run.window=0.5",
+            "run.engine=\"gpu\"",
+        ],
+    );
+    let (lines, _, _) = both(&ctx, &s, 0.002, BathMode::Poisson, 8);
+    assert!(lines.iter().any(|l| l.name == "force_std"));
+    assert_agree("paper-l60", &lines);
+}
+
+/// The long versions: 400 t0 of driven-bulk and of paper-l60 (windows of
+/// 2 t0 for σ_F) at dt = 0.002 t0, against 16 event seeds (about 25 minutes
+/// each on a 2-core software adapter).
+#[test]
+#[ignore = "long: the engine comparison behind the README, ~1 h on a software adapter"]
+fn gpu_agrees_with_event_engine_at_small_dt_long() {
+    let Some(ctx) = gpu_support::device() else {
+        return;
+    };
+    for (preset, extra) in [("driven-bulk", vec![]), ("paper-l60", vec!["run.window=2"])] {
+        let mut sets = vec![
+            "run.duration=400",
+            "run.equilibration=20",
+            "run.engine=\"gpu\"",
+        ];
+        sets.extend(extra);
+        let s = common::preset(preset, &sets);
+        let (lines, _, _) = both(&ctx, &s, 0.002, BathMode::Poisson, 16);
+        assert_agree(preset, &lines);
+        if preset == "paper-l60" {
+            let fy = lines.iter().find(|l| l.name == "force_y_mean").unwrap();
+            assert!(fy.gpu.unwrap().abs() < 3.0 * fy.gpu_stderr.unwrap());
+        }
+    }
+}
+
+/// A dense driven box (n = 0.8, α = 0.8, L = 14): the scene where the GPU's
+/// bias is largest for its dt (about 0.13 collisions per grain and step at
+/// the largest dt, against 0.02 on paper-l60).
+fn dense(sets: &[&str]) -> Scene {
+    let mut all = vec!["run.engine=\"gpu\""];
+    all.extend_from_slice(sets);
+    common::scene_text(
+        r#"
+version = 1
+[box]
+size = 14.0
+[grains]
+density = 0.8
+[collisions]
+restitution = 0.8
+[bath]
+gamma = 1.0
+tau = 0.1
+[run]
+duration = 200.0
+equilibration = 10.0
+seed = 4
+replicas = 8
+"#,
+        &all,
+    )
+}
+
+/// Convergence: the error of T and ν against the event engine is smaller at
+/// dt/2 than at the largest dt, by more than two standard errors of the
+/// difference, in both bath modes (white mode against the event engine at
+/// τ = 0.01 t0, the white-noise limit it reproduces; Poisson mode at the
+/// scene's τ = 0.1 t0). Measured with 8 replicas × 200 t0 and 32 event seeds.
+#[test]
+#[ignore = "long: ~40 min on a software adapter"]
+fn gpu_error_shrinks_with_dt_in_both_bath_modes() {
+    let Some(ctx) = gpu_support::device() else {
+        return;
+    };
+    for (mode, tau) in [(BathMode::Poisson, "0.1"), (BathMode::White, "0.01")] {
+        let s = dense(&[&format!("bath.tau={tau}")]);
+        let top = max_dt(&s) / s.units.time;
+        let opts = RunOptions::default();
+        let event = compare::run_event(&s, 32, &opts).unwrap();
+        let oe = event.recorder.observables();
+        let mut errs = Vec::new();
+        for dt in [top, top / 2.0] {
+            let (_, g) = compare::run_gpu(&s, &ctx, Some(dt), Some(mode), &[], &opts).unwrap();
+            let og = g.recorder.observables();
+            let t = (
+                og.temperature / oe.temperature - 1.0,
+                og.stderr.temperature / oe.temperature,
+            );
+            let nu = (
+                og.collision_frequency / oe.collision_frequency - 1.0,
+                og.stderr.collision_frequency / oe.collision_frequency,
+            );
+            eprintln!(
+                "{} dt = {dt:.5}: T error {:+.4} ± {:.4}, ν error {:+.4} ± {:.4}",
+                mode.name(),
+                t.0,
+                t.1,
+                nu.0,
+                nu.1
+            );
+            errs.push([t, nu]);
+        }
+        for (k, name) in ["T", "ν"].iter().enumerate() {
+            let (a, b) = (errs[0][k], errs[1][k]);
+            let se = a.1.hypot(b.1);
+            assert!(
+                a.0.abs() - b.0.abs() > 2.0 * se,
+                "{}: {name} error {:+.4} at dt, {:+.4} at dt/2 (± {se:.4})",
+                mode.name(),
+                a.0,
+                b.0
+            );
+        }
+    }
+}
+
+/// Mean depth of the overlapping pairs (d) and their number per grain at
+/// the end of a step.
+fn overlap_depth(s: &Scene, g: &[Grain]) -> (f64, f64) {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for rep in g.chunks(s.grains) {
+        for (i, a) in rep.iter().enumerate() {
+            for b in &rep[i + 1..] {
+                let dx = casimir::scene::min_image_x((a[0] - b[0]) as f64, s.lx);
+                let dy = casimir::scene::min_image_x((a[1] - b[1]) as f64, s.ly);
+                let depth = 1.0 - (dx * dx + dy * dy).sqrt();
+                if depth > 1e-5 {
+                    sum += depth;
+                    count += 1;
+                }
+            }
+        }
+    }
+    (sum / count.max(1) as f64, count as f64 / g.len() as f64)
+}
+
+/// The mechanism of the GPU's time-step error, measured without statistical
+/// noise: contacts a step cannot resolve (a grain's third, or one whose
+/// partner meets another grain first) are made one step late at overlapping
+/// positions. In the dense box at the largest dt and at dt/2, sampled at
+/// 20 step ends after 2 t0: the overlaps left per grain fall by at least a
+/// factor 2 when dt is halved (their number per step goes like the rate of
+/// contacts per step squared, their depth like the displacement per step).
+#[test]
+fn overlaps_left_by_late_contacts_shrink_with_dt() {
+    let Some(ctx) = gpu_support::device() else {
+        return;
+    };
+    let s0 = dense(&["run.replicas=1"]);
+    let top = max_dt(&s0) / s0.units.time;
+    let mut per = Vec::new();
+    for dt in [top, top / 2.0] {
+        let s = dense(&["run.replicas=1", &format!("gpu.dt={dt}")]);
+        let mut e = GpuEngine::with_context(&s, ctx.clone()).unwrap();
+        let mut ts: Vec<Tally> = vec![Tally::start(0, e.kinetic_energy()[0])];
+        e.advance(2.0, &mut ts).unwrap();
+        let (mut depth, mut number) = (0.0, 0.0);
+        for k in 1..=20 {
+            e.advance(2.0 + k as f64 * 25.0 * s.gpu.dt, &mut ts)
+                .unwrap();
+            let (d, n) = overlap_depth(&s, &e.read_grains());
+            depth += d / 20.0;
+            number += n / 20.0;
+        }
+        eprintln!("dt = {dt:.5}: {number:.2e} overlaps per grain, mean depth {depth:.2e} d");
+        per.push(number * depth);
+    }
+    assert!(per[1] < 0.5 * per[0], "overlap per grain {per:?}");
+}
