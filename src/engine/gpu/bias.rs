@@ -2,21 +2,27 @@
 //! observable at a time step, the numbers `casimir validate` adds to the
 //! statistical errors before it calls two runs different.
 //!
-//! The bias of a time-stepped hard-disk engine grows with the displacement
-//! per step, so the allowance is a power of x = dt / [`max_dt`], the step as
-//! a fraction of the largest accepted one (x = 1 moves a grain at the rms
-//! speed by [`super::RMS_STEP`] per step): allowance = a · x^p, for each
-//! observable and bath mode. The coefficients are fits to `casimir accuracy`
-//! sweeps against the event engine ([`MEASURED_ON`]), rounded up so that the
-//! measured errors lie within them; outside the measured densities they are
-//! an extrapolation, which the validation output states.
+//! The time-step error comes from contacts a step cannot resolve in time
+//! (see the list at the top of this module's parent), so it grows with the
+//! number of contacts per grain and step, c = ν_E·dt, ν_E the Enskog
+//! collision frequency at the scene's reference temperature
+//! ([`super::reference_temperature`]): the allowance is a·c^p for each
+//! observable. The coefficients are bounds drawn over `casimir accuracy`
+//! sweeps against the event engine ([`MEASURED_ON`]): every measured error
+//! lies within a·c^p plus three standard errors. Measured, at the largest
+//! accepted dt: at n = 0.8 d⁻² (c = 0.135) T −2.5 ± 0.5%, ν −0.8 ± 0.4%,
+//! p −1.0 ± 0.4%, falling about linearly with dt; at n = 0.366 and 0.7 d⁻²
+//! (c = 0.02 and 0.08) no error beyond 1.5 standard errors (±0.4–0.8%).
+//! Outside the measured densities the allowance is an extrapolation.
 
-use super::max_dt;
-use crate::scene::{BathMode, Scene};
+use super::reference_temperature;
+use crate::scene::Scene;
+use crate::theory::eos;
 
-/// The scenes and sweeps the coefficients come from.
-pub const MEASURED_ON: &str = "casimir accuracy on paper-l60 and driven-bulk (n = 0.366 d⁻², \
-     α = 0.8, Γ = 1, τ = 0.1 t0) in both bath modes";
+/// The sweeps the coefficients come from.
+pub const MEASURED_ON: &str = "casimir accuracy against the event engine on driven boxes at \
+     n = 0.366, 0.7 and 0.8 d⁻² and on paper-l60 (α = 0.8, Γ = 1, τ = 0.1 t0), dt from the \
+     largest accepted down to a quarter of it, in both bath modes, on lavapipe";
 
 /// An observable with a stated allowance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,25 +43,45 @@ pub enum Observable {
     EnergyBalance,
 }
 
-/// a and p of a · x^p for each observable and bath mode.
-fn coefficients(o: Observable, mode: BathMode) -> (f64, f64) {
+/// a and p of a·c^p for each observable (both bath modes: white mode's
+/// time-step error is no larger; its difference from a bath of finite τ is
+/// the model's, not an error, and is not allowed for).
+fn coefficients(o: Observable) -> (f64, f64) {
     use Observable::*;
-    match (o, mode) {
-        (Temperature, BathMode::Poisson) => (0.02, 1.0),
-        (Temperature, BathMode::White) => (0.02, 1.0),
-        (CollisionFrequency, _) => (0.02, 1.0),
-        (Pressure, _) => (0.02, 1.0),
-        (ForceStd, _) => (0.03, 1.0),
-        (VelocityKurtosis, _) => (0.02, 1.0),
-        (EnergyBalance, _) => (1e-3, 0.0),
+    match o {
+        Temperature => (0.2, 1.0),
+        CollisionFrequency => (0.1, 1.0),
+        Pressure => (0.1, 1.0),
+        ForceStd => (0.2, 1.0),
+        VelocityKurtosis => (0.1, 1.0),
+        EnergyBalance => (1e-3, 0.0),
     }
 }
 
+/// Contacts per grain and step at the scene's time step, ν_E·dt.
+pub fn contacts_per_step(scene: &Scene) -> f64 {
+    eos::collision_frequency(scene.density, reference_temperature(scene)) * scene.gpu.dt
+}
+
 /// The allowance for observable `o` of the GPU engine on `scene` at the
-/// scene's time step and bath mode (relative, or absolute where
-/// [`Observable`] says so).
+/// scene's time step (relative, or absolute where [`Observable`] says so).
 pub fn allowance(scene: &Scene, o: Observable) -> f64 {
-    let (a, p) = coefficients(o, scene.gpu.bath_mode);
-    let x = scene.gpu.dt / max_dt(scene);
-    a * x.powf(p)
+    let (a, p) = coefficients(o);
+    a * contacts_per_step(scene).powf(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene;
+
+    /// paper-l60 at the default dt = 0.002 t0: ν_E = 3.03 t0⁻¹ at the
+    /// mean-field T0 = 1.84 e0 (Cattuto et al. 2006; docs/model.md), so
+    /// 0.0061 contacts per grain and step (1% for N's rounding).
+    #[test]
+    fn contacts_per_step_of_paper_l60_at_the_default_dt() {
+        let s = scene::preset("paper-l60", &["run.engine=\"gpu\"".parse().unwrap()]).unwrap();
+        let c = contacts_per_step(&s);
+        assert!((c / (3.03 * 0.002) - 1.0).abs() < 0.01, "{c}");
+    }
 }
