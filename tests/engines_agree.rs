@@ -252,3 +252,35 @@ fn overlaps_left_by_late_contacts_shrink_with_dt() {
     }
     assert!(per[1] < 0.5 * per[0], "overlap per grain {per:?}");
 }
+
+/// White mode is the τ → 0 limit of the bath: in the dense box, where white
+/// mode's velocity kurtosis and collision frequency differ from the event
+/// engine's at τ = 0.1 t0 (docs/gpu-engine.md), the GPU in white mode at
+/// half the largest dt agrees with the event engine at τ = 0.01 t0 on T, ν,
+/// p and the kurtosis (the allowances of `bias.rs` plus three standard
+/// errors). 8 replicas × 100 t0 against 32 seeds.
+#[test]
+#[ignore = "long: ~15 min on a software adapter"]
+fn white_mode_matches_the_event_engine_at_short_tau() {
+    let Some(ctx) = gpu_support::device() else {
+        return;
+    };
+    let s = dense(&["bath.tau=0.01", "run.duration=100"]);
+    let dt = max_dt(&s) / s.units.time / 2.0;
+    let (lines, _, _) = both(&ctx, &s, dt, BathMode::White, 32);
+    for l in &lines {
+        eprintln!(
+            "white vs τ = 0.01: {:<20} event {:>9.5} ± {:.5}  gpu {:>9.5} ± {:.5}  {:?}",
+            l.name,
+            l.event.unwrap_or(f64::NAN),
+            l.event_stderr.unwrap_or(f64::NAN),
+            l.gpu.unwrap_or(f64::NAN),
+            l.gpu_stderr.unwrap_or(f64::NAN),
+            l.verdict
+        );
+    }
+    for name in ["temperature", "collision_frequency", "pressure", "velocity_kurtosis"] {
+        let l = lines.iter().find(|l| l.name == name).unwrap();
+        assert!(l.agree, "{name}: {l:?}");
+    }
+}
