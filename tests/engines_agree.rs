@@ -34,7 +34,10 @@ fn both(
     mode: BathMode,
     seeds: u32,
 ) -> (Vec<Line>, EngineRun, EngineRun) {
-    let opts = RunOptions::default();
+    let opts = RunOptions {
+        sample_velocities: true,
+        ..Default::default()
+    };
     let (gs, gpu) = compare::run_gpu(scene, ctx, Some(dt), Some(mode), &[], &opts).unwrap();
     let event = compare::run_event(scene, seeds, &opts).unwrap();
     let c = compare::compare(&gs, &event, &gpu);
@@ -279,7 +282,12 @@ fn white_mode_matches_the_event_engine_at_short_tau() {
             l.verdict
         );
     }
-    for name in ["temperature", "collision_frequency", "pressure", "velocity_kurtosis"] {
+    for name in [
+        "temperature",
+        "collision_frequency",
+        "pressure",
+        "velocity_kurtosis",
+    ] {
         let l = lines.iter().find(|l| l.name == name).unwrap();
         assert!(l.agree, "{name}: {l:?}");
     }

@@ -82,13 +82,21 @@ pub struct Fit {
     pub coefficient: f64,
     /// Its standard error.
     pub coefficient_stderr: f64,
-    /// The order p; null where the error is not resolved (|c| < 2 se(c)).
+    /// The order p; null where the error is not resolved (|c| < 2 se(c)) or
+    /// does not shrink with dt (`converges` false).
     pub order: Option<f64>,
     /// Half-width of the p range with χ² ≤ χ²_min + 1 (null likewise).
     pub order_stderr: Option<f64>,
     /// χ² per degree of freedom at the best fit.
     pub chi2_per_dof: f64,
+    /// False where the resolved error does not shrink with dt (the best p is
+    /// the lowest tried, [`MIN_ORDER`]): a difference of the model (white
+    /// noise against a bath of finite τ, say), not of the time step.
+    pub converges: bool,
 }
+
+/// Lowest order the fit tries; a best fit there means no convergence.
+pub const MIN_ORDER: f64 = 0.2;
 
 /// The largest dt that keeps the temperature error within a target.
 #[derive(Debug, Clone, Serialize)]
@@ -293,7 +301,9 @@ pub fn fit(points: &[&Point]) -> Option<Fit> {
             .sum();
         (c, 1.0 / sxx.sqrt(), chi2)
     };
-    let grid: Vec<f64> = (20..=400).map(|k| k as f64 / 100.0).collect();
+    let grid: Vec<f64> = ((MIN_ORDER * 100.0) as u32..=400)
+        .map(|k| k as f64 / 100.0)
+        .collect();
     let scored: Vec<(f64, (f64, f64, f64))> = grid.iter().map(|&p| (p, at(p))).collect();
     let (p, (c, c_se, chi2)) = *scored
         .iter()
@@ -306,7 +316,8 @@ pub fn fit(points: &[&Point]) -> Option<Fit> {
         .collect();
     let lo = inside.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = inside.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let resolved = c.abs() >= 2.0 * c_se;
+    let converges = p > MIN_ORDER + 1e-9;
+    let resolved = c.abs() >= 2.0 * c_se && converges;
     let dof = (pts.len() as f64 - 2.0).max(1.0);
     let (c, c_se) = if resolved {
         (c, c_se)
@@ -322,6 +333,7 @@ pub fn fit(points: &[&Point]) -> Option<Fit> {
         order: resolved.then_some(p),
         order_stderr: resolved.then_some(0.5 * (hi - lo)),
         chi2_per_dof: chi2 / dof,
+        converges: converges || c.abs() < 2.0 * c_se,
     })
 }
 
@@ -341,11 +353,30 @@ fn recommend(
     let f = fits
         .iter()
         .find(|f| f.bath_mode == mode && f.observable == "temperature");
+    let smallest = dts.iter().copied().fold(f64::INFINITY, f64::min);
     let (dt, basis) = match f.and_then(|f| f.order.map(|p| (f.coefficient, p))) {
-        Some((c, p)) => (
-            Some((target / c.abs()).powf(1.0 / p).min(top)),
-            "fit c·dt^p",
-        ),
+        Some((c, p)) => {
+            let d = (target / c.abs()).powf(1.0 / p).min(top);
+            if d < 0.5 * smallest {
+                (None, "the fit puts it below the swept dt: sweep smaller steps")
+            } else {
+                (Some(d), "fit c·dt^p")
+            }
+        }
+        None if f.is_some_and(|f| !f.converges) => {
+            let worst = pts
+                .iter()
+                .map(|p| p.relative_error.abs() + 2.0 * p.relative_error_stderr)
+                .fold(0.0, f64::max);
+            if worst <= target {
+                (Some(top), "the error does not shrink with dt but stays within the target")
+            } else {
+                (
+                    None,
+                    "the error does not shrink with dt: a difference of the model, not of the time step",
+                )
+            }
+        }
         None => {
             // Unresolved bias: the largest dt whose error bound is within
             // the target, if any.
@@ -420,6 +451,24 @@ mod tests {
             .collect();
         let refs: Vec<&Point> = pts.iter().collect();
         assert!(fit(&refs).unwrap().order.is_none());
+    }
+
+    /// A resolved error that stays at +1% at every dt (white noise against a
+    /// bath of finite τ) is not a time-step error: no order, no dt claimed
+    /// for a 0.1% target.
+    #[test]
+    fn constant_offset_does_not_converge_and_gets_no_dt() {
+        let dts = [0.1, 0.05, 0.025, 0.0125];
+        let pts: Vec<Point> = dts.iter().map(|&d| point(d, 0.01, 0.001)).collect();
+        let refs: Vec<&Point> = pts.iter().collect();
+        let f = Fit {
+            bath_mode: "poisson",
+            observable: "temperature",
+            ..fit(&refs).unwrap()
+        };
+        assert!(!f.converges && f.order.is_none());
+        let r = recommend("poisson", 0.001, &pts, &[f], &dts, 1.0);
+        assert!(r.dt.is_none(), "{r:?}");
     }
 
     /// With err = 0.04·dt/dt_max at dt_max = 0.1, 1% needs dt = 0.025, and

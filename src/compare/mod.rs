@@ -123,31 +123,36 @@ pub fn run_event(scene: &Scene, seeds: u32, opts: &RunOptions) -> Result<EngineR
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(scenes.len());
+    // Each thread takes the next seed until none is left; results are put
+    // back in seed order.
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut results: Vec<Option<Result<simulation::RunOutcome>>> =
-        (0..scenes.len()).map(|_| None).collect();
-    let slots: Vec<std::sync::Mutex<&mut Option<_>>> =
-        results.iter_mut().map(std::sync::Mutex::new).collect();
-    std::thread::scope(|sc| {
-        for _ in 0..threads {
-            sc.spawn(|| {
-                loop {
-                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(s) = scenes.get(k) else { break };
-                    let out = engine::build(s).and_then(|mut e| {
+    let mut done: Vec<(usize, Result<simulation::RunOutcome>)> = std::thread::scope(|sc| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                sc.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(s) = scenes.get(k) else { break };
                         let mut o = opts.clone();
                         o.progress = opts.progress && k == 0;
-                        simulation::run(s, e.as_mut(), &o)
-                    });
-                    **slots[k].lock().expect("a result slot") = Some(out);
-                }
-            });
-        }
+                        let out =
+                            engine::build(s).and_then(|mut e| simulation::run(s, e.as_mut(), &o));
+                        mine.push((k, out));
+                    }
+                    mine
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("an event-engine worker thread"))
+            .collect()
     });
-    drop(slots);
-    let outs = results
+    done.sort_by_key(|(k, _)| *k);
+    let outs = done
         .into_iter()
-        .map(|r| r.expect("every seed ran"))
+        .map(|(_, r)| r)
         .collect::<Result<Vec<_>>>()?;
     let complete = outs.iter().all(|o| o.complete);
     let seconds = outs.iter().map(|o| o.wall_seconds).sum();
