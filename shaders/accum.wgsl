@@ -22,11 +22,14 @@ const Q_P2_INTEGRAL: u32 = 9u;
 // kernel at the end of each step.
 const Q_PX: u32 = 10u;
 const Q_PY: u32 = 11u;
-const Q_MOMENTUM: u32 = 12u;
+// Σ g_n² over grain–grain contacts, g_n the relative normal speed before
+// the contact (fixed point).
+const Q_NORMAL_SPEED2: u32 = 12u;
+const Q_MOMENTUM: u32 = 13u;
 const Q_MAX: u32 = Q_MOMENTUM + 2u * MAX_INTRUDERS;
 
-// Quantities of this scene: 12 + 2 × intruders.
-override QUANTITIES: u32 = 12u;
+// Quantities of this scene: 13 + 2 × intruders.
+override QUANTITIES: u32 = 13u;
 
 @group(0) @binding(12) var<storage, read_write> acc: array<atomic<u32>>;
 var<workgroup> wacc: array<atomic<u32>, 3u * Q_MAX>;

@@ -4,9 +4,9 @@
 // at that time with the exact inelastic rule at the contact normal; its
 // line becomes p' = p − Δv·t_c, v' = v + Δv and its local time t_c. A pair's
 // impulse is computed in index order, so both grains get bit-identical
-// opposite impulses. Counts, virial and dissipation of a pair are added by
-// its lower-index grain. The energy a contact dissipates was there from the
-// step's start to the contact, so lost·t_c is added to ∫E dt, which the
+// opposite impulses. Counts, virial, g_n² and dissipation of a pair are
+// added by its lower-index grain. The energy a contact dissipates was there
+// from the step's start to the contact, so lost·t_c is added to ∫E dt, which the
 // finish kernel completes with the end-of-step energy times h: ∫E dt is
 // then exact for a step whose kicks come at its start. Reads traj, writes traj_out (no grain reads
 // another's output in the same pass).
@@ -69,6 +69,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
                 if (first) {
                     acc_count(Q_COLLISIONS, 1u);
                     acc_fixed(Q_VIRIAL, dist * jn);
+                    acc_fixed(Q_NORMAL_SPEED2, vn * vn);
                     if (!ELASTIC) {
                         let lost = 0.25 * (1.0 - f.x * f.x) * vn * vn;
                         acc_fixed(Q_DISSIPATED, lost);

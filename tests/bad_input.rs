@@ -238,8 +238,8 @@ fn scenes_too_large_are_rejected_naming_the_key() {
     );
 }
 
-/// Windows too short or too many, and runs too long for the clock, used
-/// to run for hours or forever.
+/// Windows too short or too many, runs too long for the clock, and baths
+/// kicking too often, used to run for hours or forever.
 #[test]
 fn runs_that_would_not_end_are_rejected_naming_the_key() {
     // 10¹³ windows, each 3·10⁻⁹ of a collision time.
@@ -257,6 +257,9 @@ fn runs_that_would_not_end_are_rejected_naming_the_key() {
         ],
         "run.window",
     );
+    // 1.3·10¹⁶ expected kicks (1281 grains × 10120 t0 / 10⁻⁹ t0), more
+    // than the 10¹⁵ a run may draw.
+    set("bath.tau=1e-9", "bath.tau");
     set("run.duration=1e300", "run.duration");
     set("run.duration=5e9", "run.duration");
     set("run.equilibration=1e300", "run.equilibration");

@@ -62,18 +62,63 @@ fn drift_energy_follows_the_random_walk() {
 
 /// Pooled temperature (drift excluded), kinetic energy per grain (drift
 /// included) and drift energy per grain, ⟨|P|²⟩/(2N²), over `t` in
-/// intervals of `chunk`.
+/// intervals of `chunk`, from the engine's tallies.
 fn pooled(e: &mut dyn Engine, grains: usize, t: f64, chunk: f64) -> [f64; 3] {
     let mut total = Tally::default();
     for x in gpu_support::intervals(e, t, chunk).iter().flatten() {
         total.merge(x);
     }
+    tally_means(&total, grains)
+}
+
+/// [T, E/N, drift/N] of a pooled tally.
+fn tally_means(total: &Tally, grains: usize) -> [f64; 3] {
     let n = grains as f64;
     [
         total.temperature(grains),
         total.kinetic_time_integral / (n * total.duration),
         total.momentum2_time_integral / (2.0 * n * n * total.duration),
     ]
+}
+
+/// As [`pooled`], from the tallies ([0]) and, independently of them and of
+/// `Tally::temperature`, from the grain velocities read at the end of every
+/// interval ([1]): Σ m(v − V)²/2N, Σ m v²/2N and m|V|²/2 averaged over the
+/// samples of all replicas.
+fn pooled_and_sampled(e: &mut dyn Engine, grains: usize, t: f64, chunk: f64) -> [[f64; 3]; 2] {
+    let t0 = e.time();
+    let mut total = Tally::default();
+    let (mut sums, mut samples) = ([0.0; 3], 0.0);
+    for k in 1..=(t / chunk).round() as u64 {
+        let mut ts: Vec<Tally> = e
+            .kinetic_energy()
+            .iter()
+            .map(|&x| Tally::start(0, x))
+            .collect();
+        e.advance(t0 + k as f64 * chunk, &mut ts).unwrap();
+        for x in &ts {
+            total.merge(x);
+        }
+        for v in e.velocities() {
+            let n = v.len() as f64;
+            let (mut px, mut py, mut ke) = (0.0, 0.0, 0.0);
+            for u in &v {
+                px += u.x;
+                py += u.y;
+                ke += 0.5 * (u.x * u.x + u.y * u.y);
+            }
+            let (vx, vy) = (px / n, py / n);
+            let cm: f64 = v
+                .iter()
+                .map(|u| 0.5 * ((u.x - vx).powi(2) + (u.y - vy).powi(2)))
+                .sum();
+            sums[0] += cm / n;
+            sums[1] += ke / n;
+            sums[2] += 0.5 * (vx * vx + vy * vy);
+            samples += 1.0;
+        }
+    }
+    [tally_means(&total, grains), sums.map(|x| x / samples)]
 }
 
 #[test]
@@ -84,22 +129,45 @@ fn driven_gas_temperature_without_drift_removal_agrees_with_the_event_engine() {
     // of mass carries Γt/N ≈ 0.3 per grain, which both engines take out of
     // the temperature. Statistical errors are about 1%; tolerance 4%.
     let (gs, mut g, es, mut ev) = driven_pair(ctx, &[]);
-    let og = pooled(&mut g, gs.grains, 80.0, 5.0);
+    let [og, sampled] = pooled_and_sampled(&mut g, gs.grains, 80.0, 1.0);
     let oe = pooled(&mut ev, es.grains, 320.0, 5.0);
     // Random walk from t = 0, averaged over [10, 90] (GPU) or [10, 330].
     let walk = |t1: f64, t2: f64, gamma: f64| gamma * 0.5 * (t1 + t2) / gs.grains as f64;
     eprintln!(
-        "[T, E/N, drift/N]: gpu {og:.4?} (walk {:.4}) event {oe:.4?} (walk {:.4}); \
-         T gpu/event − 1 = {:+.4}",
+        "[T, E/N, drift/N]: gpu {og:.4?} (walk {:.4}), sampled {sampled:.4?}; event {oe:.4?} \
+         (walk {:.4}); T gpu/event − 1 = {:+.4}",
         walk(10.0, 90.0, gamma_eff(&gs)),
         walk(10.0, 330.0, 1.0),
         og[0] / oe[0] - 1.0
     );
     assert!((og[0] / oe[0] - 1.0).abs() < 0.04, "temperature");
-    // The drift is present (the kinetic energy alone would not agree) and
-    // is what the temperature leaves out.
-    assert!(og[2] > 0.02 * og[0], "drift {}", og[2]);
-    assert!((og[1] - og[2] - og[0]).abs() < 1e-9 * og[1]);
+    // The drift is present, and it is what the temperature leaves out:
+    // against the velocities sampled at the 80 interval ends of 4 replicas
+    // (the same trajectories, so only the sampling differs: T fluctuates by
+    // ~10% between samples, 1/√320 of that is 0.6%; the right-end samples of
+    // the growing |P|² overstate its mean by chunk/(2t̄) ≈ 1%), the tallies'
+    // centre-of-mass temperature agrees within 3% and their drift energy
+    // within 5%, while the lab-frame kinetic energy per grain exceeds the
+    // temperature by the drift, far more than 3%.
+    assert!(sampled[2] > 0.05 * sampled[0], "drift {}", sampled[2]);
+    assert!(
+        (og[0] / sampled[0] - 1.0).abs() < 0.03,
+        "T: tally {} vs sampled {}",
+        og[0],
+        sampled[0]
+    );
+    assert!(
+        (og[2] / sampled[2] - 1.0).abs() < 0.05,
+        "drift: tally {} vs sampled {}",
+        og[2],
+        sampled[2]
+    );
+    assert!(
+        og[1] / sampled[0] - 1.0 > 0.05,
+        "E/N {} vs T {}",
+        og[1],
+        sampled[0]
+    );
 }
 
 #[test]

@@ -2,13 +2,15 @@
 
 mod common;
 
-/// paper-l60's geometry but elastic and undriven: an equilibrium fluid
-/// exerts no net force between the intruders beyond what its (short-range)
-/// depletion structure gives, which at R − D = 12 d is zero within error.
+/// paper-l60's geometry (L = 60, D = 8, R = 20) but elastic and undriven.
+/// The intruders are not half a box apart (the inner gap is 12 d, the outer
+/// 32 d), so no symmetry of the box forces ⟨F12⟩ = 0 (at R = L/2 a shift by
+/// L/2 swaps the intruders and makes ⟨F12⟩ = 0 for any physics, the
+/// driven gas's included).
 const ELASTIC_PAIR: &str = r#"
 version = 1
 [box]
-size = 40.0
+size = 60.0
 [grains]
 density = 0.366
 [collisions]
@@ -17,18 +19,29 @@ restitution = 1.0
 diameter = 8.0
 separation = 20.0
 [run]
-duration = 2000.0
+duration = 2500.0
 window = 10.0
 seed = 3
 "#;
 
-/// Equilibrium (α = 1, no bath): F within 3 standard errors of zero.
+/// Equilibrium (α = 1, no bath): the only force between the intruders is
+/// the depletion force, which decays over a few grain diameters (the range
+/// of the hard-disk pair correlation at n = 0.366); at a surface gap
+/// R − D = 12 d it is zero within any reachable error. Asserted: F12 within
+/// 3 standard errors (block averaging over 250 windows) of zero.
 #[test]
 fn equilibrium_fluid_exerts_no_force_between_intruders() {
     let scene = common::scene_text(ELASTIC_PAIR, &[]);
+    assert_eq!(scene.intruders[1].x - scene.intruders[0].x, 20.0);
+    assert!(scene.lx - 20.0 > 20.0 + 1.0, "not a symmetric placement");
     let out = common::run(&scene);
     let f = out.recorder.observables().force.unwrap();
-    assert_eq!(f.count, 200);
+    eprintln!(
+        "F12 = {:.5} ± {:.5} e0/d (sd {:.4}, plateau {}, block {})",
+        f.mean, f.stderr, f.std, f.plateau, f.block
+    );
+    assert_eq!(f.count, 250);
+    assert!(f.stderr > 0.0);
     assert!(
         f.mean.abs() < 3.0 * f.stderr,
         "F = {} ± {}",

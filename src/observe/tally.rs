@@ -31,6 +31,15 @@ pub struct Tally {
     pub guarded_contacts: u64,
     /// Collisional virial Σ r_ij · Δp_i over grain–grain collisions.
     pub virial: f64,
+    /// Σ g_n² over grain–grain collisions, g_n = (v_i − v_j)·n̂ the relative
+    /// normal speed just before the contact (guarded contacts included).
+    /// The contact rule dissipates (1 − α²) m g_n²/4 per contact
+    /// (docs/model.md), so a run's grain–grain dissipation is (1 − α²)/4
+    /// times this sum less the guarded contacts' share (they dissipate
+    /// nothing); for uncorrelated Maxwellian grains at temperature T the
+    /// collision-weighted ⟨g_n²⟩ is 4T/m.
+    #[serde(default)]
+    pub normal_speed2: f64,
     /// Energy the bath injected.
     pub energy_injected: f64,
     /// Energy dissipated in contacts.
@@ -63,6 +72,7 @@ impl Tally {
         self.kicks += o.kicks;
         self.guarded_contacts += o.guarded_contacts;
         self.virial += o.virial;
+        self.normal_speed2 += o.normal_speed2;
         self.energy_injected += o.energy_injected;
         self.energy_dissipated += o.energy_dissipated;
         self.energy_drift_removed += o.energy_drift_removed;
@@ -88,5 +98,33 @@ impl Tally {
     pub fn energy_residual(&self) -> f64 {
         (self.kinetic_end - self.kinetic_start)
             - (self.energy_injected - self.energy_dissipated - self.energy_drift_removed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Σ g_n² adds up over intervals like every other sum, and a tally
+    /// written before the field existed reads back with it zero.
+    #[test]
+    fn normal_speed_sum_merges_and_defaults_to_zero() {
+        let mut a = Tally {
+            normal_speed2: 1.5,
+            collisions: 2,
+            ..Tally::start(2, 1.0)
+        };
+        let b = Tally {
+            normal_speed2: 2.25,
+            collisions: 3,
+            ..Tally::start(2, 1.0)
+        };
+        a.merge(&b);
+        assert_eq!((a.normal_speed2, a.collisions), (3.75, 5));
+        let mut v = serde_json::to_value(&a).unwrap();
+        v.as_object_mut().unwrap().remove("normal_speed2");
+        let old: Tally = serde_json::from_value(v).unwrap();
+        assert_eq!(old.normal_speed2, 0.0);
+        assert_eq!(old.collisions, 5);
     }
 }

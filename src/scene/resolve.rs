@@ -44,6 +44,14 @@ pub const CLOCK_RESOLUTION_T0: f64 = 1e-6;
 /// [`CLOCK_RESOLUTION_T0`]; about 4.5·10⁹ t0.
 pub const MAX_END_T0: f64 = CLOCK_RESOLUTION_T0 / f64::EPSILON;
 
+/// Most bath kicks a run may expect to draw per replica, grains ×
+/// (run.equilibration + run.duration)/bath.tau: at the event engine's few
+/// 10⁶ events per second, 10¹⁵ kicks take years. A tiny `bath.tau`
+/// (10⁻⁹ t0 on paper-l60 asks for 10¹⁶) would otherwise start a run that
+/// never ends. (Replicas are bounded by memory, and a GPU step draws at
+/// most `gpu.dt/bath.tau` ≤ 10 kicks per grain.)
+pub const MAX_EXPECTED_KICKS: f64 = 1e15;
+
 /// Finest position the engines must resolve anywhere in the box (d): the
 /// initial lattice leaves gaps of 10⁻⁶ d.
 pub const POSITION_RESOLUTION: f64 = 1e-6;
@@ -70,6 +78,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
     let collision_time = CollisionTime::of(&grains, &collisions, bath.as_ref(), &initial);
     let run = resolve_run(&f.run.clone().unwrap_or_default(), &collision_time, units)?;
     let gpu = resolve_gpu(&f.gpu.clone().unwrap_or_default())?;
+    check_kick_count(bath.as_ref(), &grains, &run, &gpu)?;
 
     let resolved_file = SceneFile {
         version: Some(SCENE_VERSION),
@@ -826,6 +835,37 @@ impl Run {
     }
 }
 
+/// The run's expected number of bath kicks per replica within
+/// [`MAX_EXPECTED_KICKS`], else an error naming `bath.tau` and the shortest
+/// τ allowed. Only where kicks come at the bath's Poisson times (the event
+/// engine, and the GPU's Poisson mode); the GPU's white mode kicks once per
+/// step whatever τ.
+fn check_kick_count(bath: Option<&BathE0>, grains: &Grains, run: &Run, gpu: &Gpu) -> Result<()> {
+    let Some(b) = bath else {
+        return Ok(());
+    };
+    if run.engine == EngineKind::Gpu && gpu.bath_mode == BathMode::White {
+        return Ok(());
+    }
+    let grain_time = grains.count as f64 * (run.equilibration + run.duration);
+    let kicks = grain_time / b.tau;
+    if kicks <= MAX_EXPECTED_KICKS {
+        return Ok(());
+    }
+    Err(Error::input(
+        "bath.tau",
+        format!(
+            "must be at least {:.4e} t0: the run expects grains × (run.equilibration + \
+             run.duration)/bath.tau = {} × {} t0 / {} t0 = {kicks:.4e} kicks per replica, more \
+             than the {MAX_EXPECTED_KICKS:e} a run may draw",
+            grain_time / MAX_EXPECTED_KICKS,
+            grains.count,
+            Num(run.equilibration + run.duration),
+            Num(b.tau)
+        ),
+    ))
+}
+
 // ---------------------------------------------------------------- [gpu]
 
 /// GPU settings, dt in t0 (checked fully by the GPU engine, which knows its
@@ -958,6 +998,21 @@ mod tests {
             &["run.equilibration=1e9", "run.duration=3e9"],
         )
         .unwrap();
+    }
+
+    #[test]
+    fn runs_expecting_too_many_kicks_are_refused() {
+        // paper-l60: 1281 grains × 10120 t0 / τ; τ = 10⁻⁹ t0 asks for
+        // 1.3·10¹⁶ kicks.
+        let m = refused("paper-l60", &["bath.tau=1e-9"], "bath.tau");
+        assert!(m.contains("1.2964e16 kicks") && m.contains("1e15"), "{m}");
+        assert!(m.contains("at least 1.2964e-8 t0"), "{m}");
+        scene("paper-l60", &["bath.tau=1.3e-8"]).unwrap();
+        // The GPU's Poisson bath is bounded alike; its white mode kicks once
+        // per step whatever τ.
+        let gpu = ["run.engine=gpu", "bath.tau=1e-9"];
+        refused("paper-l60", &gpu, "bath.tau");
+        scene("paper-l60", &[gpu[0], gpu[1], "gpu.bath_mode=white"]).unwrap();
     }
 
     #[test]

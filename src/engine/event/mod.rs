@@ -553,10 +553,12 @@ impl EventEngine {
                     self.alpha,
                     self.collapse_speed,
                 ) {
+                    let gn = (self.g[i].vel - self.g[j].vel).dot(n);
                     self.g[i].vel += c.impulse;
                     self.g[j].vel -= c.impulse;
                     self.kinetic -= c.dissipated;
                     tally.collisions += 1;
+                    tally.normal_speed2 += gn * gn;
                     tally.energy_dissipated += c.dissipated;
                     tally.virial += dist * c.impulse.dot(n);
                     tally.guarded_contacts += c.guarded as u64;

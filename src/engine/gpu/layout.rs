@@ -49,9 +49,13 @@ pub const Q_P2_INTEGRAL: usize = 9;
 pub const Q_PX: usize = 10;
 /// Scratch: Σ vy of the step's grains (fixed point), as [`Q_PX`].
 pub const Q_PY: usize = 11;
+/// Accumulated quantity: Σ g_n² over grain–grain contacts, g_n the relative
+/// normal speed before the contact (fixed point; a term stays inside the
+/// fixed-point range, below 2³¹, while |g_n| < 46 000 in internal units).
+pub const Q_NORMAL_SPEED2: usize = 12;
 /// First slot of the intruder momenta: slot `Q_MOMENTUM + 2k + c` holds
 /// component c of the momentum received by intruder k (fixed point).
-pub const Q_MOMENTUM: usize = 12;
+pub const Q_MOMENTUM: usize = 13;
 /// Words per accumulator: a 96-bit two's-complement integer, least
 /// significant word first.
 pub const ACC_WORDS: usize = 3;

@@ -342,6 +342,7 @@ pub fn resolve(
                 if first {
                     acc.count(r, Q_COLLISIONS, 1);
                     acc.fixed(r, Q_VIRIAL, dist * jn);
+                    acc.fixed(r, Q_NORMAL_SPEED2, vn * vn);
                     if !cfg.elastic {
                         let lost = 0.25 * (1.0 - e * e) * vn * vn;
                         acc.fixed(r, Q_DISSIPATED, lost);
