@@ -10,6 +10,7 @@ pub mod error;
 pub mod observe;
 pub mod output;
 pub mod physics;
+pub mod scan;
 pub mod scene;
 pub mod simulation;
 pub mod theory;

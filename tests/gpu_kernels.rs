@@ -58,7 +58,7 @@ fn philox_gpu_is_bit_equal_to_cpu_and_random123() {
 #[test]
 fn accumulated_sums_equal_exact_cpu_sums() {
     let Some(ctx) = device() else { return };
-    // Two replicas and two intruders (13 quantities), mixed signs and
+    // Two replicas and two intruders (17 quantities), mixed signs and
     // magnitudes from 10⁻⁹ to 10⁶ so that carries cross all three words.
     let s = driven(24.0, 0.3, 0.8, true, &["run.replicas=2"]);
     let mut e = engine(&ctx, &s);

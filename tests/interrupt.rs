@@ -152,6 +152,10 @@ fn interrupt_during_equilibration_stops_with_nothing_measured() {
     );
     assert_eq!(v["duration"].as_f64().unwrap(), 0.0);
     assert!(v["force"].is_null(), "force {}", v["force"]);
+    // Nothing was measured, so no average is reported (null, not 0).
+    for k in ["temperature", "collision_frequency", "pressure"] {
+        assert!(v[k].is_null(), "{k} {}", v[k]);
+    }
     assert!(v["events"]["collisions"].as_u64().unwrap() > 0);
 }
 

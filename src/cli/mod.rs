@@ -3,7 +3,9 @@
 
 pub mod bench;
 pub mod compare;
+pub mod merge;
 pub mod run;
+pub mod scan;
 pub mod theory;
 
 use crate::error::Result;
@@ -22,6 +24,10 @@ pub struct Cli {
 enum Command {
     /// Run a scene and write summary.json, force.csv, force_histogram.csv and scene.toml.
     Run(run::RunArgs),
+    /// Run a scan (a scan file or a built-in): a folder per point, resumable, shardable.
+    Scan(scan::ScanArgs),
+    /// Collect a scan's points into one CSV and figures.
+    Merge(merge::MergeArgs),
     /// Print a built-in scene (TOML), or a scene file resolved with every default.
     Scene(run::SceneArgs),
     /// Run a scene on both engines and compare every observable (exit 0 only if all agree).
@@ -39,6 +45,8 @@ pub fn main() -> i32 {
     let cli = Cli::parse();
     let result: Result<()> = match &cli.command {
         Command::Run(a) => run::run(a),
+        Command::Scan(a) => scan::run(a),
+        Command::Merge(a) => merge::run(a),
         Command::Scene(a) => run::scene(a),
         Command::Validate(a) => compare::validate(a),
         Command::Accuracy(a) => compare::accuracy(a),

@@ -1,7 +1,7 @@
 //! `casimir run` and `casimir scene`.
 
 use crate::error::{Error, Result};
-use crate::output::{self, Summary};
+use crate::output;
 use crate::scene::{self, Override, PRESET_NAMES, Scene};
 use crate::simulation::{self, RunOptions};
 use clap::Args;
@@ -57,11 +57,44 @@ pub struct RunArgs {
     #[command(flatten)]
     scene: SceneSource,
     /// Output folder (default: a new folder under runs/).
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", conflicts_with = "resume")]
     out: Option<PathBuf>,
+    /// Continue the stopped or killed run in DIR from its checkpoint, with
+    /// DIR's scene.toml; `--set run.duration=LONGER` extends a finished run.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["file", "preset"])]
+    resume: Option<PathBuf>,
+    /// Least wall-clock time between two checkpoints (s).
+    #[arg(long, value_name = "SECONDS", default_value_t = simulation::CHECKPOINT_EVERY.as_secs_f64())]
+    checkpoint_every: f64,
     /// No progress bar and no summary on stdout.
     #[arg(long)]
     quiet: bool,
+}
+
+/// The `--checkpoint-every` flag as a duration (bad input if not ≥ 0).
+pub fn checkpoint_interval(seconds: f64) -> Result<std::time::Duration> {
+    std::time::Duration::try_from_secs_f64(seconds).map_err(|_| {
+        Error::input(
+            "--checkpoint-every",
+            format!("must be a number of seconds ≥ 0, got {seconds}"),
+        )
+    })
+}
+
+/// The scene of the run in `dir` (its scene.toml) with `--set` overrides.
+pub fn resumed_scene(dir: &std::path::Path, set: &[String]) -> Result<Scene> {
+    let overrides = set
+        .iter()
+        .map(|s| s.parse::<Override>())
+        .collect::<Result<Vec<_>>>()?;
+    let file = dir.join("scene.toml");
+    if !file.is_file() {
+        return Err(Error::input(
+            "--resume",
+            format!("{} has no scene.toml: not a run folder", dir.display()),
+        ));
+    }
+    scene::load(&file, &overrides)
 }
 
 /// `casimir scene`.
@@ -76,21 +109,32 @@ pub struct SceneArgs {
 
 /// Runs a scene and writes its outputs.
 pub fn run(a: &RunArgs) -> Result<()> {
-    let (scene, name) = a.scene.load()?;
-    // The engine is built (and can refuse the scene) before anything is written.
-    let mut engine = crate::engine::build(&scene)?;
+    let every = checkpoint_interval(a.checkpoint_every)?;
+    let (scene, dir, resume) = match &a.resume {
+        Some(dir) => (resumed_scene(dir, &a.scene.set)?, dir.clone(), true),
+        None => {
+            let (scene, name) = a.scene.load()?;
+            let dir = a
+                .out
+                .clone()
+                .unwrap_or_else(|| output::default_dir(&name, scene.seed));
+            (scene, dir, false)
+        }
+    };
     let opts = RunOptions {
         progress: !a.quiet,
         stop: Some(stop_on_ctrl_c()),
         ..Default::default()
     };
-    let outcome = simulation::run(&scene, engine.as_mut(), &opts)?;
-    let summary = Summary::new(&scene, &outcome);
-    let dir = a
-        .out
-        .clone()
-        .unwrap_or_else(|| output::default_dir(&name, scene.seed));
-    output::write_run(&dir, &scene, &outcome, &summary)?;
+    // The engine is built (and can refuse the scene), and a checkpoint is
+    // checked against it, before anything is written.
+    let (outcome, summary) = simulation::run_in_folder(&scene, &dir, &opts, every, resume)?;
+    if !outcome.complete && !a.quiet {
+        eprintln!(
+            "stopped: continue with `casimir run --resume {}`",
+            dir.display()
+        );
+    }
     if !a.quiet {
         println!("{}", summary.human());
         println!("outputs in {}", dir.display());

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use crate::error::{Error, Result};
 use crate::output::figure::{Series, line_plot};
-use crate::theory::force::{self, Geometry};
+use crate::theory::force::{self, Geometry, Kernel, KernelModel};
 use crate::theory::hydro::{self, Hydrodynamics};
 use crate::theory::ksum::{Cutoff, Part, PressureModel, Regularisation};
 use crate::theory::meanfield::{self, HomogeneousState};
@@ -94,6 +94,10 @@ pub struct ForceArgs {
     /// Multiplies the cutoff k_c = 2π/max(d, l0).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub cutoff_scale: f64,
+    /// Pressure kernel: `elastic` expands Henderson's T H(n) (as Cattuto et
+    /// al.), `enskog` the inelastic Enskog pressure n T [1 + (1 + α)φχ].
+    #[arg(long, default_value = "elastic", value_parser = ["elastic", "enskog"])]
+    pub kernel: String,
 }
 
 /// Flags of `casimir theory structure`.
@@ -169,6 +173,8 @@ struct Summary {
     prefactors: hydro::StructureFactors,
     c_prefactor: f64,
     c_sign_change_density: Option<f64>,
+    c_prefactor_enskog: f64,
+    c_sign_change_density_enskog: Option<f64>,
     cutoff_wavenumber: f64,
 }
 
@@ -208,6 +214,12 @@ fn build_summary(state: &HomogeneousState) -> Summary {
         } else {
             None
         },
+        c_prefactor_enskog: Kernel::Enskog.pressure_kernel(&hydro, &hydro.prefactors()),
+        c_sign_change_density_enskog: if state.is_driven() {
+            force::sign_change_density_with(Kernel::Enskog, state.restitution, state.gamma)
+        } else {
+            None
+        },
         cutoff_wavenumber: hydro::cutoff_wavenumber(state),
     }
 }
@@ -224,10 +236,11 @@ fn summary(state: &HomogeneousState, json: bool) -> Result<()> {
     }
     let t = &s.transport;
     let p = &s.prefactors;
-    let sign = match s.c_sign_change_density {
+    let show = |d: Option<f64>| match d {
         Some(x) => format!("{x:.4} d⁻²"),
-        None => "none".into(),
+        None => "none".to_string(),
     };
+    let sign = show(s.c_sign_change_density);
     let rows: Vec<(&str, String)> = vec![
         ("state", s.state.to_string()),
         ("density n", format!("{:.4} d⁻²", s.density)),
@@ -279,6 +292,14 @@ fn summary(state: &HomogeneousState, json: bool) -> Result<()> {
             format!("{:.6} e0/d²", s.c_prefactor),
         ),
         ("C changes sign at n", sign),
+        (
+            "C, Enskog kernel",
+            format!("{:.6} e0/d²", s.c_prefactor_enskog),
+        ),
+        (
+            "C changes sign at n (Enskog)",
+            show(s.c_sign_change_density_enskog),
+        ),
         ("cutoff k_c", format!("{:.4} d⁻¹", s.cutoff_wavenumber)),
     ];
     let width = rows.iter().map(|r| r.0.chars().count()).max().unwrap_or(0);
@@ -385,6 +406,13 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     }
     let hydro = Hydrodynamics::new(*state);
     let model = PressureModel::new(hydro, Cutoff::for_state(&hydro).scaled(args.cutoff_scale))?;
+    let kernel = Kernel::from_name(&args.kernel).ok_or_else(|| {
+        Error::input(
+            "--kernel",
+            format!("must be elastic or enskog, got {}", args.kernel),
+        )
+    })?;
+    let model = KernelModel::new(model, kernel)?;
     let reg = Regularisation::SubtractLargeK;
     let several = geometries.len() > 1;
     let mut writer = csv_writer(&args.out)?;
@@ -401,8 +429,8 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         let mut full = Vec::with_capacity(rs.len());
         let mut k2 = Vec::with_capacity(rs.len());
         for &r in &rs {
-            let f = force::reduced_force(&model, g, r, Part::Full, reg)?;
-            let f2 = force::reduced_force(&model, g, r, Part::InverseSquare, reg)?;
+            let f = model.reduced_force(g, r, Part::Full, reg)?;
+            let f2 = model.reduced_force(g, r, Part::InverseSquare, reg)?;
             let mut record = Vec::with_capacity(4);
             if several {
                 record.push(g.box_size.to_string());
@@ -422,8 +450,10 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         .map_err(|e| Error::io(args.out.clone().unwrap_or_default(), e))?;
     if let Some(path) = figure_path(&args.out, &args.figure) {
         let title = format!(
-            "Predicted force, n = {}, α = {}, D = {d}",
-            state.density, state.restitution
+            "Predicted force ({} kernel), n = {}, α = {}, D = {d}",
+            kernel.name(),
+            state.density,
+            state.restitution
         );
         line_plot(&path, &title, "R / d", "F D / T0", &series, false, false)?;
     }

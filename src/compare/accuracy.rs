@@ -358,7 +358,10 @@ fn recommend(
         Some((c, p)) => {
             let d = (target / c.abs()).powf(1.0 / p).min(top);
             if d < 0.5 * smallest {
-                (None, "the fit puts it below the swept dt: sweep smaller steps")
+                (
+                    None,
+                    "the fit puts it below the swept dt: sweep smaller steps",
+                )
             } else {
                 (Some(d), "fit c·dt^p")
             }
@@ -369,7 +372,10 @@ fn recommend(
                 .map(|p| p.relative_error.abs() + 2.0 * p.relative_error_stderr)
                 .fold(0.0, f64::max);
             if worst <= target {
-                (Some(top), "the error does not shrink with dt but stays within the target")
+                (
+                    Some(top),
+                    "the error does not shrink with dt but stays within the target",
+                )
             } else {
                 (
                     None,

@@ -73,10 +73,15 @@ pub fn series_stats(x: &[f64]) -> SeriesStats {
     // blocks cannot tell a plateau from noise: a series far shorter than its
     // correlation time grows by √2 a level, which a level of 16 blocks
     // (error ±18%) can hide.
+    // The value reported is the larger of the plateau level's and its
+    // successor's: a series still approaching its asymptote slowly (the
+    // temperature of a driven gas, whose block errors level off only at
+    // blocks of ~16 t0) is underestimated less, at the cost of a little
+    // noise where the plateau is flat.
     let found = levels
         .windows(2)
         .find(|w| w[0].2 >= PLATEAU_BLOCKS && w[1].0 <= w[0].0 + w[1].1)
-        .map(|w| w[0]);
+        .map(|w| if w[1].0 > w[0].0 { w[1] } else { w[0] });
     let (best, plateau) = match found {
         Some(l) => (l, true),
         None => (

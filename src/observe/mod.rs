@@ -17,10 +17,10 @@ pub use tally::Tally;
 
 use crate::physics::Vec2;
 use crate::scene::{Intruder, Scene, Units};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What one window measured (reported units: t0, e0, d).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WindowRecord {
     /// Replica the window belongs to.
     pub replica: u32,
@@ -58,6 +58,25 @@ pub struct Recorder {
     pub intervals: IntervalSeries,
     /// Per replica, the excess kurtosis of a velocity component at each
     /// velocity sample (only where the run samples velocities).
+    pub velocity_kurtosis: Vec<Vec<f64>>,
+}
+
+/// Everything a [`Recorder`] has accumulated, as data: what a checkpoint
+/// saves so that a resumed run continues the same sums, windows, interval
+/// series and velocity samples (the scene gives the rest back).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecorderState {
+    /// Replicas (more than the scene's after [`Recorder::pool`]).
+    pub replicas: u32,
+    /// Per replica, the sum over its measured intervals.
+    pub totals: Vec<Tally>,
+    /// Every completed window, in order of completion.
+    pub windows: Vec<WindowRecord>,
+    /// Completed windows per replica.
+    pub window_counts: Vec<u64>,
+    /// Every measured interval's sums.
+    pub intervals: IntervalSeries,
+    /// Per replica, the velocity kurtosis samples.
     pub velocity_kurtosis: Vec<Vec<f64>>,
 }
 
@@ -141,6 +160,32 @@ impl Recorder {
             window_counts: Vec::new(),
             intervals: IntervalSeries::new(scene.replicas),
             velocity_kurtosis: Vec::new(),
+        }
+    }
+
+    /// Its accumulated state, to save (see [`RecorderState`]).
+    pub fn state(&self) -> RecorderState {
+        RecorderState {
+            replicas: self.replicas,
+            totals: self.totals.clone(),
+            windows: self.windows.clone(),
+            window_counts: self.window_counts.clone(),
+            intervals: self.intervals.clone(),
+            velocity_kurtosis: self.velocity_kurtosis.clone(),
+        }
+    }
+
+    /// A recorder for `scene` that continues from a saved state: it then
+    /// computes exactly what the recorder that saved it would have.
+    pub fn restored(scene: &Scene, state: RecorderState) -> Self {
+        Recorder {
+            replicas: state.replicas,
+            totals: state.totals,
+            windows: state.windows,
+            window_counts: state.window_counts,
+            intervals: state.intervals,
+            velocity_kurtosis: state.velocity_kurtosis,
+            ..Recorder::new(scene)
         }
     }
 
@@ -271,7 +316,13 @@ impl Recorder {
         // Pooled sums over R replicas: N·R grains, each for the per-replica
         // duration (the pooled duration is R times it).
         let ng = self.grains as f64 * self.replicas as f64;
-        let dur = (t.duration / self.replicas as f64).max(f64::MIN_POSITIVE);
+        // Nothing measured (a run stopped during equilibration): every
+        // average is NaN, which summary.json writes as null, not 0.
+        let dur = if t.duration > 0.0 {
+            t.duration / self.replicas as f64
+        } else {
+            f64::NAN
+        };
         // Replicas pool by summing their integrals; each has N grains.
         let temp_int = (t.kinetic_time_integral
             - 0.5 * t.momentum2_time_integral / self.grains as f64)

@@ -7,12 +7,13 @@
 //! bounded on any run length and no error information is lost.
 
 use super::Tally;
+use serde::{Deserialize, Serialize};
 
 /// Most entries kept over all replicas (64 B each).
 pub const MAX_ENTRIES: usize = 1 << 18;
 
 /// The sums of one interval that the observables are linear in.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Sums {
     /// Length of the interval.
     pub duration: f64,
@@ -60,7 +61,7 @@ impl Sums {
 
 /// One replica's series: entries of `per` intervals each, and the partial
 /// entry being filled.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 struct Coarse {
     per: usize,
     filled: usize,
@@ -68,8 +69,10 @@ struct Coarse {
     entries: Vec<Sums>,
 }
 
-/// The interval series of all replicas of a run.
-#[derive(Debug, Clone)]
+/// The interval series of all replicas of a run. Serialisable, so that a
+/// checkpoint carries it and a resumed run coarsens exactly as the
+/// uninterrupted one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct IntervalSeries {
     cap: usize,
     replicas: Vec<Coarse>,

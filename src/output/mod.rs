@@ -9,7 +9,7 @@ pub mod summary;
 pub use summary::Summary;
 
 use crate::error::{Error, Result};
-use crate::observe::histogram;
+use crate::observe::{Recorder, WindowRecord, histogram};
 use crate::scene::Scene;
 use crate::simulation::RunOutcome;
 use std::path::{Path, PathBuf};
@@ -30,14 +30,13 @@ pub(crate) fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T> {
     r.map_err(|e| Error::io(path, e))
 }
 
-/// Writes every output file of a run into `dir` (created if needed).
+/// Writes every output file of a run into `dir` (created if needed), each
+/// atomically.
 pub fn write_run(dir: &Path, scene: &Scene, out: &RunOutcome, summary: &Summary) -> Result<()> {
     io(dir, std::fs::create_dir_all(dir))?;
-    let p = dir.join("scene.toml");
-    io(&p, std::fs::write(&p, scene.to_toml()))?;
-    let p = dir.join("summary.json");
+    write_atomic(&dir.join("scene.toml"), scene.to_toml().as_bytes())?;
     let json = serde_json::to_string_pretty(summary).expect("a summary serialises");
-    io(&p, std::fs::write(&p, json + "\n"))?;
+    write_atomic(&dir.join("summary.json"), (json + "\n").as_bytes())?;
     write_force_csv(&dir.join("force.csv"), scene, out)?;
     write_histogram_csv(&dir.join("force_histogram.csv"), out)?;
     write_force_figures(dir, out)?;
@@ -94,8 +93,8 @@ pub(crate) fn csv_err(path: &Path, e: csv::Error) -> Error {
     Error::io(path, std::io::Error::other(e.to_string()))
 }
 
-fn write_force_csv(path: &Path, scene: &Scene, out: &RunOutcome) -> Result<()> {
-    let mut w = csv::Writer::from_path(path).map_err(|e| csv_err(path, e))?;
+/// The header of `force.csv`.
+fn force_header(scene: &Scene) -> Vec<String> {
     let mut header: Vec<String> = [
         "replica",
         "window",
@@ -112,30 +111,113 @@ fn write_force_csv(path: &Path, scene: &Scene, out: &RunOutcome) -> Result<()> {
         header.push(format!("intruder{k}_fx_e0_per_d"));
         header.push(format!("intruder{k}_fy_e0_per_d"));
     }
-    w.write_record(&header).map_err(|e| csv_err(path, e))?;
-    for r in &out.recorder.windows {
-        let mut row = vec![
-            r.replica.to_string(),
-            r.index.to_string(),
-            r.t_end.to_string(),
-            r.force_x.to_string(),
-            r.force_y.to_string(),
-            r.temperature.to_string(),
-            r.collisions.to_string(),
-        ];
-        for f in &r.intruder_force {
-            row.push(f[0].to_string());
-            row.push(f[1].to_string());
-        }
-        w.write_record(&row).map_err(|e| csv_err(path, e))?;
+    header
+}
+
+/// One row of `force.csv`.
+fn force_row(r: &WindowRecord) -> Vec<String> {
+    let mut row = vec![
+        r.replica.to_string(),
+        r.index.to_string(),
+        r.t_end.to_string(),
+        r.force_x.to_string(),
+        r.force_y.to_string(),
+        r.temperature.to_string(),
+        r.collisions.to_string(),
+    ];
+    for f in &r.intruder_force {
+        row.push(f[0].to_string());
+        row.push(f[1].to_string());
     }
-    w.flush().map_err(|e| Error::io(path, e))
+    row
+}
+
+/// `force.csv` as bytes: the header and a row per window recorded so far.
+fn force_csv_bytes(path: &Path, scene: &Scene, recorder: &Recorder) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(force_header(scene))
+        .map_err(|e| csv_err(path, e))?;
+    for r in &recorder.windows {
+        w.write_record(force_row(r)).map_err(|e| csv_err(path, e))?;
+    }
+    w.into_inner()
+        .map_err(|e| Error::io(path, std::io::Error::other(e.to_string())))
+}
+
+fn write_force_csv(path: &Path, scene: &Scene, out: &RunOutcome) -> Result<()> {
+    write_atomic(path, &force_csv_bytes(path, scene, &out.recorder)?)
+}
+
+/// `force.csv` kept up to date while a run goes: created with the windows
+/// recorded so far (none, or those of the checkpoint a run resumes from),
+/// then each finished window appended and flushed, so a killed run leaves
+/// every window it finished on disk. The rows are those [`write_run`]
+/// writes at the end.
+#[derive(Debug)]
+pub struct ForceCsv {
+    path: PathBuf,
+    writer: csv::Writer<std::fs::File>,
+    written: usize,
+}
+
+impl ForceCsv {
+    /// Writes `path` afresh (atomically) with the windows `recorder` holds
+    /// and opens it for appending.
+    pub fn create(path: &Path, scene: &Scene, recorder: &Recorder) -> Result<Self> {
+        write_atomic(path, &force_csv_bytes(path, scene, recorder)?)?;
+        let file = io(path, std::fs::OpenOptions::new().append(true).open(path))?;
+        Ok(ForceCsv {
+            path: path.to_path_buf(),
+            writer: csv::WriterBuilder::new().from_writer(file),
+            written: recorder.windows.len(),
+        })
+    }
+
+    /// Appends the windows `recorder` finished since the last call, and
+    /// flushes them to the file.
+    pub fn append(&mut self, recorder: &Recorder) -> Result<()> {
+        for r in &recorder.windows[self.written.min(recorder.windows.len())..] {
+            self.writer
+                .write_record(force_row(r))
+                .map_err(|e| csv_err(&self.path, e))?;
+        }
+        self.written = recorder.windows.len();
+        self.writer.flush().map_err(|e| Error::io(&self.path, e))
+    }
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same
+/// folder, flushed to disk, then renamed over `path`, so a reader (or a
+/// run killed while writing) sees the old file or the new one, never a
+/// part.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    // Unique among processes (shards on several machines may share a
+    // folder, so the process id alone is not enough).
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    let tmp = path.with_file_name(format!(".{name}.{}-{nanos}.tmp", std::process::id()));
+    let write = || -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    };
+    write().map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::io(path, e)
+    })
 }
 
 fn write_histogram_csv(path: &Path, out: &RunOutcome) -> Result<()> {
     let samples = out.recorder.force_samples();
     let bins = histogram::histogram(&samples, histogram::default_bins(samples.len()));
-    let mut w = csv::Writer::from_path(path).map_err(|e| csv_err(path, e))?;
+    let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "f12_low_e0_per_d",
         "f12_high_e0_per_d",
@@ -152,5 +234,8 @@ fn write_histogram_csv(path: &Path, out: &RunOutcome) -> Result<()> {
         ])
         .map_err(|e| csv_err(path, e))?;
     }
-    w.flush().map_err(|e| Error::io(path, e))
+    let bytes = w
+        .into_inner()
+        .map_err(|e| Error::io(path, std::io::Error::other(e.to_string())))?;
+    write_atomic(path, &bytes)
 }

@@ -188,7 +188,7 @@ impl Kernel {
 /// What the override constants are set from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Specialisation {
-    /// Accumulated quantities (12 + 2 × intruders).
+    /// Accumulated quantities (13 + 2 × intruders, see layout::quantities).
     pub quantities: u32,
     /// Intruders.
     pub intruders: u32,
