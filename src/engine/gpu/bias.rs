@@ -7,13 +7,16 @@
 //! number of contacts per grain and step, c = ν_E·dt, ν_E the Enskog
 //! collision frequency at the scene's reference temperature
 //! ([`super::reference_temperature`]): the allowance is a·c^p for each
-//! observable. The coefficients are bounds drawn over `casimir accuracy`
-//! sweeps against the event engine ([`MEASURED_ON`]): every measured error
-//! lies within a·c^p plus three standard errors. Measured, at the largest
-//! accepted dt: at n = 0.8 d⁻² (c = 0.135) T −2.5 ± 0.5%, ν −0.8 ± 0.4%,
-//! p −1.0 ± 0.4%, falling about linearly with dt; at n = 0.366 and 0.7 d⁻²
-//! (c = 0.02 and 0.08) no error beyond 1.5 standard errors (±0.4–0.8%).
-//! Outside the measured densities the allowance is an extrapolation.
+//! observable. No sweep has resolved a time-step error in Poisson mode
+//! ([`MEASURED_ON`]): at n = 0.8 d⁻² and the largest accepted dt (c = 0.135)
+//! T is +0.23 ± 0.26%, ν +0.02 ± 0.14%, p +0.19 ± 0.18% and the velocity
+//! kurtosis −0.016 ± 0.009 off the event engine's. The coefficients are the
+//! two-standard-error bounds there, |error| + 2σ, divided by c: a first-order
+//! bound that every measured error of the sweeps (paper-l60 and driven boxes
+//! at n = 0.366 and 0.8 d⁻², dt down to 1/16 of the largest) lies within,
+//! with three standard errors. σ_F is not resolved by the sweeps (±7–12%
+//! per point); its allowance is the temperature's, by σ_F² ∝ T. Outside the
+//! measured densities the allowance is an extrapolation.
 
 use super::reference_temperature;
 use crate::scene::Scene;
@@ -21,8 +24,8 @@ use crate::theory::eos;
 
 /// The sweeps the coefficients come from.
 pub const MEASURED_ON: &str = "casimir accuracy against the event engine on driven boxes at \
-     n = 0.366, 0.7 and 0.8 d⁻² and on paper-l60 (α = 0.8, Γ = 1, τ = 0.1 t0), dt from the \
-     largest accepted down to a quarter of it, in both bath modes, on lavapipe";
+     n = 0.366 and 0.8 d⁻² (8 replicas × 200 t0 against 32 seeds) and on paper-l60 (α = 0.8, \
+     Γ = 1, τ = 0.1 t0), dt from the largest accepted down to 1/16 of it, in both bath modes";
 
 /// An observable with a stated allowance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,11 +52,11 @@ pub enum Observable {
 fn coefficients(o: Observable) -> (f64, f64) {
     use Observable::*;
     match o {
-        Temperature => (0.2, 1.0),
-        CollisionFrequency => (0.1, 1.0),
-        Pressure => (0.1, 1.0),
-        ForceStd => (0.2, 1.0),
-        VelocityKurtosis => (0.1, 1.0),
+        Temperature => (0.06, 1.0),
+        CollisionFrequency => (0.03, 1.0),
+        Pressure => (0.04, 1.0),
+        ForceStd => (0.06, 1.0),
+        VelocityKurtosis => (0.25, 1.0),
         EnergyBalance => (1e-3, 0.0),
     }
 }
