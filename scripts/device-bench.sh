@@ -1,10 +1,28 @@
 #!/usr/bin/env bash
-# GPU benchmark on a lent device machine, prepared to fit a short lease.
+# GPU benchmark on a lent device machine, prepared to fit one short lease
+# (about 8 minutes of device time in all; every part has its own timeout).
 # The device has no Rust toolchain and no network: build here, strip, and
 # carry the binary (and the Vulkan loader packages, see the device notes):
 #   cargo build --release && strip -o target/casimir-stripped target/release/casimir
 #   run: bash scripts/device-bench.sh   carry: ["target/casimir-stripped", ".gl"]
-# Results go to $OUT/gpu-bench.txt (and stdout).
+#   timeout_s: 600
+# Results go to $OUT/gpu-bench.txt (and stdout), the accuracy sweep's files
+# to $OUT/accuracy-paper-l60.*.
+#
+# What it measures (docs/gpu-engine.md, "Cost model and throughput"):
+# 1. grain-steps/s against N = 10⁴ … 10⁷ grains (one replica, elastic gas at
+#    n = 0.366 d⁻²), each line with µs per step, dispatches per step and the
+#    fraction of the memory-bandwidth bound reached (the cost model's bytes
+#    per grain-step times grain-steps/s, against 3.35 TB/s; the µs per step
+#    at N = 10⁴ bound the dispatch overhead from above);
+# 2. paper-l60 (bath, α = 0.8, two intruders) with 64, 256 and 1024
+#    replicas;
+# 3. the event engine on one CPU core of the same machine (collisions/s);
+# 4. the cost per grain per t0 of each effect, on both engines;
+# 5. the dt sweep of paper-l60 in both bath modes against 16 event seeds.
+# Knobs: CASIMIR_BENCH_SIZES (default 1e4,1e5,1e6,1e7), CASIMIR_BENCH_STEPS
+# (200), CASIMIR_BENCH_REPLICAS (64 256 1024), CASIMIR_SKIP_SWEEP=1 leaves
+# the sweep out, CASIMIR_BIN the binary.
 set -uo pipefail
 if ls .gl/*.deb >/dev/null 2>&1; then
     for f in .gl/*.deb; do dpkg -x "$f" /; done
@@ -15,19 +33,40 @@ if [ -f /usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json ]; then
 fi
 bin=${CASIMIR_BIN:-target/casimir-stripped}
 out=${OUT:-.}/gpu-bench.txt
+sizes=${CASIMIR_BENCH_SIZES:-1e4,1e5,1e6,1e7}
+steps=${CASIMIR_BENCH_STEPS:-200}
+replicas=${CASIMIR_BENCH_REPLICAS:-64 256 1024}
+part() {
+    # part SECONDS TITLE COMMAND...: one timed part; a part that runs out of
+    # time is reported and the script goes on.
+    local limit=$1 title=$2
+    shift 2
+    echo "== $title"
+    local start=$SECONDS
+    timeout "$limit" "$@"
+    local rc=$?
+    [ $rc -eq 124 ] && echo "(stopped after $limit s)"
+    echo "-- $title: $((SECONDS - start)) s, exit $rc"
+}
 {
-    nvidia-smi --query-gpu=name,driver_version --format=csv,noheader 2>/dev/null || true
-    # Grain-steps/s against N (single replica), then a small box filled by replicas.
-    "$bin" bench --engine gpu --scaling --steps 500
-    "$bin" bench --engine gpu --preset paper-l60 --set run.engine=gpu --set run.replicas=256 --steps 500
-    # Event engine on the device's CPU, for scale.
-    "$bin" bench --collisions 5000000
+    nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.memory --format=csv,noheader 2>/dev/null || true
+    nproc
+    part 120 "grain-steps/s against N (one replica)" \
+        "$bin" bench --engine gpu --steps "$steps" --sizes "$sizes"
+    for k in $replicas; do
+        part 40 "paper-l60 × $k replicas" \
+            "$bin" bench --engine gpu --preset paper-l60 --set run.replicas="$k" --steps 500
+    done
+    part 40 "event engine, one core" "$bin" bench --collisions 5000000
+    part 45 "effects, event engine" "$bin" bench --effects --engine event
+    part 60 "effects, GPU engine, 256 replicas" \
+        "$bin" bench --effects --engine gpu --set run.replicas=256
     # What accuracy costs on this GPU: the dt sweep of paper-l60 in both bath
     # modes against 16 event-engine seeds (one per core), 64 GPU replicas.
-    # Set CASIMIR_SKIP_SWEEP=1 to leave it out of a short lease.
     if [ -z "${CASIMIR_SKIP_SWEEP:-}" ]; then
-        "$bin" accuracy --preset paper-l60 --set run.engine=gpu --set run.replicas=64 \
-            --set run.duration=200 --set run.equilibration=20 --event-seeds 16 \
+        part 150 "accuracy sweep, paper-l60" \
+            "$bin" accuracy --preset paper-l60 --set run.engine=gpu --set run.replicas=64 \
+            --set run.duration=100 --set run.equilibration=10 --event-seeds 16 \
             --quiet --out "${OUT:-.}/accuracy-paper-l60"
     fi
 } 2>&1 | grep -v XDG_RUNTIME_DIR | tee "$out"

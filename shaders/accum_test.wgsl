@@ -5,9 +5,13 @@
 @group(0) @binding(4) var<storage, read> values: array<vec4<f32>>;
 
 @compute @workgroup_size(GRAIN_WG)
-fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let i = wid.x * GRAIN_WG + lid;
-    let r = wid.y;
+fn main(
+    @builtin(workgroup_id) wid: vec3<u32>,
+    @builtin(num_workgroups) nwg: vec3<u32>,
+    @builtin(local_invocation_index) lid: u32,
+) {
+    let i = item_index(wid, nwg, lid);
+    let r = wid.z;
     if (i < params.grains) {
         let v = values[r * params.grains + i];
         let q = i % QUANTITIES;

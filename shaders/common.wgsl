@@ -1,9 +1,12 @@
-// Declarations every kernel shares: the uniform structs, the workgroup sizes
-// and the periodic-box helpers. Keep in sync with src/engine/gpu/layout.rs.
+// Declarations every kernel shares: the uniform structs and the buffers
+// every kernel sees the same way, the workgroup sizes, the cell layout and
+// the periodic-box helpers. Keep in sync with src/engine/gpu/layout.rs.
+// A kernel's bind group holds only the globals its entry point uses.
 
 const GRAIN_WG: u32 = 64u;
-const CELL_WG: u32 = 256u;
 const MAX_INTRUDERS: u32 = 8u;
+// Set in a grain's info word when a contact of round 1 changed its line.
+const MOVED: u32 = 0x80000000u;
 
 struct Params {
     grains: u32,
@@ -12,7 +15,8 @@ struct Params {
     ny: u32,
     cells: u32,
     total_cells: u32,
-    blocks: u32,
+    // Slots per cell: a cell's grains are slots[c·cap ..][..counts[c]].
+    cap: u32,
     key0: u32,
     key1: u32,
     lx: f32,
@@ -39,7 +43,7 @@ struct Clock {
     step_lo: u32,
     step_hi: u32,
     too_fast: atomic<u32>,
-    pad: u32,
+    overflow: atomic<u32>,
 }
 
 struct Walls {
@@ -47,6 +51,9 @@ struct Walls {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<uniform> stepu: StepUniform;
+@group(0) @binding(2) var<storage, read_write> clock: Clock;
+@group(0) @binding(3) var<uniform> walls: Walls;
 
 // Minimum-image separation in the periodic box. round() ties to even, so
 // min_image(-d) == -min_image(d) bit for bit.
@@ -63,8 +70,15 @@ fn cell_coords(x: vec2<f32>) -> vec2<u32> {
     return vec2<u32>(cx, cy);
 }
 
-// Linear index of a cell within a workgroup grid that may be 2D (more than
-// 65535 workgroups along x).
-fn linear_workgroup(wid: vec3<u32>, nwg: vec3<u32>) -> u32 {
-    return wid.y * nwg.x + wid.x;
+// Global index r·C + cy·nx + cx of the cell holding x in replica r.
+fn cell_of(r: u32, x: vec2<f32>) -> u32 {
+    let c = cell_coords(x);
+    return r * params.cells + c.y * params.nx + c.x;
+}
+
+// Index of an invocation within its replica: the workgroups of a replica
+// are folded into (x, y) when more than 65535 are needed, replicas run
+// along z.
+fn item_index(wid: vec3<u32>, nwg: vec3<u32>, lid: u32) -> u32 {
+    return (wid.y * nwg.x + wid.x) * GRAIN_WG + lid;
 }

@@ -1,18 +1,17 @@
-// Bath kicks, one invocation per grain (includes common, philox, accum).
-// Counter = (stream 2, global grain index r·N + i, step lo, step hi), key =
-// seed: a kick depends only on the seed, the grain and the step. White mode:
-// every grain gets a Gaussian kick of standard deviation √(Γ h) per
-// component; Poisson mode: the number k of the grain's kicks within the step
-// is drawn from the Poisson distribution of mean λ = h/τ, and the grain gets
-// their sum, one Gaussian kick of standard deviation √(k Γ τ), so the bath
-// injects Γ on average whatever h/τ. Dispatched only when the scene has a
-// bath.
+// Bath kicks (include; needs common, philox, accum). Counter = (stream 2,
+// global grain index r·N + i, step lo, step hi), key = seed: a kick depends
+// only on the seed, the grain and the step. White mode: every grain gets a
+// Gaussian kick of standard deviation √(Γ h) per component; Poisson mode:
+// the number k of the grain's kicks within the step is drawn from the
+// Poisson distribution of mean λ = h/τ, and the grain gets their sum, one
+// Gaussian kick of standard deviation √(k Γ τ), so the bath injects Γ on
+// average whatever h/τ. A step's kicks come at its start: the first step of
+// a submission is kicked by the bin kernel, every later one by the finish
+// kernel of the step before it. Compiled in only where the scene has a bath
+// (BATH).
 
+override BATH: bool = false;
 override WHITE: bool = false;
-
-@group(0) @binding(1) var<uniform> stepu: StepUniform;
-@group(0) @binding(2) var<storage, read_write> clock: Clock;
-@group(0) @binding(4) var<storage, read_write> state: array<vec4<f32>>;
 
 const STREAM_STEP_KICK: u32 = 2u;
 // Largest number of kicks a grain takes in one step: P(k > 64) < 10⁻³⁰ for
@@ -35,29 +34,23 @@ fn poisson_count(u: f32) -> u32 {
     return k;
 }
 
-@compute @workgroup_size(GRAIN_WG)
-fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
-    let i = wid.x * GRAIN_WG + lid;
-    let r = wid.y;
-    if (i < params.grains) {
-        let g = r * params.grains + i;
-        let w = philox4x32_10(
-            vec4<u32>(STREAM_STEP_KICK, g, clock.step_lo, clock.step_hi),
-            vec2<u32>(params.key0, params.key1),
-        );
-        var kicks = 1u;
-        if (!WHITE) {
-            kicks = poisson_count(unit24(w.x));
-        }
-        if (kicks > 0u) {
-            let sigma = stepu.kick_sigma * sqrt(f32(kicks));
-            let dv = sigma * box_muller(unit24(w.z), unit24(w.w));
-            let s = state[g];
-            let v = s.zw;
-            state[g] = vec4<f32>(s.xy, v + dv);
-            acc_fixed(Q_INJECTED, dot(v, dv) + 0.5 * dot(dv, dv));
-            acc_count(Q_KICKS, kicks);
-        }
+// Velocity v of grain g after its kicks of the step with counter
+// (lo, hi); the injected energy and the kicks go to the workgroup's sums.
+fn kick(g: u32, v: vec2<f32>, lo: u32, hi: u32) -> vec2<f32> {
+    let w = philox4x32_10(
+        vec4<u32>(STREAM_STEP_KICK, g, lo, hi),
+        vec2<u32>(params.key0, params.key1),
+    );
+    var kicks = 1u;
+    if (!WHITE) {
+        kicks = poisson_count(unit24(w.x));
     }
-    acc_flush(lid, r);
+    if (kicks == 0u) {
+        return v;
+    }
+    let sigma = stepu.kick_sigma * sqrt(f32(kicks));
+    let dv = sigma * box_muller(unit24(w.z), unit24(w.w));
+    acc_fixed(Q_INJECTED, dot(v, dv) + 0.5 * dot(dv, dv));
+    acc_count(Q_KICKS, kicks);
+    return v + dv;
 }

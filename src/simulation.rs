@@ -23,7 +23,9 @@
 
 use crate::engine::{self, Engine, EventCounts, Snapshot};
 use crate::error::{Error, Result};
+use crate::observe::sampling::{Due, Samplers, SamplersState};
 use crate::observe::{Recorder, RecorderState, Tally};
+use crate::output::extxyz::{self, SnapshotFile};
 use crate::output::{self, ForceCsv, Summary};
 use crate::scene::Scene;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -85,6 +87,9 @@ pub struct Persistence {
 pub struct RunOutcome {
     /// The measured observables.
     pub recorder: Recorder,
+    /// The configuration samplers (field maps, structure factors,
+    /// snapshot counts) the scene asked for.
+    pub samplers: Samplers,
     /// The engine's counters over the whole run, equilibration included.
     pub counts: EventCounts,
     /// Wall-clock seconds of the whole run (over every session of a
@@ -148,6 +153,8 @@ pub struct Checkpoint {
     pub cursor: Cursor,
     /// What the recorder had accumulated.
     pub recorder: RecorderState,
+    /// What the configuration samplers had accumulated.
+    pub samplers: SamplersState,
     /// The engine's state.
     pub snapshot: Snapshot,
     /// Wall-clock seconds spent up to this point.
@@ -157,7 +164,7 @@ pub struct Checkpoint {
 /// First bytes of a checkpoint file.
 const CHECKPOINT_MAGIC: &[u8; 20] = b"casimir checkpoint\n\0";
 /// Format version of the checkpoint file.
-const CHECKPOINT_VERSION: u32 = 1;
+const CHECKPOINT_VERSION: u32 = 2;
 
 impl Checkpoint {
     /// Measured time reached (t0 of the scene).
@@ -300,22 +307,29 @@ pub fn run_with(
             .as_ref()
             .is_some_and(|s| s.load(Ordering::Relaxed))
     };
-    let (mut recorder, mut cur, prior_wall) = match resume {
+    let (mut recorder, mut samplers, mut cur, prior_wall) = match resume {
         Some(c) => {
             c.check_resumes(scene)?;
+            let samplers = Samplers::restored(scene, c.samplers)?;
             engine.restore(&c.snapshot)?;
             (
                 Recorder::restored(scene, c.recorder),
+                samplers,
                 c.cursor,
                 c.wall_seconds,
             )
         }
-        None => (Recorder::new(scene), Cursor::start(engine.time()), 0.0),
+        None => (
+            Recorder::new(scene),
+            Samplers::new(scene),
+            Cursor::start(engine.time()),
+            0.0,
+        ),
     };
     let begin = cur.begin;
     let total_t0 = (scene.equilibration + scene.duration) / t0;
     let bar = progress_bar(opts.progress, total_t0);
-    let mut saver = Saver::new(scene, persist, &recorder, prior_wall, start)?;
+    let mut saver = Saver::new(scene, persist, &recorder, &samplers, prior_wall, start)?;
 
     // Equilibration: advanced in chunks, measured by nobody.
     let eq_end = begin + scene.equilibration;
@@ -335,7 +349,7 @@ pub fn run_with(
             cur.measuring = true;
         }
         if over || cur.equilibration_chunks % CANDIDATE_CHUNKS == 0 {
-            saver.candidate(engine, &cur, &recorder, false)?;
+            saver.candidate(engine, &cur, &recorder, &samplers, false)?;
         }
     }
 
@@ -375,6 +389,7 @@ pub fn run_with(
         let (subs, w_start) = (cur.segment_chunks, cur.segment_start);
         while cur.chunk < subs {
             let s = cur.chunk + 1;
+            let from = cur.t;
             cur.t = if s == subs {
                 w_end
             } else {
@@ -397,11 +412,25 @@ pub fn run_with(
                     recorder.sample_velocities(r as u32, v);
                 }
             }
+            if samplers.active() {
+                let mut due = samplers.due(from - eq_end, cur.t - eq_end);
+                due.snapshot &= saver.snapshots.is_some();
+                if due.any() {
+                    sample_configuration(
+                        scene,
+                        engine,
+                        &mut samplers,
+                        &mut saver,
+                        &due,
+                        cur.t - eq_end,
+                    )?;
+                }
+            }
             cur.chunk = s;
             update_bar(&bar, engine, (cur.t - begin) / t0, start);
             if s < subs {
                 if candidates && s % CANDIDATE_CHUNKS == 0 {
-                    saver.candidate(engine, &cur, &recorder, false)?;
+                    saver.candidate(engine, &cur, &recorder, &samplers, false)?;
                 }
                 if stopped() {
                     break;
@@ -423,7 +452,7 @@ pub fn run_with(
         if candidates {
             // The last candidate of the run is always kept for the end.
             let last = cur.t >= end || (scene.window.is_some() && cur.segment == windows);
-            saver.candidate(engine, &cur, &recorder, last)?;
+            saver.candidate(engine, &cur, &recorder, &samplers, last)?;
         }
         if cur.segment > windows {
             break;
@@ -434,11 +463,44 @@ pub fn run_with(
     bar.finish_and_clear();
     Ok(RunOutcome {
         recorder,
+        samplers,
         counts: engine.counts(),
         wall_seconds: prior_wall + start.elapsed().as_secs_f64(),
         complete,
         checkpoints_written: saver.written,
     })
+}
+
+/// Reads the configuration once and gives it to the samplers that are due
+/// at this interval end (`time`: measured time, internal units): a snapshot
+/// frame of replica 0 appended to the run's file, the field maps, the
+/// structure factors.
+fn sample_configuration(
+    scene: &Scene,
+    engine: &mut dyn Engine,
+    samplers: &mut Samplers,
+    saver: &mut Saver,
+    due: &Due,
+    time: f64,
+) -> Result<()> {
+    let positions = engine.positions();
+    let velocities = engine.velocities();
+    if due.snapshot {
+        if let (Some(file), Some(p), Some(v)) =
+            (&mut saver.snapshots, positions.first(), velocities.first())
+        {
+            let frame = extxyz::Frame::of(scene, time / scene.units.time, p, v);
+            let text = frame.to_text(&[
+                ("frame", samplers.snapshot_frames.to_string()),
+                ("replica", "0".to_string()),
+                ("engine", engine.name().to_string()),
+            ]);
+            samplers.snapshot_bytes = file.append(&text)?;
+            samplers.snapshot_frames += 1;
+        }
+    }
+    samplers.sample(due, &positions, &velocities);
+    Ok(())
 }
 
 /// Least wall-clock time between two copies of the run's state kept in
@@ -454,6 +516,8 @@ struct Saver<'a> {
     scene_text: String,
     persist: Option<&'a Persistence>,
     csv: Option<ForceCsv>,
+    /// The snapshot file, where the run writes snapshots and has a folder.
+    snapshots: Option<SnapshotFile>,
     /// A recent candidate not yet written.
     pending: Option<Checkpoint>,
     last_write: Instant,
@@ -468,12 +532,22 @@ impl<'a> Saver<'a> {
         scene: &'a Scene,
         persist: Option<&'a Persistence>,
         recorder: &Recorder,
+        samplers: &Samplers,
         prior_wall: f64,
         start: Instant,
     ) -> Result<Self> {
         let csv = persist
             .map(|p| ForceCsv::create(&p.dir.join("force.csv"), scene, recorder))
             .transpose()?;
+        // Frames after the checkpoint a run resumes from are cut off: they
+        // are written again.
+        let snapshots = match (persist, scene.snapshots) {
+            (Some(p), Some(_)) => Some(SnapshotFile::open(
+                &p.dir.join(extxyz::SNAPSHOT_FILE),
+                samplers.snapshot_bytes,
+            )?),
+            _ => None,
+        };
         Ok(Saver {
             scene_text: if persist.is_some() {
                 scene.to_toml()
@@ -482,6 +556,7 @@ impl<'a> Saver<'a> {
             },
             persist,
             csv,
+            snapshots,
             pending: None,
             last_write: start,
             last_kept: None,
@@ -499,6 +574,7 @@ impl<'a> Saver<'a> {
         engine: &mut dyn Engine,
         cur: &Cursor,
         recorder: &Recorder,
+        samplers: &Samplers,
         last: bool,
     ) -> Result<()> {
         let snapshot = engine.snapshot();
@@ -513,6 +589,7 @@ impl<'a> Saver<'a> {
             scene: self.scene_text.clone(),
             cursor: cur.clone(),
             recorder: recorder.state(),
+            samplers: samplers.state(),
             snapshot,
             wall_seconds: self.prior_wall + self.start.elapsed().as_secs_f64(),
         });
@@ -574,11 +651,11 @@ pub fn run_in_folder(
     // A fresh run leaves nothing of an older one that could be taken for
     // its own (a summary, a checkpoint); any run removes the done marker
     // until it is done.
-    let stale: &[&str] = if resume {
-        &[DONE_FILE]
-    } else {
-        &[DONE_FILE, CHECKPOINT_FILE, "summary.json"]
-    };
+    let mut stale: Vec<&str> = vec![DONE_FILE];
+    if !resume {
+        stale.extend([CHECKPOINT_FILE, "summary.json"]);
+        stale.extend(output::SAMPLED_OUTPUTS);
+    }
     for stale in stale {
         let p = dir.join(stale);
         match std::fs::remove_file(&p) {

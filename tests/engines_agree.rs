@@ -176,7 +176,8 @@ fn gpu_error_stays_within_its_allowance_and_does_not_grow_as_dt_shrinks() {
         for dt in [top, top / 2.0] {
             let (gs, g) = compare::run_gpu(&s, &ctx, Some(dt), Some(mode), &[], &opts).unwrap();
             let og = g.recorder.observables();
-            let rel = |a: f64, sa: f64, b: f64, sb: f64| (a / b - 1.0, (sa / b).hypot(a * sb / (b * b)));
+            let rel =
+                |a: f64, sa: f64, b: f64, sb: f64| (a / b - 1.0, (sa / b).hypot(a * sb / (b * b)));
             let t = rel(
                 og.temperature,
                 og.stderr.temperature,

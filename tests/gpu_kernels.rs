@@ -135,12 +135,29 @@ fn assert_acc_close(gpu: &[i128], cpu: &[i128], q: usize) {
     }
 }
 
+/// The kernels of step `k` of a submission of `n` steps: the bin kernel
+/// first, then each step's four.
+fn submission_step(k: u64, n: u64) -> Vec<Kernel> {
+    let mut ks = if k == 0 {
+        vec![Kernel::Bin]
+    } else {
+        Vec::new()
+    };
+    ks.extend(casimir::engine::gpu::pipelines::step_kernels(
+        k + 1 == n,
+        false,
+    ));
+    ks
+}
+
 #[test]
-fn kick_matches_twin_in_both_bath_modes() {
+fn kicks_match_twin_in_both_bath_modes() {
     let Some(ctx) = device() else { return };
     // Poisson mode at the default τ = 0.1 (λ = h/τ = 0.02: at most one kick
     // a step, nearly always) and at τ = 0.001 (λ = 2: several kicks a step,
-    // their sum drawn as one Gaussian), and white mode.
+    // their sum drawn as one Gaussian), and white mode. Three steps by hand:
+    // the bin kernel kicks the first, the finish kernel of each step the
+    // next; the twin is the plain step.
     for (mode, tau) in [("poisson", 0.1), ("poisson", 0.001), ("white", 0.1)] {
         let s = driven(
             12.0,
@@ -159,26 +176,27 @@ fn kick_matches_twin_in_both_bath_modes() {
         let su = e.step_uniform(s.gpu.dt);
         let mut acc = Accumulators::new(2, e.quantities());
         e.clear_accumulators();
-        let cells = [
-            Kernel::Kick,
-            Kernel::Bin,
-            Kernel::ScanBlocks,
-            Kernel::ScanTop,
-            Kernel::Scatter,
-            Kernel::Sort,
-            Kernel::Finish,
-        ];
         for step in 0..3u64 {
-            // Kick, then a step without contacts (advances the counter).
-            e.run_kernels(&cells, s.gpu.dt);
-            twin::kick(e.params(), &su, &cfg, step, &mut cpu, &mut acc);
-            let traj = cpu.clone();
-            twin::finish(e.params(), &su, &cfg, &mut cpu, &traj, &mut acc, false);
+            e.run_kernels(&submission_step(step, 3), s.gpu.dt);
+            twin::step(
+                e.params(),
+                &su,
+                e.walls(),
+                &cfg,
+                true,
+                casimir::engine::gpu::CONTACT_ROUNDS,
+                step,
+                &mut cpu,
+                &mut acc,
+                false,
+            );
         }
+        e.run_kernels(&[Kernel::Momentum], s.gpu.dt);
         let gpu = e.read_grains();
         assert_close(&gpu, &cpu, 1e-5, mode);
         assert_acc_close(&e.read_accumulators(), &acc.values, e.quantities());
         assert!(acc.values[Q_KICKS] > 0, "{mode}: some kicks");
+        assert_eq!(e.read_clock().step(), 3);
         if tau < 0.01 {
             // λ = 2 per grain-step: replica 0's count over 3 steps is
             // Poisson with mean 2·3·N, so within 5√(mean) of it.
@@ -195,23 +213,33 @@ fn kick_matches_twin_in_both_bath_modes() {
 #[test]
 fn cell_list_is_bit_equal_to_twin() {
     let Some(ctx) = device() else { return };
-    // 3 replicas × 676 cells: 8 scan blocks.
-    let s = driven(40.0, 0.5, 0.8, false, &["run.replicas=3"]);
-    let mut e = engine(&ctx, &s);
-    assert!(e.params().blocks > 1);
-    let cells = [
-        Kernel::Bin,
-        Kernel::ScanBlocks,
-        Kernel::ScanTop,
-        Kernel::Scatter,
-        Kernel::Sort,
-    ];
+    // 3 replicas × 676 cells of 8 slots, and a small dense box whose cells
+    // (1.67 d) get 16, built by the bin kernel and then by the finish kernel
+    // of each step (long steps, so that grains change cells).
+    for (s, cap) in [
+        (driven(40.0, 0.5, 0.8, false, &["run.replicas=3"]), 8),
+        (driven(10.0, 0.7, 0.8, false, &["run.replicas=2"]), 16),
+    ] {
+        let mut e = engine(&ctx, &s);
+        assert_eq!(e.params().cap, cap);
+        cell_lists_match_twin(&mut e, &s);
+    }
+}
+
+/// Two submissions of steps by hand, the cell list of each step against
+/// the twin's.
+fn cell_lists_match_twin(e: &mut casimir::engine::gpu::GpuEngine, s: &casimir::scene::Scene) {
     for _ in 0..2 {
-        e.run_kernels(&cells, s.gpu.dt);
+        e.run_kernels(&[Kernel::Bin], s.gpu.dt);
         let cpu = twin::cell_list(e.params(), &e.read_grains());
         assert_eq!(e.read_cells(), cpu);
-        // Move the grains and rebuild: the counts must have returned to zero.
-        e.run_kernels(&[Kernel::Finish], 0.3);
+        e.run_kernels(&submission_step(1, 3), 0.3);
+        let cpu = twin::cell_list(e.params(), &e.read_grains());
+        assert_eq!(e.read_cells(), cpu, "the finish kernel's cell list");
+        // The submission's last step: the counts must return to zero, so
+        // that the next bin kernel starts from empty cells.
+        e.run_kernels(&submission_step(2, 3), 0.3);
+        assert!(e.read_cells().len.iter().all(|&n| n == 0));
     }
 }
 
@@ -219,7 +247,11 @@ fn cell_list_is_bit_equal_to_twin() {
 fn contact_search_and_resolution_match_twin() {
     let Some(ctx) = device() else { return };
     // Dense and inelastic with intruders, and elastic; long steps so that
-    // many grains have contacts, some several.
+    // many grains have contacts, some several. Each kernel of a step
+    // against its twin: search 1 and resolve 1, then search 2 (which skips
+    // grains far from any that moved) against the full search from round
+    // 1's lines, and the finish kernel against round 2's resolution and the
+    // end of the step.
     for (s, h) in [
         (driven(14.0, 0.8, 0.5, true, &["run.replicas=2"]), 0.02),
         (elastic(12.0, 0.6, &[]), 0.05),
@@ -231,20 +263,13 @@ fn contact_search_and_resolution_match_twin() {
             .map(|_| casimir::observe::Tally::start(s.intruders.len(), 0.0))
             .collect();
         e.advance(1.0, &mut ts).unwrap();
-        let state = e.read_grains();
+        e.run_kernels(&[Kernel::Bin], h);
+        // The kicks of the bin kernel are not the twins' business here.
         e.clear_accumulators();
-        e.run_kernels(
-            &[
-                Kernel::Bin,
-                Kernel::ScanBlocks,
-                Kernel::ScanTop,
-                Kernel::Scatter,
-                Kernel::Sort,
-                Kernel::SearchX,
-            ],
-            h,
-        );
+        let state = e.read_grains();
         let cells = e.read_cells();
+        assert_eq!(cells, twin::cell_list(e.params(), &state));
+        e.run_kernels(&[Kernel::Search1], h);
         let su = e.step_uniform(h);
         let (traj, mut tloc) = twin::start_trajectories(&state);
         let early = twin::search(
@@ -266,7 +291,7 @@ fn contact_search_and_resolution_match_twin() {
             found += (b[1] != twin::NO_PARTNER) as usize;
         }
         assert!(found > 10, "the test sees contacts ({found})");
-        e.run_kernels(&[Kernel::ResolveXy], h);
+        e.run_kernels(&[Kernel::Resolve1], h);
         let mut acc = Accumulators::new(s.replicas as usize, e.quantities());
         let out = twin::resolve(
             e.params(),
@@ -277,10 +302,52 @@ fn contact_search_and_resolution_match_twin() {
             &gpu_early,
             &mut acc,
         );
-        assert_close(&e.read_trajectories(true), &out, 1e-5, "trajectories");
-        for (a, b) in e.read_local_times().iter().zip(&tloc) {
+        let (lines, gpu_tloc) = e.read_round1_lines();
+        assert_close(&lines, &out, 1e-5, "trajectories");
+        for (a, b) in gpu_tloc.iter().zip(&tloc) {
             assert!((a - b).abs() <= 1e-6);
         }
+        assert_acc_close(&e.read_accumulators(), &acc.values, e.quantities());
+        let moved = e.read_info().iter().filter(|&&w| w & MOVED != 0).count();
+        assert!(moved > 0 && moved < state.len(), "{moved} moved");
+        // Round 2 from the GPU's lines, so that a rounding difference of
+        // round 1 cannot change a partner.
+        e.run_kernels(&[Kernel::Search2], h);
+        let early2 = twin::search(
+            e.params(),
+            &su,
+            e.walls(),
+            &cfg,
+            &cells,
+            &state,
+            &lines,
+            &gpu_tloc,
+        );
+        let gpu_early2 = e.read_earliest();
+        for (a, b) in gpu_early2.iter().zip(&early2) {
+            assert_eq!(a[1], b[1], "round 2 partner");
+            let (ta, tb) = (f32::from_bits(a[0]), f32::from_bits(b[0]));
+            assert!((ta - tb).abs() <= 1e-5, "round 2 time {ta} vs {tb}");
+        }
+        e.run_kernels(&[Kernel::Finish], h);
+        let mut end = state.clone();
+        let (_, next) = twin::end_step(
+            e.params(),
+            &su,
+            e.walls(),
+            &cfg,
+            s.bath.is_some(),
+            0,
+            &lines,
+            &gpu_tloc,
+            &gpu_early2,
+            &mut end,
+            &mut acc,
+            false,
+            false,
+        );
+        assert!(next.is_none());
+        assert_close(&e.read_grains(), &end, 1e-5, "end of step");
         assert_acc_close(&e.read_accumulators(), &acc.values, e.quantities());
     }
 }
@@ -336,7 +403,8 @@ fn momentum_kernel_matches_twin() {
     let Some(ctx) = device() else { return };
     // Three replicas given drifts of both signs and magnitudes from 10⁻² to
     // 10³ per grain (|P| up to 6·10⁴, so the scratch sums carry across
-    // words); a step without contacts, then the momentum kernel.
+    // words); a step without contacts, then the momentum kernel (the fold
+    // that the next step's resolve kernel makes otherwise).
     let s = driven(12.0, 0.4, 0.8, false, &["run.replicas=3"]);
     let mut e = engine(&ctx, &s);
     let cfg = config(&e, &s);
@@ -354,13 +422,13 @@ fn momentum_kernel_matches_twin() {
     let q = e.quantities();
     let mut acc = Accumulators::new(3, q);
     e.clear_accumulators();
+    // A step without the bin kernel: the cell list is empty, so there are
+    // no contacts (and no kicks), and Σv is an exact sum of the written v.
     e.run_kernels(
         &[
-            Kernel::Bin,
-            Kernel::ScanBlocks,
-            Kernel::ScanTop,
-            Kernel::Scatter,
-            Kernel::Sort,
+            Kernel::Search1,
+            Kernel::Resolve1,
+            Kernel::Search2,
             Kernel::Finish,
         ],
         h,

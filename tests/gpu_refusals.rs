@@ -44,8 +44,9 @@ fn refused_on_gpu(preset: &str, sets: &[&str], key: &str) {
 }
 
 /// More intruders than its fixed table holds (8), a box narrower than
-/// three cells of 1 + 2·SKIN = 1.5 d, and more grains than 65 535
-/// workgroups of 64 (4 194 240).
+/// three cells of 1 + 2·SKIN = 1.5 d, and more replicas than a dispatch's
+/// 65 535 workgroups along z (the grains of a replica fold into two
+/// dimensions, up to 2³¹ in all).
 #[test]
 fn gpu_refuses_scenes_it_cannot_hold_naming_the_key() {
     let nine: Vec<String> = (0..9)
@@ -56,8 +57,8 @@ fn gpu_refuses_scenes_it_cannot_hold_naming_the_key() {
     refused_on_gpu("elastic-disks", &["box.size=4"], "box.lx");
     refused_on_gpu(
         "elastic-disks",
-        &["box.size=3000", "grains.density=0.5"],
-        "grains.density",
+        &["box.size=6", "run.replicas=70000", "run.engine=gpu"],
+        "run.replicas",
     );
 }
 

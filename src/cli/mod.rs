@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod compare;
 pub mod merge;
+pub mod render;
 pub mod run;
 pub mod scan;
 pub mod theory;
@@ -38,6 +39,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Mean-field state, structure factors and the predicted force.
     Theory(theory::TheoryArgs),
+    /// Draw a snapshot frame (PNG), or a movie of frames (GIF, or a folder of PNGs).
+    Render(render::RenderArgs),
 }
 
 /// Runs the command line; returns the process exit status.
@@ -52,6 +55,7 @@ pub fn main() -> i32 {
         Command::Accuracy(a) => compare::accuracy(a),
         Command::Bench(a) => bench::run(a),
         Command::Theory(a) => theory::run(a),
+        Command::Render(a) => render::run(a),
     };
     match result {
         Ok(()) => 0,

@@ -81,6 +81,10 @@ pub trait Engine {
     /// Current grain velocities of each replica (internal units), without
     /// disturbing the trajectory.
     fn velocities(&mut self) -> Vec<Vec<Vec2>>;
+    /// Current grain positions of each replica (d), wrapped into the box,
+    /// in the order of [`Engine::velocities`], without disturbing the
+    /// trajectory (for snapshots, field maps and structure factors).
+    fn positions(&mut self) -> Vec<Vec<Vec2>>;
     /// What the engine did so far.
     fn counts(&self) -> EventCounts;
     /// Synchronises and returns the state; continuing afterwards gives the

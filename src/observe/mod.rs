@@ -5,9 +5,12 @@
 //! how collisions were found.
 
 pub mod blocks;
+pub mod fields;
 pub mod histogram;
 pub mod ks;
+pub mod sampling;
 pub mod series;
+pub mod structure;
 mod tally;
 pub mod velocity;
 

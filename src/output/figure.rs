@@ -1,6 +1,9 @@
-//! Small plotting helper: line plots of (x, y) series to SVG files with
-//! plotters' SVG backend (no font files needed). Reusable for any curve:
-//! theory predictions, measured forces, histograms drawn as step lines.
+//! Small plotting helpers with plotters: line plots of (x, y) series, with
+//! error bars, shaded bands and dashed lines, written as SVG with a PNG copy
+//! beside it for a quick look; heat maps with a colour bar (PNG); the
+//! colour maps and the PNG encoder the snapshot renderer shares. Text in
+//! PNGs is drawn with the bundled DejaVu Sans (`assets/`, licence beside
+//! it), registered as "sans-serif" before anything is drawn.
 //!
 //! ```no_run
 //! use casimir::output::figure::{line_plot, Series};
@@ -11,15 +14,29 @@
 
 use std::path::Path;
 
+use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 
 use crate::error::{Error, Result};
 
+/// The bundled font (DejaVu Sans 2.37; licence in assets/DejaVuSans-LICENSE.txt).
+const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+/// Registers the bundled font as plotters' "sans-serif" (once): plotters
+/// lays out text with it for every backend, SVG included.
+pub fn ensure_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+            .unwrap_or_else(|_| panic!("the bundled font is a valid TrueType font"));
+    });
+}
+
 /// One labelled curve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
-    /// Legend text.
+    /// Legend text (none drawn when empty).
     pub label: String,
     /// The points, drawn joined in the given order.
     pub points: Vec<(f64, f64)>,
@@ -27,6 +44,14 @@ pub struct Series {
     pub y_err: Option<Vec<f64>>,
     /// Draw markers only, not the joining line.
     pub markers_only: bool,
+    /// A shaded band (lower, upper) at each point's x, if any.
+    pub band: Option<Vec<(f64, f64)>>,
+    /// Draw the line dashed (and without markers).
+    pub dashed: bool,
+    /// Palette index of the colour (default: the series' position).
+    pub colour: Option<usize>,
+    /// Draw the line without point markers.
+    pub plain: bool,
 }
 
 impl Series {
@@ -37,6 +62,10 @@ impl Series {
             points,
             y_err: None,
             markers_only: false,
+            band: None,
+            dashed: false,
+            colour: None,
+            plain: false,
         }
     }
 
@@ -51,13 +80,38 @@ impl Series {
         self.markers_only = true;
         self
     }
+
+    /// The same series with a shaded band (lower, upper) at each point.
+    pub fn with_band(mut self, band: Vec<(f64, f64)>) -> Self {
+        self.band = Some(band);
+        self
+    }
+
+    /// The same series as a dashed line without markers.
+    pub fn dashed(mut self) -> Self {
+        self.dashed = true;
+        self.plain = true;
+        self
+    }
+
+    /// The same series as a line without markers.
+    pub fn plain(mut self) -> Self {
+        self.plain = true;
+        self
+    }
+
+    /// The same series in palette colour `i`.
+    pub fn colour(mut self, i: usize) -> Self {
+        self.colour = Some(i);
+        self
+    }
 }
 
 /// Width and height of the figures in pixels.
 const SIZE: (u32, u32) = (800, 560);
 
 /// Colours cycled over the series (the "tab10" set: ten that stay apart).
-const PALETTE: [RGBColor; 10] = [
+pub const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -102,11 +156,12 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> Option<(f64, f64)> {
     }
 }
 
-/// Draws `series` into `path` (an SVG file) with a title, axis labels and
-/// a legend; `log_x`/`log_y` pick logarithmic axes, on which points with
-/// non-positive coordinates are left out. Fails with an i/o-style runtime
-/// error when the file cannot be written, and with an input error when no
-/// series has a point that can be drawn.
+/// Draws `series` into `path` with a title, axis labels and a legend;
+/// `log_x`/`log_y` pick logarithmic axes, on which points with
+/// non-positive coordinates are left out. A path ending in `.png` gets a
+/// PNG; any other gets an SVG and a PNG copy beside it (same name, `.png`).
+/// Fails with an i/o-style runtime error when a file cannot be written,
+/// and with an input error when no series has a point that can be drawn.
 pub fn line_plot(
     path: &Path,
     title: &str,
@@ -149,10 +204,41 @@ pub fn line_plot_legend_left(
     plot(path, &labels, series)
 }
 
+/// [`line_plot`] with the legend at `legend`.
+pub fn line_plot_at(
+    path: &Path,
+    title: &str,
+    axes: (&str, &str),
+    series: &[Series],
+    log: (bool, bool),
+    legend: SeriesLabelPosition,
+) -> Result<()> {
+    let labels = Labels {
+        title,
+        x_label: axes.0,
+        y_label: axes.1,
+        log_x: log.0,
+        log_y: log.1,
+        legend,
+    };
+    plot(path, &labels, series)
+}
+
+fn is_png(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+}
+
 fn plot(path: &Path, labels: &Labels, series: &[Series]) -> Result<()> {
+    ensure_font();
     let (log_x, log_y) = (labels.log_x, labels.log_y);
     let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
-    let ys = series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+    let ys = series.iter().flat_map(|s| {
+        s.points
+            .iter()
+            .map(|p| p.1)
+            .chain(s.band.iter().flatten().flat_map(|b| [b.0, b.1]))
+    });
     let no_data = || {
         Error::input(
             path.display().to_string(),
@@ -161,17 +247,68 @@ fn plot(path: &Path, labels: &Labels, series: &[Series]) -> Result<()> {
     };
     let (x0, x1) = range(xs, log_x).ok_or_else(no_data)?;
     let (y0, y1) = range(ys, log_y).ok_or_else(no_data)?;
-    match (log_x, log_y) {
-        (false, false) => draw(path, labels, series, x0..x1, y0..y1),
-        (true, false) => draw(path, labels, series, (x0..x1).log_scale(), y0..y1),
-        (false, true) => draw(path, labels, series, x0..x1, (y0..y1).log_scale()),
+    if !is_png(path) {
+        let root = SVGBackend::new(path, SIZE).into_drawing_area();
+        draw_axes(&root, path, labels, series, (x0, x1), (y0, y1))?;
+        root.present().map_err(|e| plot_error(path, e))?;
+    }
+    let png = path.with_extension("png");
+    let mut buf = vec![255u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area();
+        draw_axes(&root, &png, labels, series, (x0, x1), (y0, y1))?;
+        root.present().map_err(|e| plot_error(&png, e))?;
+    }
+    write_png(&png, SIZE.0, SIZE.1, &buf)
+}
+
+fn draw_axes<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    path: &Path,
+    labels: &Labels,
+    series: &[Series],
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<()> {
+    match (labels.log_x, labels.log_y) {
+        (false, false) => draw(root, path, labels, series, x0..x1, y0..y1),
+        (true, false) => draw(root, path, labels, series, (x0..x1).log_scale(), y0..y1),
+        (false, true) => draw(root, path, labels, series, x0..x1, (y0..y1).log_scale()),
         (true, true) => draw(
+            root,
             path,
             labels,
             series,
             (x0..x1).log_scale(),
             (y0..y1).log_scale(),
         ),
+    }
+}
+
+/// A tick label: at most four significant digits, trailing zeros dropped,
+/// in exponent form outside [10⁻³, 10⁵).
+pub fn tick(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || !a.is_finite() {
+        return if a == 0.0 { "0".into() } else { v.to_string() };
+    }
+    if (1e-3..1e5).contains(&a) {
+        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        let s = format!("{v:.2e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
+        format!("{m}e{e}")
     }
 }
 
@@ -185,16 +322,22 @@ struct Labels<'a> {
     legend: SeriesLabelPosition,
 }
 
-fn draw<X, Y>(path: &Path, labels: &Labels, series: &[Series], x: X, y: Y) -> Result<()>
+fn draw<DB: DrawingBackend, X, Y>(
+    root: &DrawingArea<DB, Shift>,
+    path: &Path,
+    labels: &Labels,
+    series: &[Series],
+    x: X,
+    y: Y,
+) -> Result<()>
 where
     X: AsRangedCoord<Value = f64>,
     Y: AsRangedCoord<Value = f64>,
     X::CoordDescType: ValueFormatter<f64>,
     Y::CoordDescType: ValueFormatter<f64>,
 {
-    let root = SVGBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption(labels.title, ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(44)
@@ -205,18 +348,45 @@ where
         .configure_mesh()
         .x_desc(labels.x_label)
         .y_desc(labels.y_label)
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
         .draw()
         .map_err(|e| plot_error(path, e))?;
+    let drawable = |&(px, py): &(f64, f64)| {
+        px.is_finite()
+            && py.is_finite()
+            && (!labels.log_x || px > 0.0)
+            && (!labels.log_y || py > 0.0)
+    };
+    // Bands first, under every line.
     for (i, s) in series.iter().enumerate() {
-        let colour = PALETTE[i % PALETTE.len()];
-        let drawable = |&(px, py): &(f64, f64)| {
-            px.is_finite()
-                && py.is_finite()
-                && (!labels.log_x || px > 0.0)
-                && (!labels.log_y || py > 0.0)
-        };
+        let Some(band) = &s.band else { continue };
+        let colour = PALETTE[s.colour.unwrap_or(i) % PALETTE.len()];
+        let pts: Vec<(f64, f64, f64)> = s
+            .points
+            .iter()
+            .zip(band)
+            .map(|(p, b)| (p.0, b.0, b.1))
+            .filter(|&(x, lo, hi)| drawable(&(x, lo)) && drawable(&(x, hi)))
+            .collect();
+        if pts.len() >= 2 {
+            let outline: Vec<(f64, f64)> = pts
+                .iter()
+                .map(|p| (p.0, p.2))
+                .chain(pts.iter().rev().map(|p| (p.0, p.1)))
+                .collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    outline,
+                    colour.mix(0.25).filled(),
+                )))
+                .map_err(|e| plot_error(path, e))?;
+        }
+    }
+    for (i, s) in series.iter().enumerate() {
+        let colour = PALETTE[s.colour.unwrap_or(i) % PALETTE.len()];
         let points: Vec<(f64, f64)> = s.points.iter().copied().filter(drawable).collect();
         let markers_only = s.markers_only;
         let line = if markers_only {
@@ -224,27 +394,40 @@ where
         } else {
             points.clone()
         };
-        chart
-            .draw_series(LineSeries::new(line, colour.stroke_width(2)))
-            .map_err(|e| plot_error(path, e))?
-            .label(s.label.clone())
-            .legend(
-                move |(lx, ly)| -> DynElement<'static, SVGBackend, (i32, i32)> {
-                    if markers_only {
-                        Circle::new((lx + 10, ly), 4, colour.filled()).into_dyn()
-                    } else {
-                        PathElement::new(vec![(lx, ly), (lx + 20, ly)], colour).into_dyn()
-                    }
-                },
-            );
-        let size = if s.markers_only { 5 } else { 3 };
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .map(|&p| Circle::new(p, size, colour.filled())),
-            )
-            .map_err(|e| plot_error(path, e))?;
+        let dashed = s.dashed;
+        let anno = if dashed {
+            chart
+                .draw_series(DashedLineSeries::new(line, 8, 5, colour.stroke_width(2)))
+                .map_err(|e| plot_error(path, e))?
+        } else {
+            chart
+                .draw_series(LineSeries::new(line, colour.stroke_width(2)))
+                .map_err(|e| plot_error(path, e))?
+        };
+        if !s.label.is_empty() {
+            anno.label(s.label.clone()).legend(move |(lx, ly)| {
+                let e: DynElement<'static, DB, (i32, i32)> = if markers_only {
+                    Circle::new((lx + 10, ly), 4, colour.filled()).into_dyn()
+                } else if dashed {
+                    PathElement::new(vec![(lx, ly), (lx + 7, ly)], colour.stroke_width(2))
+                        .into_dyn()
+                } else {
+                    PathElement::new(vec![(lx, ly), (lx + 20, ly)], colour.stroke_width(2))
+                        .into_dyn()
+                };
+                e
+            });
+        }
+        if !s.plain {
+            let size = if s.markers_only { 5 } else { 3 };
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|&p| Circle::new(p, size, colour.filled())),
+                )
+                .map_err(|e| plot_error(path, e))?;
+        }
         if let Some(err) = &s.y_err {
             // On a log axis a bar reaching zero or below is cut at a
             // thousandth of the value.
@@ -264,14 +447,257 @@ where
             chart.draw_series(bars).map_err(|e| plot_error(path, e))?;
         }
     }
-    chart
-        .configure_series_labels()
-        .position(labels.legend.clone())
-        .label_font(("sans-serif", 14))
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
+    if series.iter().any(|s| !s.label.is_empty()) {
+        chart
+            .configure_series_labels()
+            .position(labels.legend.clone())
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| plot_error(path, e))?;
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------- colours
+
+/// Viridis (perceptually uniform, dark blue to yellow) at 9 equally spaced
+/// stops (R viridisLite's `viridis(9)`, the data of matplotlib's map),
+/// interpolated linearly between them.
+pub const VIRIDIS: [[u8; 3]; 9] = [
+    [0x44, 0x01, 0x54],
+    [0x47, 0x2d, 0x7b],
+    [0x3b, 0x52, 0x8b],
+    [0x2c, 0x72, 0x8e],
+    [0x21, 0x90, 0x8c],
+    [0x27, 0xad, 0x81],
+    [0x5d, 0xc8, 0x63],
+    [0xaa, 0xdc, 0x32],
+    [0xfd, 0xe7, 0x25],
+];
+
+/// ColorBrewer's diverging RdBu (7 classes), from blue (−1) through
+/// near-white (0) to red (+1).
+pub const RED_BLUE: [[u8; 3]; 7] = [
+    [0x21, 0x66, 0xac],
+    [0x67, 0xa9, 0xcf],
+    [0xd1, 0xe5, 0xf0],
+    [0xf7, 0xf7, 0xf7],
+    [0xfd, 0xdb, 0xc7],
+    [0xef, 0x8a, 0x62],
+    [0xb2, 0x18, 0x2b],
+];
+
+/// The colour of `t` in [0, 1] (clamped; NaN as 0) on a map of stops.
+pub fn colour_at(stops: &[[u8; 3]], t: f64) -> [u8; 3] {
+    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+    let x = t * (stops.len() - 1) as f64;
+    let i = (x.floor() as usize).min(stops.len() - 2);
+    let f = x - i as f64;
+    std::array::from_fn(|c| {
+        let (a, b) = (stops[i][c] as f64, stops[i + 1][c] as f64);
+        (a + (b - a) * f).round() as u8
+    })
+}
+
+// ---------------------------------------------------------------- PNG
+
+/// Writes an RGB image (row by row from the top, 3 bytes a pixel) as PNG,
+/// atomically.
+pub fn write_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<()> {
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, width, height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        // Figures are mostly flat colour: adaptive filters and the best
+        // deflate make them several times smaller, at a few ms each.
+        enc.set_compression(png::Compression::Best);
+        enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+        let mut w = enc
+            .write_header()
+            .map_err(|e| Error::io(path, std::io::Error::other(e.to_string())))?;
+        w.write_image_data(rgb)
+            .map_err(|e| Error::io(path, std::io::Error::other(e.to_string())))?;
+    }
+    super::write_atomic(path, &bytes)
+}
+
+// ---------------------------------------------------------------- heat maps
+
+/// A heat map over a box: `values` row by row from y = 0 (x fastest) on
+/// `grid` = [nx, ny] equal cells of the box `size` (d); NaN cells grey.
+#[derive(Debug, Clone)]
+pub struct HeatMap<'a> {
+    /// Title.
+    pub title: &'a str,
+    /// Colour-bar label (with units).
+    pub label: &'a str,
+    /// The cell values.
+    pub values: &'a [f64],
+    /// [nx, ny].
+    pub grid: [usize; 2],
+    /// Box [Lx, Ly] (d).
+    pub size: [f64; 2],
+    /// Colour range (values outside are clamped).
+    pub range: (f64, f64),
+    /// Colour stops (e.g. [`VIRIDIS`], [`RED_BLUE`]).
+    pub stops: &'a [[u8; 3]],
+    /// Circles (x, y, radius) drawn as outlines (the intruders, d).
+    pub circles: &'a [(f64, f64, f64)],
+}
+
+/// Draws a heat map with axes in d and a colour bar as PNG.
+pub fn heat_map(path: &Path, map: &HeatMap) -> Result<()> {
+    ensure_font();
+    let [nx, ny] = map.grid;
+    let [lx, ly] = map.size;
+    let side = 600.0;
+    let (pw, ph) = if lx >= ly {
+        (side, side * ly / lx)
+    } else {
+        (side * lx / ly, side)
+    };
+    let (pw, ph) = (pw.round() as u32, ph.round() as u32);
+    let (left, right, top, bottom, bar) = (70u32, 16u32, 44u32, 50u32, 150u32);
+    let pad = 14u32;
+    let (w, h) = (pad + left + pw + right + bar, top + ph + bottom);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
+        let (main, _) = root.split_horizontally(pad + left + pw + right);
+        let mut chart = ChartBuilder::on(&main)
+            .caption(map.title, ("sans-serif", 20))
+            .margin_top(8)
+            .margin_left(pad)
+            .margin_right(right)
+            .x_label_area_size(bottom - 8)
+            .y_label_area_size(left)
+            .build_cartesian_2d(0.0..lx, 0.0..ly)
+            .map_err(|e| plot_error(path, e))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (d)")
+            .y_desc("y (d)")
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()
+            .map_err(|e| plot_error(path, e))?;
+        let (wx, wy) = (lx / nx as f64, ly / ny as f64);
+        let (lo, hi) = map.range;
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        let cells = (0..ny).flat_map(|iy| (0..nx).map(move |ix| (ix, iy)));
+        chart
+            .draw_series(cells.map(|(ix, iy)| {
+                let v = map.values[iy * nx + ix];
+                let c = if v.is_finite() {
+                    let [r, g, b] = colour_at(map.stops, (v - lo) / span);
+                    RGBColor(r, g, b)
+                } else {
+                    RGBColor(190, 190, 190)
+                };
+                Rectangle::new(
+                    [
+                        (ix as f64 * wx, iy as f64 * wy),
+                        ((ix + 1) as f64 * wx, (iy + 1) as f64 * wy),
+                    ],
+                    c.filled(),
+                )
+            }))
+            .map_err(|e| plot_error(path, e))?;
+        for &(cx, cy, r) in map.circles {
+            let ring: Vec<(f64, f64)> = (0..=120)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / 120.0;
+                    (cx + r * a.cos(), cy + r * a.sin())
+                })
+                .collect();
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    ring,
+                    BLACK.stroke_width(2),
+                )))
+                .map_err(|e| plot_error(path, e))?;
+        }
+        let plot_top = chart.plotting_area().get_pixel_range().1.start;
+        let plot_bottom = chart.plotting_area().get_pixel_range().1.end;
+        colour_bar(
+            &root,
+            path,
+            map.label,
+            map.range,
+            map.stops,
+            ((pad + left + pw + right + 20) as i32, plot_top, plot_bottom),
+        )?;
+        root.present().map_err(|e| plot_error(path, e))?;
+    }
+    write_png(path, w, h, &buf)
+}
+
+/// A vertical colour bar of 24 pixels at column `x` from row `top` to
+/// `bottom` (exclusive) of `area`, over `range` (bottom to top), with six
+/// ticks and a label turned along it.
+pub fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    path: &Path,
+    label: &str,
+    range: (f64, f64),
+    stops: &[[u8; 3]],
+    (x, top, bottom): (i32, i32, i32),
+) -> Result<()> {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    let (lo, hi) = if range.1 > range.0 {
+        range
+    } else {
+        (range.0 - 0.5, range.0 + 0.5)
+    };
+    let rows = (bottom - top).max(1);
+    for r in 0..rows {
+        let t = 1.0 - (r as f64 + 0.5) / rows as f64;
+        let [red, g, b] = colour_at(stops, t);
+        area.draw(&Rectangle::new(
+            [(x, top + r), (x + 24, top + r + 1)],
+            RGBColor(red, g, b).filled(),
+        ))
         .map_err(|e| plot_error(path, e))?;
-    root.present().map_err(|e| plot_error(path, e))?;
+    }
+    area.draw(&Rectangle::new(
+        [(x, top), (x + 24, bottom)],
+        BLACK.stroke_width(1),
+    ))
+    .map_err(|e| plot_error(path, e))?;
+    let style = TextStyle::from(("sans-serif", 13).into_font())
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    for k in 0..=5 {
+        let f = k as f64 / 5.0;
+        let y = bottom - (f * rows as f64).round() as i32;
+        area.draw(&PathElement::new(
+            vec![(x + 24, y), (x + 29, y)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(|e| plot_error(path, e))?;
+        area.draw(&Text::new(
+            tick(lo + f * (hi - lo)),
+            (x + 32, y),
+            style.clone(),
+        ))
+        .map_err(|e| plot_error(path, e))?;
+    }
+    let turned = TextStyle::from(("sans-serif", 15).into_font())
+        .color(&BLACK)
+        .transform(FontTransform::Rotate270)
+        .pos(Pos::new(HPos::Center, VPos::Center));
+    area.draw(&Text::new(
+        label.to_string(),
+        (x + 100, (top + bottom) / 2),
+        turned,
+    ))
+    .map_err(|e| plot_error(path, e))?;
     Ok(())
 }

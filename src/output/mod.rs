@@ -1,11 +1,18 @@
 //! Output of a run: `summary.json`, `force.csv` (one row per window),
-//! `force_histogram.csv`, the resolved `scene.toml`, and figures
-//! (`force_histogram.svg`, `force_series.svg`) when there are force windows.
+//! `force_histogram.csv`, the resolved `scene.toml`, figures
+//! (`force_histogram.svg`, `force_running_mean.svg`, each with a PNG copy)
+//! when there are force windows, and what the configuration samplers
+//! measured ([`sampled`]: `fields.csv`, `structure.csv`, their figures;
+//! the snapshots are written while the run goes, [`extxyz`]).
 
 pub mod compare;
+pub mod extxyz;
 pub mod figure;
+pub mod render;
+pub mod sampled;
 pub mod summary;
 
+pub use sampled::SAMPLED_OUTPUTS;
 pub use summary::Summary;
 
 use crate::error::{Error, Result};
@@ -39,50 +46,160 @@ pub fn write_run(dir: &Path, scene: &Scene, out: &RunOutcome, summary: &Summary)
     write_atomic(&dir.join("summary.json"), (json + "\n").as_bytes())?;
     write_force_csv(&dir.join("force.csv"), scene, out)?;
     write_histogram_csv(&dir.join("force_histogram.csv"), out)?;
-    write_force_figures(dir, out)?;
+    write_force_figures(dir, scene, out, summary)?;
+    let temperature = out.recorder.observables().temperature;
+    if let Some(f) = &out.samplers.fields {
+        sampled::write_fields(dir, f)?;
+    }
+    if let Some(s) = &out.samplers.structure {
+        sampled::write_structure(dir, scene, s, temperature)?;
+    }
     Ok(())
 }
 
-/// The F12 histogram as a step line, and F12 against time, with the mean.
-fn write_force_figures(dir: &Path, out: &RunOutcome) -> Result<()> {
+/// The F12 histogram in F·D/T0 with its mean, σ_F and the Gaussian of
+/// the same mean and σ (as Fig. 2 of Cattuto et al. 2006), and the running
+/// mean of F12 against time with its block-averaged error band. F·D/T0
+/// uses the reduction of `summary.json` (the mean-field T0, or the
+/// measured T where the scene has none; `force.reduced_by`).
+fn write_force_figures(
+    dir: &Path,
+    scene: &Scene,
+    out: &RunOutcome,
+    summary: &Summary,
+) -> Result<()> {
     let samples = out.recorder.force_samples();
+    let Some(force) = summary.force.as_ref() else {
+        return Ok(());
+    };
     if samples.len() < 2 {
         return Ok(());
     }
-    let bins = histogram::histogram(&samples, histogram::default_bins(samples.len()));
+    let d = scene.intruders.first().map_or(f64::NAN, |i| i.diameter);
+    // e0/d → F·D/T (T in e0).
+    let reduce = force.mean_reduced / force.mean;
+    let reduce = if reduce.is_finite() {
+        reduce
+    } else {
+        d / summary
+            .temperature_mean_field
+            .unwrap_or(summary.temperature)
+    };
+    let by = force.reduced_by;
+    let unit = format!("F12·D/{by}");
+    let reduced: Vec<f64> = samples.iter().map(|f| f * reduce).collect();
+    let (mean, sigma, err) = (force.mean_reduced, force.std_reduced, force.stderr_reduced);
+    let bins = histogram::histogram(&reduced, histogram::default_bins(reduced.len()));
     let steps: Vec<(f64, f64)> = bins
         .iter()
         .flat_map(|b| [(b.low, b.density), (b.high, b.density)])
         .collect();
+    let peak = bins.iter().map(|b| b.density).fold(0.0, f64::max);
+    let (lo, hi) = (
+        bins.first().map_or(mean - 4.0 * sigma, |b| b.low),
+        bins.last().map_or(mean + 4.0 * sigma, |b| b.high),
+    );
+    let gauss: Vec<(f64, f64)> = (0..=200)
+        .map(|i| {
+            let x = lo + (hi - lo) * i as f64 / 200.0;
+            let z = (x - mean) / sigma;
+            (
+                x,
+                (-0.5 * z * z).exp() / (sigma * std::f64::consts::TAU.sqrt()),
+            )
+        })
+        .collect();
+    let top = peak.max(1.0 / (sigma * std::f64::consts::TAU.sqrt())) * 1.05;
     figure::line_plot(
         &dir.join("force_histogram.svg"),
-        &format!("F12 over {} windows", samples.len()),
-        "F12 (e0/d)",
-        "probability density (d/e0)",
-        &[figure::Series::new("F12", steps)],
+        &format!(
+            "F12 over {} windows of {:.4} t0",
+            samples.len(),
+            scene.window.unwrap_or(0.0) / scene.units.time
+        ),
+        &format!("{unit} (D = {d} d)"),
+        &format!("probability density (per unit of {unit})"),
+        &[
+            figure::Series::new("histogram", steps).plain(),
+            figure::Series::new("Gaussian, same mean and σ_F", gauss).plain(),
+            figure::Series::new(
+                format!("mean {mean:+.4} ± {err:.4}"),
+                vec![(mean, 0.0), (mean, top)],
+            )
+            .plain(),
+            figure::Series::new(
+                format!("mean ± σ_F, σ_F = {sigma:.4}"),
+                vec![(mean - sigma, 0.0), (mean - sigma, top)],
+            )
+            .dashed(),
+            figure::Series::new("", vec![(mean + sigma, 0.0), (mean + sigma, top)])
+                .dashed()
+                .colour(3),
+        ],
         false,
         false,
     )?;
-    let series: Vec<(f64, f64)> = out
+    running_mean_figure(dir, out, reduce, &unit)
+}
+
+/// The running mean of F12 over the windows so far (all replicas pooled),
+/// with ± its block-averaged standard error as a band, at up to 400 times.
+fn running_mean_figure(dir: &Path, out: &RunOutcome, reduce: f64, unit: &str) -> Result<()> {
+    let series = out.recorder.force_series();
+    let n = series.iter().map(|s| s.len()).max().unwrap_or(0);
+    let times: Vec<f64> = out
         .recorder
         .windows
         .iter()
-        .filter(|w| w.replica == 0 && w.force_x.is_finite())
-        .map(|w| (w.t_end, w.force_x))
+        .filter(|w| w.replica == 0)
+        .map(|w| w.t_end)
         .collect();
-    let mean = samples.iter().sum::<f64>() / samples.len() as f64;
-    let (t0, t1) = (
-        series.first().map_or(0.0, |p| p.0),
-        series.last().map_or(1.0, |p| p.0),
-    );
+    if n < 2 || times.len() < n {
+        return Ok(());
+    }
+    let points = n.min(400);
+    let mut mean = Vec::with_capacity(points);
+    let mut band = Vec::with_capacity(points);
+    for j in 1..=points {
+        let m = (j * n).div_ceil(points).max(1);
+        let prefix: Vec<Vec<f64>> = series
+            .iter()
+            .map(|s| s[..m.min(s.len())].to_vec())
+            .collect();
+        let st = crate::observe::pooled_stats(&prefix);
+        let (x, y, e) = (times[m - 1], st.mean * reduce, st.stderr * reduce);
+        mean.push((x, y));
+        band.push((y - e, y + e));
+    }
+    let last = mean.last().copied().unwrap_or((0.0, 0.0));
+    let e_last = band.last().map_or(0.0, |b| 0.5 * (b.1 - b.0));
+    let t0 = mean.first().map_or(0.0, |p| p.0);
+    let reps = series.len();
     figure::line_plot(
-        &dir.join("force_series.svg"),
-        "F12 per window (replica 0)",
+        &dir.join("force_running_mean.svg"),
+        &format!(
+            "Running mean of F12: {n} windows{}",
+            if reps > 1 {
+                format!(" × {reps} replicas")
+            } else {
+                String::new()
+            }
+        ),
         "t (t0)",
-        "F12 (e0/d)",
+        &format!("running mean of {unit}"),
         &[
-            figure::Series::new("F12", series),
-            figure::Series::new(format!("mean {mean:+.4}"), vec![(t0, mean), (t1, mean)]),
+            figure::Series::new(
+                format!(
+                    "running mean ± block-averaged error; now {:+.4} ± {e_last:.4}",
+                    last.1
+                ),
+                mean,
+            )
+            .with_band(band)
+            .plain(),
+            figure::Series::new("zero", vec![(t0, 0.0), (last.0, 0.0)])
+                .dashed()
+                .colour(8),
         ],
         false,
         false,

@@ -79,6 +79,10 @@ pub struct Summary {
     pub force: Option<ForceSummary>,
     /// Per intruder.
     pub intruders: Vec<IntruderSummary>,
+    /// What the configuration samplers took (absent when the scene asks
+    /// for none: no snapshots, no `[observe]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sampled: Option<SampledSummary>,
     /// Wall-clock seconds.
     pub wall_seconds: f64,
     /// Grain–grain collisions per wall-clock second.
@@ -148,6 +152,20 @@ pub struct ForceSummary {
     pub stderr_reduced: f64,
     /// σ_F·D/T.
     pub std_reduced: f64,
+}
+
+/// Counts of the configuration samplers (`snapshots.extxyz`, `fields.csv`,
+/// `structure.csv`).
+#[derive(Debug, Clone, Serialize)]
+pub struct SampledSummary {
+    /// Snapshot frames written.
+    pub snapshot_frames: u64,
+    /// Configurations in the field maps (replicas counted apart), if made.
+    pub field_samples: Option<u64>,
+    /// Structure-factor samples (replicas averaged in each), if taken.
+    pub structure_samples: Option<u64>,
+    /// Wavevectors sampled (one of each ±k pair), if any.
+    pub structure_modes: Option<usize>,
 }
 
 /// One intruder.
@@ -272,6 +290,12 @@ impl Summary {
                     force_y_stderr: f[1].stderr,
                 })
                 .collect(),
+            sampled: out.samplers.active().then(|| SampledSummary {
+                snapshot_frames: out.samplers.snapshot_frames,
+                field_samples: out.samplers.fields.as_ref().map(|f| f.samples()),
+                structure_samples: out.samplers.structure.as_ref().map(|s| s.samples()),
+                structure_modes: out.samplers.structure.as_ref().map(|s| s.mode_count()),
+            }),
             wall_seconds: out.wall_seconds,
             collisions_per_second: c.collisions as f64 / wall,
             events_per_second: c.total as f64 / wall,

@@ -30,6 +30,9 @@ pub struct SceneFile {
     pub run: Option<RunSection>,
     /// Settings of the GPU engine.
     pub gpu: Option<GpuSection>,
+    /// What the run samples besides its tallies: field maps and structure
+    /// factors; absent means nothing more is sampled.
+    pub observe: Option<ObserveSection>,
 }
 
 /// `[box]`: a periodic Lx × Ly box in units of d. `size` sets both sides.
@@ -128,6 +131,38 @@ pub struct RunSection {
     pub engine: Option<String>,
     /// Independent copies run together (GPU engine).
     pub replicas: Option<u32>,
+    /// Configurations written to `snapshots.extxyz`; absent means none.
+    pub snapshots: Option<SnapshotsSection>,
+}
+
+/// `run.snapshots = { every = T }`: a configuration (extended XYZ) at the
+/// first interval end at or after each multiple of `every` of measured time.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SnapshotsSection {
+    /// Time between two snapshots (t0).
+    pub every: Option<f64>,
+}
+
+/// `[observe]`: observables sampled at interval ends of the measurement.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ObserveSection {
+    /// `[nx, ny]`: coarse-grained maps of density, temperature and flow on
+    /// nx × ny cells, sampled at every interval end.
+    pub grid: Option<Vec<i64>>,
+    /// Structure factors of the grains' hydrodynamic fields.
+    pub structure: Option<StructureSection>,
+}
+
+/// `observe.structure = { every = T, kmax = K }`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StructureSection {
+    /// Time between two samples (t0).
+    pub every: Option<f64>,
+    /// Largest |k| sampled (d⁻¹).
+    pub kmax: Option<f64>,
 }
 
 /// `[gpu]`: the time-stepped engine.

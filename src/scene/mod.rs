@@ -12,8 +12,9 @@ pub use file::*;
 pub use overrides::{Override, apply as apply_overrides};
 pub use presets::{PRESET_NAMES, preset_text};
 pub use resolve::{
-    CLOCK_RESOLUTION_T0, MAX_END_T0, MAX_GRAINS, MAX_WINDOWS, MIN_WINDOW_COLLISION_TIMES,
-    min_image_x, resolve,
+    CLOCK_RESOLUTION_T0, MAX_END_T0, MAX_GRAINS, MAX_GRID_CELLS, MAX_GRID_SIDE, MAX_SNAPSHOT_BYTES,
+    MAX_STRUCTURE_MODES, MAX_WINDOWS, MIN_WINDOW_COLLISION_TIMES, SNAPSHOT_LINE_BYTES, min_image_x,
+    resolve,
 };
 pub use units::Units;
 
@@ -60,6 +61,11 @@ pub struct Scene {
     pub replicas: u32,
     /// GPU engine settings.
     pub gpu: GpuSettings,
+    /// Time between two snapshots (internal time), if the run writes them
+    /// (`run.snapshots.every`).
+    pub snapshots: Option<f64>,
+    /// Field maps and structure factors the run samples (`[observe]`).
+    pub observe: Observe,
     /// Reported units in internal units.
     pub units: Units,
     /// The key that set the grain count: `grains.count`, or with
@@ -139,6 +145,32 @@ impl BathMode {
             BathMode::Poisson => "poisson",
         }
     }
+}
+
+/// What a run samples at interval ends besides its tallies (`[observe]`).
+/// Nothing by default: a run without these keys does no sampling work.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Observe {
+    /// Cells `[nx, ny]` of the field maps, if maps are made.
+    pub grid: Option<[usize; 2]>,
+    /// The structure-factor sampling, if any.
+    pub structure: Option<StructureSampling>,
+}
+
+impl Observe {
+    /// Whether anything is sampled.
+    pub fn any(&self) -> bool {
+        self.grid.is_some() || self.structure.is_some()
+    }
+}
+
+/// `observe.structure` (internal units).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StructureSampling {
+    /// Time between two samples.
+    pub every: f64,
+    /// Largest |k| sampled (d⁻¹).
+    pub kmax: f64,
 }
 
 /// GPU engine settings (internal units).

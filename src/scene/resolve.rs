@@ -2,9 +2,10 @@
 //! and every value inside its allowed range, or an error naming the key.
 //!
 //! One function per section of the file, called in this order (box,
-//! intruders, grains, collisions, bath, initial, run, gpu) so that a
-//! section's checks may use the sections before it (the grains the box and
-//! the intruders, the run's window the collision time), which is also the
+//! intruders, grains, collisions, bath, initial, run, gpu, observe) so that
+//! a section's checks may use the sections before it (the grains the box
+//! and the intruders, the run's window the collision time, the snapshots'
+//! size the particle count, the structure factors' modes the box), which is also the
 //! order in which errors are reported. Each returns the
 //! section's values in the file's units (d, e0, t0) and writes the section
 //! back with every default filled, for `scene.toml`; [`resolve`] only
@@ -52,6 +53,26 @@ pub const MAX_END_T0: f64 = CLOCK_RESOLUTION_T0 / f64::EPSILON;
 /// most `gpu.dt/bath.tau` ≤ 10 kicks per grain.)
 pub const MAX_EXPECTED_KICKS: f64 = 1e15;
 
+/// Most bytes a run's `snapshots.extxyz` may be expected to take (100 GB).
+pub const MAX_SNAPSHOT_BYTES: f64 = 1e11;
+
+/// Bytes per particle line of a snapshot, an upper estimate (species, three
+/// coordinates, three velocity components, radius and kind, each number in
+/// at most 22 characters).
+pub const SNAPSHOT_LINE_BYTES: f64 = 170.0;
+
+/// Most cells on one side of the field-map grid (`observe.grid`).
+pub const MAX_GRID_SIDE: usize = 4096;
+
+/// Most cells of the field-map grid, nx × ny (its sums take 40 bytes a cell
+/// and travel with every checkpoint).
+pub const MAX_GRID_CELLS: usize = 1 << 20;
+
+/// Most wavevectors (one of each ±k pair) the structure factors may sample:
+/// each sample costs grains × modes complex products, and the per-shell
+/// block sums travel with every checkpoint.
+pub const MAX_STRUCTURE_MODES: usize = 20_000;
+
 /// Finest position the engines must resolve anywhere in the box (d): the
 /// initial lattice leaves gaps of 10⁻⁶ d.
 pub const POSITION_RESOLUTION: f64 = 1e-6;
@@ -76,9 +97,16 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
     )?;
     let (units, initial_temperature) = units(bath.as_ref(), &initial);
     let collision_time = CollisionTime::of(&grains, &collisions, bath.as_ref(), &initial);
-    let run = resolve_run(&f.run.clone().unwrap_or_default(), &collision_time, units)?;
+    let particles = grains.count + intruders.len();
+    let run = resolve_run(
+        &f.run.clone().unwrap_or_default(),
+        &collision_time,
+        units,
+        particles,
+    )?;
     let gpu = resolve_gpu(&f.gpu.clone().unwrap_or_default())?;
     check_kick_count(bath.as_ref(), &grains, &run, &gpu)?;
+    let observe = resolve_observe(f.observe.as_ref(), &bx, &run)?;
 
     let resolved_file = SceneFile {
         version: Some(SCENE_VERSION),
@@ -90,6 +118,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         initial: Some(initial.section()),
         run: Some(run.section()),
         gpu: Some(gpu.section()),
+        observe: observe.section(),
     };
 
     Ok(Scene {
@@ -116,6 +145,14 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
             dt: gpu.dt * units.time,
             bath_mode: gpu.bath_mode,
             steps_per_submit: gpu.steps_per_submit,
+        },
+        snapshots: run.snapshots.map(|e| e * units.time),
+        observe: Observe {
+            grid: observe.grid,
+            structure: observe.structure.map(|(every, kmax)| StructureSampling {
+                every: every * units.time,
+                kmax,
+            }),
         },
         units,
         grains_key: grains.key,
@@ -711,13 +748,24 @@ struct Run {
     seed: u64,
     engine: EngineKind,
     replicas: u32,
+    /// Time between two snapshots (t0).
+    snapshots: Option<f64>,
 }
 
-fn resolve_run(r: &RunSection, collision_time: &CollisionTime, units: Units) -> Result<Run> {
+fn resolve_run(
+    r: &RunSection,
+    collision_time: &CollisionTime,
+    units: Units,
+    particles: usize,
+) -> Result<Run> {
     let (duration, equilibration) = run_length(r.duration, r.equilibration, units.time)?;
     let window = match r.window {
         None => None,
         Some(w) => Some(run_window(w, duration, collision_time)?),
+    };
+    let snapshots = match &r.snapshots {
+        None => None,
+        Some(s) => Some(run_snapshots(s, duration, window, particles)?),
     };
     let engine = match r.engine.as_deref().unwrap_or("event") {
         "event" => EngineKind::Event,
@@ -745,7 +793,58 @@ fn resolve_run(r: &RunSection, collision_time: &CollisionTime, units: Units) -> 
         seed: r.seed.unwrap_or(1),
         engine,
         replicas,
+        snapshots,
     })
+}
+
+/// Measured intervals of a run (each at most 1 t0; windows are cut into
+/// equal intervals, as the run loop does): at most one sample each.
+fn interval_count(duration: f64, window: Option<f64>) -> f64 {
+    match window {
+        None => duration.ceil().max(1.0),
+        Some(w) => {
+            let windows = (duration / w * (1.0 + 1e-12)).floor();
+            let rest = duration - windows * w;
+            windows * w.ceil().max(1.0) + if rest > 1e-9 { rest.ceil() } else { 0.0 }
+        }
+    }
+}
+
+/// `run.snapshots.every` (t0): within the run, and the expected file
+/// within [`MAX_SNAPSHOT_BYTES`].
+fn run_snapshots(
+    s: &SnapshotsSection,
+    duration: f64,
+    window: Option<f64>,
+    particles: usize,
+) -> Result<f64> {
+    let key = "run.snapshots.every";
+    let every = positive(key, s.every, "t0")?;
+    if every > duration {
+        return Err(Error::input(
+            key,
+            format!(
+                "must be in (0, run.duration = {duration}] t0 (a snapshot at each multiple of it), got {}",
+                Num(every)
+            ),
+        ));
+    }
+    let frame = particles as f64 * SNAPSHOT_LINE_BYTES + 400.0;
+    let frames = (duration / every)
+        .floor()
+        .min(interval_count(duration, window));
+    if frames * frame > MAX_SNAPSHOT_BYTES {
+        let most = (MAX_SNAPSHOT_BYTES / frame).floor().max(1.0);
+        return Err(Error::input(
+            key,
+            format!(
+                "must be at least {:.4e} t0: {frames:.4e} snapshots of {particles} particles would                  take about {:.4e} bytes, more than the {MAX_SNAPSHOT_BYTES:e} a run may write",
+                duration / most,
+                frames * frame
+            ),
+        ));
+    }
+    Ok(every)
 }
 
 /// `run.duration` and `run.equilibration` (t0). Each, and their sum (the
@@ -831,6 +930,9 @@ impl Run {
             seed: Some(self.seed),
             engine: Some(self.engine.name().to_string()),
             replicas: Some(self.replicas),
+            snapshots: self
+                .snapshots
+                .map(|every| SnapshotsSection { every: Some(every) }),
         }
     }
 }
@@ -924,6 +1026,121 @@ impl Gpu {
     }
 }
 
+// ---------------------------------------------------------------- [observe]
+
+/// What the run samples, times in t0: the field-map grid, and the structure
+/// factors' (every, kmax).
+struct ObserveE0 {
+    grid: Option<[usize; 2]>,
+    structure: Option<(f64, f64)>,
+}
+
+fn resolve_observe(o: Option<&ObserveSection>, bx: &BoxDims, run: &Run) -> Result<ObserveE0> {
+    let Some(o) = o else {
+        return Ok(ObserveE0 {
+            grid: None,
+            structure: None,
+        });
+    };
+    let grid = o.grid.as_ref().map(|g| observe_grid(g)).transpose()?;
+    let structure = o
+        .structure
+        .as_ref()
+        .map(|s| observe_structure(s, bx, run.duration))
+        .transpose()?;
+    Ok(ObserveE0 { grid, structure })
+}
+
+/// `observe.grid = [nx, ny]`.
+fn observe_grid(g: &[i64]) -> Result<[usize; 2]> {
+    let key = "observe.grid";
+    let side = 1..=MAX_GRID_SIDE as i64;
+    if g.len() != 2 || !g.iter().all(|n| side.contains(n)) {
+        let shown: Vec<String> = g.iter().map(|n| n.to_string()).collect();
+        return Err(Error::input(
+            key,
+            format!(
+                "must be [nx, ny], two integers in [1, {MAX_GRID_SIDE}], got [{}]",
+                shown.join(", ")
+            ),
+        ));
+    }
+    let (nx, ny) = (g[0] as usize, g[1] as usize);
+    if nx * ny > MAX_GRID_CELLS {
+        return Err(Error::input(
+            key,
+            format!(
+                "must have at most {MAX_GRID_CELLS} cells nx × ny, got {nx} × {ny} = {}",
+                nx * ny
+            ),
+        ));
+    }
+    Ok([nx, ny])
+}
+
+/// `observe.structure = { every, kmax }` (t0, d⁻¹): `kmax` must reach the
+/// box's smallest |k| and keep the modes within [`MAX_STRUCTURE_MODES`].
+fn observe_structure(s: &StructureSection, bx: &BoxDims, duration: f64) -> Result<(f64, f64)> {
+    let every = positive("observe.structure.every", s.every, "t0")?;
+    if every > duration {
+        return Err(Error::input(
+            "observe.structure.every",
+            format!(
+                "must be in (0, run.duration = {duration}] t0, got {}",
+                Num(every)
+            ),
+        ));
+    }
+    let key = "observe.structure.kmax";
+    let kmax = positive(key, s.kmax, "d⁻¹")?;
+    let kmin = std::f64::consts::TAU / bx.lx.max(bx.ly);
+    if kmax < kmin * (1.0 - 1e-12) {
+        return Err(Error::input(
+            key,
+            format!(
+                "must be at least the box's smallest wavenumber 2π/max(Lx, Ly) = {} d⁻¹, got {}",
+                short(kmin),
+                Num(kmax)
+            ),
+        ));
+    }
+    // The count from the area of the half disc first: a huge kmax is refused
+    // before its modes are listed.
+    let estimate = kmax * kmax * bx.lx * bx.ly / (8.0 * std::f64::consts::PI);
+    let modes = if estimate > 4.0 * MAX_STRUCTURE_MODES as f64 {
+        usize::MAX
+    } else {
+        crate::observe::structure::modes(bx.lx, bx.ly, kmax).len()
+    };
+    if modes > MAX_STRUCTURE_MODES {
+        let most =
+            (8.0 * std::f64::consts::PI * MAX_STRUCTURE_MODES as f64 / (bx.lx * bx.ly)).sqrt();
+        return Err(Error::input(
+            key,
+            format!(
+                "must keep the sampled wavevectors within {MAX_STRUCTURE_MODES} (one of each ±k                  pair; about kmax² Lx Ly/(8π)), i.e. kmax ≲ {} d⁻¹ in this {} × {} d box, got {}",
+                short(most),
+                bx.lx,
+                bx.ly,
+                Num(kmax)
+            ),
+        ));
+    }
+    Ok((every, kmax))
+}
+
+impl ObserveE0 {
+    fn section(&self) -> Option<ObserveSection> {
+        (self.grid.is_some() || self.structure.is_some()).then(|| ObserveSection {
+            grid: self.grid.map(|[nx, ny]| vec![nx as i64, ny as i64]),
+            structure: self.structure.map(|(every, kmax)| StructureSection {
+                every: Some(every),
+                kmax: Some(kmax),
+            }),
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -951,6 +1168,12 @@ mod tests {
                 &[][..],
                 &["run.engine=gpu", "run.replicas=3", "gpu.bath_mode=white"][..],
                 &["box.lx=70", "grains.count=900", "run.window=2"][..],
+                &[
+                    "run.snapshots.every=5",
+                    "observe.grid=[10,12]",
+                    "observe.structure.every=2",
+                    "observe.structure.kmax=1",
+                ][..],
             ] {
                 let Ok(s) = scene(name, sets) else { continue };
                 let again = parse(&s.to_toml(), "resolved", &[]).unwrap();

@@ -763,6 +763,12 @@ impl Engine for EventEngine {
         vec![EventEngine::velocities(self)]
     }
 
+    fn positions(&mut self) -> Vec<Vec<Vec2>> {
+        // Each grain moved to the current time on its own, read-only: the
+        // engine's state (and so the trajectory) is left as it is.
+        vec![self.positions_now()]
+    }
+
     fn snapshot(&mut self) -> Snapshot {
         self.resync();
         Snapshot {

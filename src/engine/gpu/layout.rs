@@ -5,12 +5,45 @@
 
 use bytemuck::{Pod, Zeroable};
 
-/// Invocations per workgroup of the per-grain kernels. Keep in sync with
-/// `GRAIN_WG` in shaders/common.wgsl.
+/// Invocations per workgroup of the kernels. Keep in sync with `GRAIN_WG`
+/// in shaders/common.wgsl.
 pub const GRAIN_WG: u32 = 64;
-/// Invocations per workgroup of the per-cell kernels (and the scan block).
-/// Keep in sync with `CELL_WG` in shaders/common.wgsl.
-pub const CELL_WG: u32 = 256;
+/// Slots per cell of the cell list ([`Params::cap`]): cell c's grains are
+/// `slots[c·cap ..][..count]`. Cells are at least 1 + 2·SKIN = 1.5 d wide;
+/// up to [`CELL_CAP_SIDE`] d, 8 centres fit in a cell only if disks overlap
+/// by 0.14 d or more (the largest least distance of 8 points in a unit
+/// square is 0.518), and 8 slots are one 32-byte sector; wider cells (boxes
+/// under about 15 d) get [`CELL_CAP_WIDE`]. A grain that finds its cell
+/// full is counted and the interval refused.
+pub const CELL_CAP: u32 = 8;
+/// Slots per cell of cells wider than [`CELL_CAP_SIDE`] (16 centres in a
+/// cell of 2 d need overlaps of 0.33 d).
+pub const CELL_CAP_WIDE: u32 = 16;
+/// Widest cell (d) that gets [`CELL_CAP`] slots.
+pub const CELL_CAP_SIDE: f64 = 1.65;
+
+/// Slots per cell for cells of `side_x` × `side_y` d.
+pub fn cell_capacity(side_x: f64, side_y: f64) -> u32 {
+    if side_x.max(side_y) <= CELL_CAP_SIDE {
+        CELL_CAP
+    } else {
+        CELL_CAP_WIDE
+    }
+}
+
+/// Device memory per grain of the engine's buffers (two states, the
+/// round-1 lines, local times, earliest contacts, two info words); keep in
+/// sync with `GpuEngine::build` (tests/gpu_cost_model.rs checks it).
+pub const DEVICE_BYTES_PER_GRAIN: u64 = 2 * 16 + 16 + 4 + 8 + 2 * 4;
+
+/// Device memory per cell of `cap` slots (two counts, the slots, the
+/// round-1 mark).
+pub fn device_bytes_per_cell(cap: u32) -> u64 {
+    2 * 4 + 4 * cap as u64 + 4
+}
+/// Flag of a grain's info word (its cell index otherwise): a contact of
+/// round 1 changed its line. Keep in sync with shaders/common.wgsl.
+pub const MOVED: u32 = 0x8000_0000;
 /// Most intruders a scene may have on the GPU (the size of [`Walls`]).
 /// Keep in sync with `MAX_INTRUDERS` in shaders/common.wgsl.
 pub const MAX_INTRUDERS: usize = 8;
@@ -44,8 +77,9 @@ pub const Q_DISSIPATED: usize = 8;
 /// Each step's term is at most 2E·h (|P|² ≤ 2N·E), inside the fixed-point
 /// range while E·h < 2³⁰.
 pub const Q_P2_INTEGRAL: usize = 9;
-/// Scratch: Σ vx of the step's grains (fixed point), cleared by the
-/// momentum kernel after each step.
+/// Scratch: Σ vx of the step's grains (fixed point), folded into
+/// [`Q_P2_INTEGRAL`] and cleared after each step (by the next step's resolve
+/// kernel, or the momentum kernel after a submission's last step).
 pub const Q_PX: usize = 10;
 /// Scratch: Σ vy of the step's grains (fixed point), as [`Q_PX`].
 pub const Q_PY: usize = 11;
@@ -90,8 +124,8 @@ pub struct Params {
     pub cells: u32,
     /// Cells of all replicas.
     pub total_cells: u32,
-    /// Scan blocks of [`CELL_WG`] cells covering all cells.
-    pub blocks: u32,
+    /// Slots per cell ([`cell_capacity`]).
+    pub cap: u32,
     /// Philox key, low word (the seed's low 32 bits).
     pub key0: u32,
     /// Philox key, high word.
@@ -133,8 +167,9 @@ pub struct StepUniform {
     pub kick_mean: f32,
 }
 
-/// The GPU's step counter and speed-limit flag (storage, binding 2). Keep in
-/// sync with `struct Clock` in shaders/common.wgsl.
+/// The GPU's step counter and the counters of what makes the host refuse an
+/// interval (storage, binding 2). Keep in sync with `struct Clock` in
+/// shaders/common.wgsl.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
 pub struct Clock {
@@ -144,8 +179,9 @@ pub struct Clock {
     pub step_hi: u32,
     /// Grain-steps whose speed exceeded skin / dt since the last reset.
     pub too_fast: u32,
-    /// Padding to 16 bytes.
-    pub _pad: u32,
+    /// Grains that found their cell's [`Params::cap`] slots taken since the
+    /// last reset.
+    pub overflow: u32,
 }
 
 impl Clock {
@@ -165,7 +201,7 @@ pub struct Walls {
     pub w: [[f32; 4]; MAX_INTRUDERS],
 }
 
-/// One grain (storage, bindings 4 and 5): position (x, y) in [0, L) and
-/// velocity (vx, vy). Keep in sync with the `array<vec4<f32>>` state
-/// buffers of the shaders.
+/// One grain (storage, bindings 4, 5 and 6): position (x, y) in [0, L) and
+/// velocity (vx, vy), or a line (p, v) of round 1. Keep in sync with the
+/// `array<vec4<f32>>` state buffers of the shaders.
 pub type Grain = [f32; 4];

@@ -5,19 +5,32 @@
 //! end exactly at `until`):
 //! 1. bath kicks (white or Poisson, Philox4x32-10 keyed by the seed, counter
 //!    (stream, r·N + i, step)), only when the scene has a bath;
-//! 2. cell list by counting (atomics), a two-level prefix sum, scatter, and a
-//!    sort of each cell by grain index (deterministic);
+//! 2. the cell list: each grain takes one of its cell's slots ([`CELL_CAP`])
+//!    (an atomic count; the order within a cell is free, because the search
+//!    takes a minimum with ties broken by index);
 //! 3. [`CONTACT_ROUNDS`] rounds of contact search and resolution: each grain
 //!    finds its earliest contact in the rest of the step (swept test against
 //!    the grains of the 3×3 neighbouring cells and the intruders, from its
 //!    local time); a grain whose earliest contact is an intruder, or a pair
 //!    that are each other's earliest contact, collide at that time with the
-//!    exact inelastic rule, and the grain's line and local time move on;
+//!    exact inelastic rule, and the grain's line and local time move on.
+//!    Round 2 searches again only where a grain of the 3×3 cells moved in
+//!    round 1 (elsewhere it would find round 1's answer from the same
+//!    lines);
 //! 4. streaming to the end of the step with the final velocities, and the
 //!    per-step observables;
-//! 5. the squared total momentum of each replica (one invocation per
-//!    replica), only when the scene has a bath or intruders: without both
-//!    the total momentum keeps its initial value, zero.
+//! 5. the squared total momentum of each replica, only when the scene has a
+//!    bath or intruders: without both the total momentum keeps its initial
+//!    value, zero.
+//!
+//! These run as four dispatches a step (search 1, resolve 1, search 2, and
+//! the finish kernel, which makes round 2's contacts, ends the step, and
+//! builds the next step's cell list and draws its kicks), plus, per
+//! submission of consecutive steps, a bin kernel for the first step's kicks
+//! and cells and a momentum kernel after the last (the next step's resolve
+//! kernel folds each earlier step's momentum). The state alternates between
+//! two buffers, step by step. The trajectories are those of the plain
+//! sequence above, bit for bit; the cost of each kernel is in [`cost`].
 //!
 //! Observables are 96-bit fixed-point integer sums (see shaders/accum.wgsl),
 //! cleared at the start of each [`Engine::advance`] and read back once at its
@@ -70,13 +83,16 @@
 //! - a step never finds a contact with a grain more than 1 + 2·[`SKIN`] d
 //!   away, so grains faster than SKIN/dt would miss contacts: `gpu.dt` is
 //!   limited by [`max_dt`] and an interval in which any grain exceeded
-//!   SKIN/dt is refused with an error (tests/gpu_stability.rs);
+//!   SKIN/dt is refused with an error (tests/gpu_stability.rs); so is one
+//!   in which a cell held more than its slots ([`CELL_CAP`]: overlaps of
+//!   0.14 d or more);
 //! - an `until` within 10⁻⁹ dt of a whole number of steps counts as reached
 //!   (tests/gpu_physics.rs: interval ends are exact).
 
 pub mod bench;
 pub mod bias;
 pub mod context;
+pub mod cost;
 pub mod layout;
 pub mod pipelines;
 pub mod twin;
@@ -92,7 +108,8 @@ use crate::scene::{BathMode, Scene};
 use crate::theory::meanfield::HomogeneousState;
 use layout::*;
 use pipelines::{Kernel, Specialisation, binding};
-use std::collections::HashMap;
+use std::cell::RefCell;
+use std::collections::{BTreeMap, HashMap};
 use wgpu::util::DeviceExt;
 
 /// Largest distance a grain may move in one step (d): cells are
@@ -101,9 +118,9 @@ pub const SKIN: f64 = 0.25;
 /// Largest rms displacement per step at the reference temperature (d): a
 /// grain 20 times faster than the rms speed still moves at most [`SKIN`].
 pub const RMS_STEP: f64 = SKIN / 20.0;
-/// Rounds of contact search and resolution per step (even, so the
-/// trajectories end in buffer X): a grain can take part in up to this many
-/// contacts, in time order, within one step.
+/// Rounds of contact search and resolution per step: a grain can take part
+/// in up to this many contacts, in time order, within one step. The kernels
+/// are written for two (round 1, and round 2 fused with the finish).
 pub const CONTACT_ROUNDS: usize = 2;
 /// Fraction of dt below which a remaining time counts as reached.
 const TIME_EPS: f64 = 1e-9;
@@ -128,60 +145,64 @@ pub fn max_dt(scene: &Scene) -> f64 {
     RMS_STEP / (2.0 * reference_temperature(scene)).sqrt()
 }
 
-/// Everything the GPU holds.
+/// Cells along x and y for a box (each at least 1 + 2·[`SKIN`] wide).
+pub fn cell_grid(lx: f64, ly: f64) -> (u32, u32) {
+    let side = 1.0 + 2.0 * SKIN;
+    ((lx / side).floor() as u32, (ly / side).floor() as u32)
+}
+
+/// Everything the GPU holds. Pairs are indexed by the parity of the step
+/// (state, info and counts alternate between steps).
 struct Buffers {
     params: wgpu::Buffer,
     step: wgpu::Buffer,
     clock: wgpu::Buffer,
     walls: wgpu::Buffer,
-    state: wgpu::Buffer,
-    traj_x: wgpu::Buffer,
-    traj_y: wgpu::Buffer,
+    state: [wgpu::Buffer; 2],
+    traj: wgpu::Buffer,
     tloc: wgpu::Buffer,
     earliest: wgpu::Buffer,
-    counts: wgpu::Buffer,
-    local_start: wgpu::Buffer,
-    lens: wgpu::Buffer,
-    block_off: wgpu::Buffer,
-    sorted: wgpu::Buffer,
+    info: [wgpu::Buffer; 2],
+    counts: [wgpu::Buffer; 2],
+    slots: wgpu::Buffer,
+    dirty: wgpu::Buffer,
     acc: wgpu::Buffer,
 }
 
 impl Buffers {
-    /// The buffer at `binding` for `kernel` (the second contact round reads
-    /// trajectories Y and writes X).
-    fn at(&self, kernel: Kernel, b: u32) -> &wgpu::Buffer {
-        let swap = matches!(kernel, Kernel::SearchY | Kernel::ResolveYx);
+    /// The buffer at binding `b` for a step of parity `p` (0 or 1), and its
+    /// name.
+    fn at(&self, b: u32, p: usize) -> (&wgpu::Buffer, &'static str) {
+        let q = 1 - p;
         match b {
-            binding::PARAMS => &self.params,
-            binding::STEP => &self.step,
-            binding::CLOCK => &self.clock,
-            binding::WALLS => &self.walls,
-            binding::STATE => &self.state,
-            binding::TRAJ if swap => &self.traj_y,
-            binding::TRAJ => &self.traj_x,
-            binding::TRAJ_OUT if swap => &self.traj_x,
-            binding::TRAJ_OUT => &self.traj_y,
-            binding::TLOC => &self.tloc,
-            binding::EARLIEST => &self.earliest,
-            binding::COUNTS => &self.counts,
-            binding::LOCAL_START => &self.local_start,
-            binding::LENS => &self.lens,
-            binding::BLOCK_OFF => &self.block_off,
-            binding::SORTED => &self.sorted,
-            binding::ACC => &self.acc,
+            binding::PARAMS => (&self.params, "params"),
+            binding::STEP => (&self.step, "step"),
+            binding::CLOCK => (&self.clock, "clock"),
+            binding::WALLS => (&self.walls, "walls"),
+            binding::STATE => (&self.state[p], "state"),
+            binding::STATE_OUT => (&self.state[q], "state"),
+            binding::TRAJ => (&self.traj, "traj"),
+            binding::TLOC => (&self.tloc, "tloc"),
+            binding::EARLIEST => (&self.earliest, "earliest"),
+            binding::INFO => (&self.info[p], "info"),
+            binding::INFO_NEXT => (&self.info[q], "info"),
+            binding::COUNTS => (&self.counts[p], "counts"),
+            binding::COUNTS_NEXT => (&self.counts[q], "counts"),
+            binding::SLOTS => (&self.slots, "slots"),
+            binding::DIRTY => (&self.dirty, "dirty"),
+            binding::ACC => (&self.acc, "acc"),
             _ => unreachable!("binding {b} is not used"),
         }
     }
 }
 
-/// A compiled kernel and its bind group.
+/// A compiled kernel and its bind groups for steps of parity 0 and 1.
 struct Compiled {
     pipeline: wgpu::ComputePipeline,
-    group: wgpu::BindGroup,
+    groups: [wgpu::BindGroup; 2],
 }
 
-/// A cell list read back from the GPU.
+/// A cell list read back from the GPU, in the order of the CPU twin.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CellList {
     /// First slot of each cell in `sorted`.
@@ -192,11 +213,51 @@ pub struct CellList {
     pub sorted: Vec<u32>,
 }
 
+/// One buffer a kernel binds, as the engine bound it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Bound {
+    /// Binding number (see [`pipelines::binding`]).
+    pub binding: u32,
+    /// The buffer's name ("state", "counts", …).
+    pub buffer: &'static str,
+    /// Its size in bytes.
+    pub bytes: u64,
+}
+
+/// What the engine dispatched, counted as it records the commands.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct DispatchRecord {
+    /// Dispatches of each kernel.
+    pub dispatches: BTreeMap<Kernel, u64>,
+    /// Invocations (workgroups × [`GRAIN_WG`]) of each kernel, all replicas.
+    pub invocations: BTreeMap<Kernel, u64>,
+    /// Steps taken.
+    pub steps: u64,
+    /// Submissions of consecutive steps (one or two per interval).
+    pub submissions: u64,
+    /// Command buffers submitted for steps.
+    pub command_buffers: u64,
+    /// Read-backs from the device, and their bytes.
+    pub readbacks: u64,
+    /// Bytes read back.
+    pub readback_bytes: u64,
+}
+
+impl DispatchRecord {
+    /// All dispatches.
+    pub fn total(&self) -> u64 {
+        self.dispatches.values().sum()
+    }
+}
+
 /// The GPU engine.
 pub struct GpuEngine {
     ctx: GpuContext,
     bufs: Buffers,
     kernels: HashMap<Kernel, Compiled>,
+    bound: BTreeMap<Kernel, Vec<Bound>>,
+    record: RefCell<DispatchRecord>,
+    spec: Specialisation,
     params: Params,
     walls: Walls,
     grains: u32,
@@ -232,6 +293,15 @@ fn kinetic(grains: &[Grain]) -> f64 {
         .iter()
         .map(|g| 0.5 * ((g[2] as f64).powi(2) + (g[3] as f64).powi(2)))
         .sum()
+}
+
+/// Decodes the words of the accumulator buffer (see [`decode96`]).
+fn decode_accumulators(bytes: &[u8]) -> Vec<i128> {
+    let words: Vec<u32> = bytes
+        .chunks_exact(4)
+        .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+        .collect();
+    words.chunks(ACC_WORDS).map(decode96).collect()
 }
 
 /// Decodes a 96-bit two's-complement accumulator.
@@ -304,24 +374,21 @@ impl GpuEngine {
                 ),
             ));
         }
-        let wg = (scene.grains as u64).div_ceil(GRAIN_WG as u64);
-        if scene.grains == 0 || wg > 65_535 {
+        let most = u32::MAX as u64 / 2;
+        if scene.grains == 0 || scene.grains as u64 > most {
             return Err(Error::input(
                 "grains.density",
                 format!(
-                    "the GPU engine needs 1 to {} grains per replica, got {}",
-                    65_535 * GRAIN_WG as u64,
+                    "the GPU engine needs 1 to {most} grains per replica, got {}",
                     scene.grains
                 ),
             ));
         }
-        if scene.replicas > 65_535
-            || scene.grains as u64 * scene.replicas as u64 > u32::MAX as u64 / 2
-        {
+        if scene.replicas > 65_535 || scene.grains as u64 * scene.replicas as u64 > most {
             return Err(Error::input(
                 "run.replicas",
                 format!(
-                    "at most 65535 replicas and 2³¹ grains in all, got {} × {}",
+                    "the GPU engine runs at most 65535 replicas and 2³¹ grains in all, got {} × {}",
                     scene.replicas, scene.grains
                 ),
             ));
@@ -342,19 +409,19 @@ impl GpuEngine {
         let n = scene.grains as u32;
         let k = scene.replicas;
         let (lx, ly) = (scene.lx as f32, scene.ly as f32);
-        let side = 1.0 + 2.0 * SKIN;
-        let nx = (scene.lx / side).floor() as u32;
-        let ny = (scene.ly / side).floor() as u32;
+        let (nx, ny) = cell_grid(scene.lx, scene.ly);
         let cells = nx * ny;
         let total_cells = cells as u64 * k as u64;
-        if total_cells > u32::MAX as u64 / 2 {
+        let cap = cell_capacity(scene.lx / nx as f64, scene.ly / ny as f64);
+        // Slot indices c·cap + k are 32-bit, and info words keep the cell in
+        // 31 bits.
+        if total_cells * cap as u64 > u32::MAX as u64 {
             return Err(Error::input(
                 "run.replicas",
                 format!("{total_cells} cells in all is too many for the GPU engine"),
             ));
         }
         let total_cells = total_cells as u32;
-        let blocks = total_cells.div_ceil(CELL_WG);
         let key = Streams::new(scene.seed).key();
         let params = Params {
             grains: n,
@@ -363,7 +430,7 @@ impl GpuEngine {
             ny,
             cells,
             total_cells,
-            blocks,
+            cap,
             key0: key[0],
             key1: key[1],
             lx,
@@ -432,16 +499,17 @@ impl GpuEngine {
             ),
             clock: zeroed("clock", std::mem::size_of::<Clock>() as u64),
             walls: init_buf("walls", bytemuck::bytes_of(&walls), uniform),
-            state: init_buf("state", bytemuck::cast_slice(&grains), storage),
-            traj_x: zeroed("traj_x", ng * 16),
-            traj_y: zeroed("traj_y", ng * 16),
+            state: [
+                init_buf("state0", bytemuck::cast_slice(&grains), storage),
+                zeroed("state1", ng * 16),
+            ],
+            traj: zeroed("traj", ng * 16),
             tloc: zeroed("tloc", ng * 4),
             earliest: zeroed("earliest", ng * 8),
-            counts: zeroed("counts", tc * 4),
-            local_start: zeroed("local_start", tc * 4),
-            lens: zeroed("lens", tc * 4),
-            block_off: zeroed("block_off", blocks as u64 * 4),
-            sorted: zeroed("sorted", ng * 4),
+            info: [zeroed("info0", ng * 4), zeroed("info1", ng * 4)],
+            counts: [zeroed("counts0", tc * 4), zeroed("counts1", tc * 4)],
+            slots: zeroed("slots", tc * 4 * cap as u64),
+            dirty: zeroed("dirty", tc * 4),
             acc: zeroed(
                 "acc",
                 (k as u64) * (quantities as u64) * (ACC_WORDS as u64) * 4,
@@ -451,32 +519,55 @@ impl GpuEngine {
             quantities: quantities as u32,
             intruders: intruders as u32,
             elastic: scene.restitution >= 1.0,
+            bath: scene.bath.is_some(),
             white: scene.gpu.bath_mode == BathMode::White,
             momentum,
         };
         let mut kernels = HashMap::new();
+        let mut bound = BTreeMap::new();
         for kernel in Kernel::ALL {
             let pipeline = pipelines::create(d, kernel, &spec);
             let layout = pipeline.get_bind_group_layout(0);
-            let entries: Vec<wgpu::BindGroupEntry> = kernel
-                .bindings()
-                .iter()
-                .map(|&b| wgpu::BindGroupEntry {
-                    binding: b,
-                    resource: bufs.at(kernel, b).as_entire_binding(),
+            let group = |p: usize| {
+                let entries: Vec<wgpu::BindGroupEntry> = kernel
+                    .bindings()
+                    .iter()
+                    .map(|&b| wgpu::BindGroupEntry {
+                        binding: b,
+                        resource: bufs.at(b, p).0.as_entire_binding(),
+                    })
+                    .collect();
+                d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(&format!("{kernel:?}{p}")),
+                    layout: &layout,
+                    entries: &entries,
                 })
-                .collect();
-            let group = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(&format!("{kernel:?}")),
-                layout: &layout,
-                entries: &entries,
-            });
-            kernels.insert(kernel, Compiled { pipeline, group });
+            };
+            let groups = [group(0), group(1)];
+            bound.insert(
+                kernel,
+                kernel
+                    .bindings()
+                    .iter()
+                    .map(|&b| {
+                        let (buf, name) = bufs.at(b, 0);
+                        Bound {
+                            binding: b,
+                            buffer: name,
+                            bytes: buf.size(),
+                        }
+                    })
+                    .collect(),
+            );
+            kernels.insert(kernel, Compiled { pipeline, groups });
         }
         let mut engine = GpuEngine {
             ctx,
             bufs,
             kernels,
+            bound,
+            record: RefCell::new(DispatchRecord::default()),
+            spec,
             params,
             walls,
             grains: n,
@@ -507,6 +598,11 @@ impl GpuEngine {
         &self.walls
     }
 
+    /// The override constants the kernels were compiled with.
+    pub fn specialisation(&self) -> &Specialisation {
+        &self.spec
+    }
+
     /// The device this engine runs on.
     pub fn context(&self) -> &GpuContext {
         &self.ctx
@@ -515,6 +611,50 @@ impl GpuEngine {
     /// Steps taken so far (the kicks' random counter).
     pub fn steps(&self) -> u64 {
         self.step
+    }
+
+    /// The buffers each kernel binds, with their sizes (as bound for steps
+    /// of even parity; the odd ones swap the buffers of a pair, which have
+    /// the same sizes).
+    pub fn bound(&self) -> &BTreeMap<Kernel, Vec<Bound>> {
+        &self.bound
+    }
+
+    /// Bytes of device memory in the engine's buffers.
+    pub fn device_bytes(&self) -> u64 {
+        let b = &self.bufs;
+        [
+            &b.params,
+            &b.step,
+            &b.clock,
+            &b.walls,
+            &b.state[0],
+            &b.state[1],
+            &b.traj,
+            &b.tloc,
+            &b.earliest,
+            &b.info[0],
+            &b.info[1],
+            &b.counts[0],
+            &b.counts[1],
+            &b.slots,
+            &b.dirty,
+            &b.acc,
+        ]
+        .iter()
+        .map(|x| x.size())
+        .sum()
+    }
+
+    /// What the engine has dispatched since it was built or the record was
+    /// last reset.
+    pub fn record(&self) -> DispatchRecord {
+        self.record.borrow().clone()
+    }
+
+    /// Resets the dispatch record.
+    pub fn reset_record(&self) {
+        *self.record.borrow_mut() = DispatchRecord::default();
     }
 
     /// The step uniform for a step of length `h`.
@@ -534,58 +674,30 @@ impl GpuEngine {
         }
     }
 
-    /// Records the dispatch of `kernel` into `pass`.
-    fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, kernel: Kernel) {
+    /// Records the dispatch of `kernel` for a step of parity `p` into `pass`.
+    fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, kernel: Kernel, p: usize) {
         let c = &self.kernels[&kernel];
         pass.set_pipeline(&c.pipeline);
-        pass.set_bind_group(0, &c.group, &[]);
-        let (x, y) = if kernel.per_grain() {
-            pipelines::grain_dispatch(self.grains, self.replicas)
-        } else if kernel == Kernel::ScanTop {
-            (1, 1)
-        } else if kernel == Kernel::Momentum {
-            (self.replicas.div_ceil(GRAIN_WG), 1)
-        } else if kernel == Kernel::PhiloxTest {
-            (self.grains.div_ceil(GRAIN_WG), 1)
-        } else {
-            pipelines::cell_dispatch(self.params.total_cells)
+        pass.set_bind_group(0, &c.groups[p], &[]);
+        let (x, y, z) = match kernel {
+            Kernel::Momentum => (self.replicas.div_ceil(GRAIN_WG), 1, 1),
+            Kernel::PhiloxTest => (self.grains.div_ceil(GRAIN_WG), 1, 1),
+            _ => pipelines::grain_dispatch(
+                pipelines::invocations(kernel, self.grains, self.params.cells),
+                self.replicas,
+            ),
         };
-        pass.dispatch_workgroups(x, y, 1);
+        pass.dispatch_workgroups(x, y, z);
+        let mut r = self.record.borrow_mut();
+        *r.dispatches.entry(kernel).or_default() += 1;
+        *r.invocations.entry(kernel).or_default() +=
+            x as u64 * y as u64 * z as u64 * GRAIN_WG as u64;
     }
 
-    /// The kernels of one step, in order.
-    fn step_kernels(&self, last: bool) -> Vec<Kernel> {
-        let mut ks = Vec::with_capacity(16);
-        if self.bath.is_some() {
-            ks.push(Kernel::Kick);
-        }
-        ks.extend([
-            Kernel::Bin,
-            Kernel::ScanBlocks,
-            Kernel::ScanTop,
-            Kernel::Scatter,
-            Kernel::Sort,
-        ]);
-        for round in 0..CONTACT_ROUNDS {
-            ks.extend(if round % 2 == 0 {
-                [Kernel::SearchX, Kernel::ResolveXy]
-            } else {
-                [Kernel::SearchY, Kernel::ResolveYx]
-            });
-        }
-        ks.push(if last {
-            Kernel::FinishLast
-        } else {
-            Kernel::Finish
-        });
-        if self.momentum {
-            ks.push(Kernel::Momentum);
-        }
-        ks
-    }
-
-    /// Submits `steps` steps of length `h` in batches of `steps_per_submit`;
-    /// the very last one sums the end energy if `last`.
+    /// Submits `steps` steps of length `h` (one submission: see
+    /// [`pipelines::submission_kernels`]) in command buffers of
+    /// `steps_per_submit` steps; the very last one sums the end energy if
+    /// `last`. Nothing is read back.
     fn submit_steps(&mut self, steps: u64, h: f64, last: bool) {
         if steps == 0 {
             return;
@@ -595,8 +707,6 @@ impl GpuEngine {
             .queue
             .write_buffer(&self.bufs.step, 0, bytemuck::bytes_of(&su));
         let mut done = 0u64;
-        let normal = self.step_kernels(false);
-        let final_ks = self.step_kernels(last);
         while done < steps {
             let batch = (steps - done).min(self.steps_per_submit as u64);
             let mut enc = self
@@ -610,25 +720,36 @@ impl GpuEngine {
                     label: Some("steps"),
                     timestamp_writes: None,
                 });
-                for s in 0..batch {
-                    let ks = if done + s + 1 == steps {
-                        &final_ks
-                    } else {
-                        &normal
-                    };
-                    for &kernel in ks {
-                        self.dispatch(&mut pass, kernel);
+                let parity = |s: u64| ((self.step + s) & 1) as usize;
+                if done == 0 {
+                    self.dispatch(&mut pass, Kernel::Bin, parity(0));
+                }
+                for s in done..done + batch {
+                    for kernel in pipelines::step_kernels(s + 1 == steps, last) {
+                        self.dispatch(&mut pass, kernel, parity(s));
                     }
+                }
+                if done + batch == steps && self.momentum {
+                    self.dispatch(&mut pass, Kernel::Momentum, parity(steps));
                 }
             }
             self.ctx.queue.submit([enc.finish()]);
+            self.record.borrow_mut().command_buffers += 1;
             done += batch;
         }
         self.step += steps;
+        let mut r = self.record.borrow_mut();
+        r.steps += steps;
+        r.submissions += 1;
     }
 
-    /// Runs the given kernels once each, in order, with step length `h`
-    /// (for tests of single kernels against their CPU twins).
+    /// Runs the given kernels once each, in order, with step length `h`, for
+    /// a step of the parity of the steps taken (for tests of single kernels
+    /// against their CPU twins). A finish kernel ends the step: the state is
+    /// then in the other buffer. The kernels of a step are [`Kernel::Bin`]
+    /// (or the finish of the step before), [`Kernel::Search1`] (which
+    /// advances the GPU's step counter), [`Kernel::Resolve1`],
+    /// [`Kernel::Search2`] and a finish kernel.
     pub fn run_kernels(&mut self, kernels: &[Kernel], h: f64) {
         let su = self.step_uniform(h);
         self.ctx
@@ -640,34 +761,46 @@ impl GpuEngine {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("kernels"),
             });
+        let p = (self.step & 1) as usize;
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("kernels"),
                 timestamp_writes: None,
             });
             for &k in kernels {
-                self.dispatch(&mut pass, k);
+                self.dispatch(&mut pass, k, p);
             }
         }
         self.ctx.queue.submit([enc.finish()]);
-        if kernels.contains(&Kernel::Finish) || kernels.contains(&Kernel::FinishLast) {
+        if kernels.iter().any(|k| k.ends_step()) {
             self.step += 1;
         }
     }
 
     /// Reads `size` bytes of `buffer` back to the host (waits for the GPU).
     fn read(&self, buffer: &wgpu::Buffer, size: u64) -> Vec<u8> {
+        self.read_many(&[(buffer, size)]).pop().unwrap()
+    }
+
+    /// Reads the first bytes of several buffers back to the host in one
+    /// copy and one wait (sizes multiples of 4).
+    fn read_many(&self, parts: &[(&wgpu::Buffer, u64)]) -> Vec<Vec<u8>> {
         let d = &self.ctx.device;
+        let total: u64 = parts.iter().map(|p| p.1).sum();
         let staging = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
-            size,
+            size: total,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("readback"),
         });
-        enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        let mut at = 0;
+        for &(buffer, size) in parts {
+            enc.copy_buffer_to_buffer(buffer, 0, &staging, at, size);
+            at += size;
+        }
         self.ctx.queue.submit([enc.finish()]);
         let slice = staging.slice(..);
         slice.map_async(wgpu::MapMode::Read, |r| {
@@ -675,40 +808,71 @@ impl GpuEngine {
         });
         d.poll(wgpu::PollType::wait_indefinitely())
             .expect("waiting for the GPU");
-        let out = slice
+        let all = slice
             .get_mapped_range()
             .expect("a mapped readback buffer")
             .to_vec();
         staging.unmap();
-        out
+        let mut r = self.record.borrow_mut();
+        r.readbacks += 1;
+        r.readback_bytes += total;
+        let mut at = 0;
+        parts
+            .iter()
+            .map(|&(_, size)| {
+                let part = all[at as usize..(at + size) as usize].to_vec();
+                at += size;
+                part
+            })
+            .collect()
     }
 
     fn grain_bytes(&self) -> u64 {
         self.grains as u64 * self.replicas as u64 * 16
     }
 
+    /// The parity of the step about to be taken (which buffer of each pair
+    /// holds the current state, info words and cell counts).
+    fn parity(&self) -> usize {
+        (self.step & 1) as usize
+    }
+
     /// All grains of all replicas (replica-major) at the start of the next
     /// step.
     pub fn read_grains(&self) -> Vec<Grain> {
-        bytemuck::cast_slice(&self.read(&self.bufs.state, self.grain_bytes())).to_vec()
+        bytemuck::cast_slice(&self.read(&self.bufs.state[self.parity()], self.grain_bytes()))
+            .to_vec()
     }
 
-    /// The step's trajectories (p, v) from buffer X (`y` = false) or Y.
-    pub fn read_trajectories(&self, y: bool) -> Vec<Grain> {
-        let b = if y {
-            &self.bufs.traj_y
-        } else {
-            &self.bufs.traj_x
-        };
-        bytemuck::cast_slice(&self.read(b, self.grain_bytes())).to_vec()
+    /// Each grain's line and local time after round 1 of the step under way
+    /// (after [`Kernel::Resolve1`]): the line written for a grain that
+    /// moved, its state (local time 0) for any other.
+    pub fn read_round1_lines(&self) -> (Vec<Grain>, Vec<f32>) {
+        let state = self.read_grains();
+        let traj: Vec<Grain> =
+            bytemuck::cast_slice(&self.read(&self.bufs.traj, self.grain_bytes())).to_vec();
+        let tloc: Vec<f32> =
+            bytemuck::cast_slice(&self.read(&self.bufs.tloc, self.grain_bytes() / 4)).to_vec();
+        let info = self.read_info();
+        let moved = |g: usize| info[g] & MOVED != 0;
+        (
+            (0..state.len())
+                .map(|g| if moved(g) { traj[g] } else { state[g] })
+                .collect(),
+            (0..state.len())
+                .map(|g| if moved(g) { tloc[g] } else { 0.0 })
+                .collect(),
+        )
     }
 
-    /// Each grain's local time on its trajectory.
-    pub fn read_local_times(&self) -> Vec<f32> {
-        bytemuck::cast_slice(&self.read(&self.bufs.tloc, self.grain_bytes() / 4)).to_vec()
+    /// Each grain's info word of the step under way: its cell, and
+    /// [`MOVED`] once round 1 moved it.
+    pub fn read_info(&self) -> Vec<u32> {
+        bytemuck::cast_slice(&self.read(&self.bufs.info[self.parity()], self.grain_bytes() / 4))
+            .to_vec()
     }
 
-    /// Each grain's earliest contact (time bits, partner id).
+    /// Each grain's earliest contact (time bits, partner).
     pub fn read_earliest(&self) -> Vec<[u32; 2]> {
         bytemuck::cast_slice(&self.read(&self.bufs.earliest, self.grain_bytes() / 2)).to_vec()
     }
@@ -719,67 +883,77 @@ impl GpuEngine {
         self.kinetic = self.measure_kinetic();
     }
 
-    /// Replaces the contents of the state buffer without touching anything
-    /// else (for the test kernels, which use it as plain input).
+    /// Replaces the contents of the current state buffer without touching
+    /// anything else (for the test kernels, which use it as plain input).
     pub fn write_raw(&mut self, words: &[Grain]) {
         assert_eq!(words.len() as u64 * 16, self.grain_bytes());
-        self.ctx
-            .queue
-            .write_buffer(&self.bufs.state, 0, bytemuck::cast_slice(words));
+        self.ctx.queue.write_buffer(
+            &self.bufs.state[self.parity()],
+            0,
+            bytemuck::cast_slice(words),
+        );
     }
 
     /// Each replica's kinetic energy summed on the GPU exactly as at the end
-    /// of an interval (so a restored engine reports the same numbers): the
-    /// cell list and a step of length 0, which moves nothing; the step
-    /// counter is put back.
+    /// of an interval (so a restored engine reports the same numbers).
     fn measure_kinetic(&mut self) -> Vec<f64> {
         self.clear_accumulators();
-        self.run_kernels(
-            &[
-                Kernel::Bin,
-                Kernel::ScanBlocks,
-                Kernel::ScanTop,
-                Kernel::Scatter,
-                Kernel::Sort,
-                Kernel::FinishLast,
-            ],
-            0.0,
-        );
-        self.step -= 1;
-        self.write_clock(self.step);
+        self.run_kernels(&[Kernel::Energy], 0.0);
         let acc = self.read_accumulators();
         (0..self.replicas as usize)
             .map(|r| acc[r * self.quantities + Q_KE_END] as f64 / FIXED_SCALE)
             .collect()
     }
 
-    /// The cell list as the GPU last built it.
+    /// The cell list of the step about to be taken (as the bin kernel, or
+    /// the finish kernel of the step before, built it), each cell's grains
+    /// in ascending order.
     pub fn read_cells(&self) -> CellList {
-        let tc = self.params.total_cells as u64 * 4;
-        let local: Vec<u32> = bytemuck::cast_slice(&self.read(&self.bufs.local_start, tc)).to_vec();
-        let len: Vec<u32> = bytemuck::cast_slice(&self.read(&self.bufs.lens, tc)).to_vec();
-        let off: Vec<u32> =
-            bytemuck::cast_slice(&self.read(&self.bufs.block_off, self.params.blocks as u64 * 4))
+        let tc = self.params.total_cells as u64;
+        let counts: Vec<u32> =
+            bytemuck::cast_slice(&self.read(&self.bufs.counts[self.parity()], tc * 4)).to_vec();
+        let slots: Vec<u32> =
+            bytemuck::cast_slice(&self.read(&self.bufs.slots, tc * 4 * self.params.cap as u64))
                 .to_vec();
-        let sorted: Vec<u32> = bytemuck::cast_slice(&self.read(
-            &self.bufs.sorted,
-            self.grains as u64 * self.replicas as u64 * 4,
-        ))
-        .to_vec();
-        let start = local
-            .iter()
-            .enumerate()
-            .map(|(c, &l)| l + off[c / CELL_WG as usize])
-            .collect();
-        CellList { start, len, sorted }
+        let cap = self.params.cap as usize;
+        let mut list = CellList {
+            start: Vec::with_capacity(tc as usize),
+            len: Vec::with_capacity(tc as usize),
+            sorted: Vec::new(),
+        };
+        for (c, &n) in counts.iter().enumerate() {
+            let n = n.min(self.params.cap) as usize;
+            list.start.push(list.sorted.len() as u32);
+            list.len.push(n as u32);
+            let mut cell = slots[c * cap..c * cap + n].to_vec();
+            cell.sort_unstable();
+            list.sorted.extend(cell);
+        }
+        list
     }
 
     /// The accumulators, `[replica][quantity]` flattened, as signed integers
     /// (fixed-point quantities are value·2³²).
     pub fn read_accumulators(&self) -> Vec<i128> {
-        let size = (self.replicas as u64) * (self.quantities as u64) * (ACC_WORDS as u64) * 4;
-        let words: Vec<u32> = bytemuck::cast_slice(&self.read(&self.bufs.acc, size)).to_vec();
-        words.chunks(ACC_WORDS).map(decode96).collect()
+        decode_accumulators(&self.read(&self.bufs.acc, self.acc_bytes()))
+    }
+
+    fn acc_bytes(&self) -> u64 {
+        (self.replicas as u64) * (self.quantities as u64) * (ACC_WORDS as u64) * 4
+    }
+
+    /// The accumulators and the clock in one read-back (the end of an
+    /// interval).
+    fn read_interval_end(&self) -> (Vec<i128>, Clock) {
+        let clock = std::mem::size_of::<Clock>() as u64;
+        let parts = self.read_many(&[
+            (&self.bufs.acc, self.acc_bytes()),
+            (&self.bufs.clock, clock),
+        ]);
+        (
+            decode_accumulators(&parts[0]),
+            bytemuck::pod_read_unaligned(&parts[1]),
+        )
     }
 
     /// Zeroes the accumulators.
@@ -799,12 +973,22 @@ impl GpuEngine {
         *bytemuck::from_bytes(&self.read(&self.bufs.clock, std::mem::size_of::<Clock>() as u64))
     }
 
+    /// Sets the step counter (the kicks' random counter) on both sides, for
+    /// tests that step kernels by hand. The state buffer follows the
+    /// parity, so this re-writes the current grains into it.
+    pub fn set_steps(&mut self, step: u64) {
+        let g = self.read_grains();
+        self.step = step;
+        self.write_clock(step);
+        self.write_raw(&g);
+    }
+
     fn write_clock(&self, step: u64) {
         let c = Clock {
             step_lo: step as u32,
             step_hi: (step >> 32) as u32,
             too_fast: 0,
-            _pad: 0,
+            overflow: 0,
         };
         self.ctx
             .queue
@@ -865,15 +1049,14 @@ impl GpuEngine {
             rem = 0.0;
         }
         self.clear_accumulators();
-        // Reset the speed-limit flag only (the step counter is the GPU's).
-        self.ctx.queue.write_buffer(&self.bufs.clock, 8, &[0u8; 4]);
+        // Reset the refusal counters only (the step counter is the GPU's).
+        self.ctx.queue.write_buffer(&self.bufs.clock, 8, &[0u8; 8]);
         self.submit_steps(full, self.dt, rem == 0.0);
         if rem > 0.0 {
             self.submit_steps(1, rem, true);
         }
         let steps = full + (rem > 0.0) as u64;
-        let acc = self.read_accumulators();
-        let clock = self.read_clock();
+        let (acc, clock) = self.read_interval_end();
         debug_assert_eq!(clock.step(), self.step);
         if clock.too_fast > 0 {
             return Err(Error::Runtime(format!(
@@ -881,6 +1064,14 @@ impl GpuEngine {
                  before t = {until}: contacts may have been missed; lower gpu.dt",
                 clock.too_fast,
                 SKIN / self.dt
+            )));
+        }
+        if clock.overflow > 0 {
+            return Err(Error::Runtime(format!(
+                "{} times a grain found its cell's {} slots taken before t = {until} \
+                 (grains overlapping by 0.14 d or more): contacts may have been missed; lower \
+                 gpu.dt",
+                clock.overflow, self.params.cap
             )));
         }
         let q = self.quantities;
@@ -982,6 +1173,18 @@ impl Engine for GpuEngine {
             .map(|c| {
                 c.iter()
                     .map(|x| Vec2::new(x[2] as f64, x[3] as f64))
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn positions(&mut self) -> Vec<Vec<Vec2>> {
+        // A read-back of the grain buffer: nothing on the device changes.
+        self.read_grains()
+            .chunks(self.grains as usize)
+            .map(|c| {
+                c.iter()
+                    .map(|x| Vec2::new(x[0] as f64, x[1] as f64))
                     .collect()
             })
             .collect()

@@ -1,43 +1,42 @@
 //! Compute pipelines: each kernel's WGSL source (its file in `shaders/` after
 //! the shared includes it needs, concatenated here), the override constants
 //! that remove what a scene does not need, the binding numbers each kernel
-//! uses, and dispatch sizes.
+//! uses, the kernels of a step and of an interval, and dispatch sizes.
 
-use super::layout::{CELL_WG, GRAIN_WG};
+use super::layout::GRAIN_WG;
 
 const COMMON: &str = include_str!("../../../shaders/common.wgsl");
 const PHILOX: &str = include_str!("../../../shaders/philox.wgsl");
 const ACCUM: &str = include_str!("../../../shaders/accum.wgsl");
+const CONTACTS: &str = include_str!("../../../shaders/contacts.wgsl");
+const KICK: &str = include_str!("../../../shaders/kick.wgsl");
 
 /// The kernels of the engine (and two test kernels).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Kernel {
-    /// Bath kicks (shaders/kick.wgsl).
-    Kick,
-    /// Cell counts and the step's trajectories (shaders/bin.wgsl).
+    /// Start of a submission: the first step's kicks and cell list
+    /// (shaders/bin.wgsl).
     Bin,
-    /// Block-local prefix sums (shaders/scan_blocks.wgsl).
-    ScanBlocks,
-    /// Prefix sum of the block totals (shaders/scan_top.wgsl).
-    ScanTop,
-    /// Grains into their cells' slots (shaders/scatter.wgsl).
-    Scatter,
-    /// Sort of each cell by grain index (shaders/sort.wgsl).
-    Sort,
-    /// Earliest contacts from trajectories X (shaders/search.wgsl).
-    SearchX,
-    /// Earliest contacts from trajectories Y.
-    SearchY,
-    /// Mutual earliest contacts resolved, X into Y (shaders/resolve.wgsl).
-    ResolveXy,
-    /// Mutual earliest contacts resolved, Y into X.
-    ResolveYx,
-    /// End of step from trajectories X (shaders/finish.wgsl).
+    /// Earliest contacts from the state, round 1 (shaders/search1.wgsl).
+    Search1,
+    /// Round 1's mutual earliest contacts made (shaders/resolve1.wgsl), and
+    /// the last step's momentum folded.
+    Resolve1,
+    /// Earliest contacts after round 1, where lines changed nearby
+    /// (shaders/search2.wgsl).
+    Search2,
+    /// Round 2's contacts and the end of a step that another step of the
+    /// submission follows: the next step's cell list and kicks
+    /// (shaders/finish.wgsl with NEXT).
+    FinishNext,
+    /// Round 2's contacts and the end of a submission's last step.
     Finish,
     /// [`Kernel::Finish`] that also sums the end-of-interval energy.
     FinishLast,
-    /// |P|²·h per replica from the step's Σv (shaders/momentum.wgsl).
+    /// The submission's last |P|²·h per replica (shaders/momentum.wgsl).
     Momentum,
+    /// Kinetic energy of the state (shaders/energy.wgsl).
+    Energy,
     /// Test kernel: Philox words (shaders/philox_test.wgsl).
     PhiloxTest,
     /// Test kernel: accumulation (shaders/accum_test.wgsl).
@@ -57,46 +56,42 @@ pub mod binding {
     pub const WALLS: u32 = 3;
     /// Grain state at the start of the step.
     pub const STATE: u32 = 4;
-    /// Trajectories being read (X, or Y in the second round).
+    /// Lines of the grains a contact of round 1 moved.
     pub const TRAJ: u32 = 5;
-    /// Trajectories being written by a resolve pass.
-    pub const TRAJ_OUT: u32 = 6;
-    /// Per-cell counts.
+    /// Grain state at the end of the step (the other state buffer).
+    pub const STATE_OUT: u32 = 6;
+    /// Per-cell counts of the step's cell list.
     pub const COUNTS: u32 = 7;
-    /// Block-local cell starts.
-    pub const LOCAL_START: u32 = 8;
-    /// Per-cell lengths.
-    pub const LENS: u32 = 9;
-    /// Per-block offsets.
-    pub const BLOCK_OFF: u32 = 10;
-    /// Grain indices sorted by cell.
-    pub const SORTED: u32 = 11;
+    /// Per-cell counts of the next step's cell list.
+    pub const COUNTS_NEXT: u32 = 8;
+    /// Grain indices by cell, `Params::cap` per cell.
+    pub const SLOTS: u32 = 11;
     /// 96-bit accumulators.
     pub const ACC: u32 = 12;
-    /// Local time of each grain's trajectory.
+    /// Local time of each moved grain's line.
     pub const TLOC: u32 = 13;
     /// Earliest contact (time bits, partner) of each grain.
     pub const EARLIEST: u32 = 14;
+    /// Each grain's cell in the step's cell list, and the MOVED flag.
+    pub const INFO: u32 = 15;
+    /// Each grain's cell in the next step's cell list.
+    pub const INFO_NEXT: u32 = 16;
+    /// Per-cell mark: a grain of the cell moved in round 1.
+    pub const DIRTY: u32 = 17;
 }
-
-const CONTACTS: &str = include_str!("../../../shaders/contacts.wgsl");
 
 impl Kernel {
     /// Every kernel, in a fixed order.
-    pub const ALL: [Kernel; 15] = [
-        Kernel::Kick,
+    pub const ALL: [Kernel; 11] = [
         Kernel::Bin,
-        Kernel::ScanBlocks,
-        Kernel::ScanTop,
-        Kernel::Scatter,
-        Kernel::Sort,
-        Kernel::SearchX,
-        Kernel::SearchY,
-        Kernel::ResolveXy,
-        Kernel::ResolveYx,
+        Kernel::Search1,
+        Kernel::Resolve1,
+        Kernel::Search2,
+        Kernel::FinishNext,
         Kernel::Finish,
         Kernel::FinishLast,
         Kernel::Momentum,
+        Kernel::Energy,
         Kernel::PhiloxTest,
         Kernel::AccumTest,
     ];
@@ -105,30 +100,33 @@ impl Kernel {
     pub fn source(self) -> String {
         use Kernel::*;
         let (includes, own): (&[&str], &str) = match self {
-            Kick => (
-                &[COMMON, PHILOX, ACCUM],
-                include_str!("../../../shaders/kick.wgsl"),
+            Bin => (
+                &[COMMON, PHILOX, ACCUM, KICK],
+                include_str!("../../../shaders/bin.wgsl"),
             ),
-            Bin => (&[COMMON], include_str!("../../../shaders/bin.wgsl")),
-            ScanBlocks => (&[COMMON], include_str!("../../../shaders/scan_blocks.wgsl")),
-            ScanTop => (&[COMMON], include_str!("../../../shaders/scan_top.wgsl")),
-            Scatter => (&[COMMON], include_str!("../../../shaders/scatter.wgsl")),
-            Sort => (&[COMMON], include_str!("../../../shaders/sort.wgsl")),
-            SearchX | SearchY => (
-                &[COMMON, CONTACTS],
-                include_str!("../../../shaders/search.wgsl"),
-            ),
-            ResolveXy | ResolveYx => (
+            Search1 => (
                 &[COMMON, ACCUM, CONTACTS],
-                include_str!("../../../shaders/resolve.wgsl"),
+                include_str!("../../../shaders/search1.wgsl"),
             ),
-            Finish | FinishLast => (
-                &[COMMON, ACCUM],
+            Resolve1 => (
+                &[COMMON, ACCUM, CONTACTS],
+                include_str!("../../../shaders/resolve1.wgsl"),
+            ),
+            Search2 => (
+                &[COMMON, ACCUM, CONTACTS],
+                include_str!("../../../shaders/search2.wgsl"),
+            ),
+            FinishNext | Finish | FinishLast => (
+                &[COMMON, PHILOX, ACCUM, CONTACTS, KICK],
                 include_str!("../../../shaders/finish.wgsl"),
             ),
             Momentum => (
                 &[COMMON, ACCUM],
                 include_str!("../../../shaders/momentum.wgsl"),
+            ),
+            Energy => (
+                &[COMMON, ACCUM],
+                include_str!("../../../shaders/energy.wgsl"),
             ),
             PhiloxTest => (
                 &[COMMON, PHILOX],
@@ -145,43 +143,49 @@ impl Kernel {
         s
     }
 
-    /// The bindings the kernel's shader uses (its default layout's entries).
+    /// The bindings the kernel's shader uses (its default layout's entries),
+    /// in ascending order.
     pub fn bindings(self) -> &'static [u32] {
         use Kernel::*;
         use binding::*;
         match self {
-            Kick => &[PARAMS, STEP, CLOCK, STATE, ACC],
-            Bin => &[PARAMS, STATE, TRAJ, COUNTS, TLOC],
-            ScanBlocks => &[PARAMS, COUNTS, LOCAL_START, LENS, BLOCK_OFF],
-            ScanTop => &[PARAMS, BLOCK_OFF],
-            Scatter => &[PARAMS, STATE, COUNTS, LOCAL_START, BLOCK_OFF, SORTED],
-            Sort => &[PARAMS, LOCAL_START, LENS, BLOCK_OFF, SORTED],
-            SearchX | SearchY => &[
+            Bin => &[PARAMS, STEP, CLOCK, STATE, COUNTS, SLOTS, ACC, INFO],
+            Search1 => &[PARAMS, STEP, CLOCK, WALLS, STATE, COUNTS, SLOTS, EARLIEST],
+            Resolve1 => &[
+                PARAMS, STEP, WALLS, STATE, TRAJ, ACC, TLOC, EARLIEST, INFO, DIRTY,
+            ],
+            Search2 => &[
+                PARAMS, STEP, WALLS, STATE, TRAJ, COUNTS, SLOTS, TLOC, EARLIEST, INFO, DIRTY,
+            ],
+            FinishNext | Finish | FinishLast => &[
                 PARAMS,
                 STEP,
+                CLOCK,
                 WALLS,
                 STATE,
                 TRAJ,
-                LOCAL_START,
-                LENS,
-                BLOCK_OFF,
-                SORTED,
-                TLOC,
+                STATE_OUT,
+                COUNTS,
+                COUNTS_NEXT,
+                SLOTS,
+                ACC,
                 EARLIEST,
+                INFO,
+                INFO_NEXT,
+                DIRTY,
             ],
-            ResolveXy | ResolveYx => &[PARAMS, WALLS, TRAJ, TRAJ_OUT, TLOC, EARLIEST, ACC],
-            Finish | FinishLast => &[PARAMS, STEP, CLOCK, STATE, TRAJ, ACC],
             Momentum => &[PARAMS, STEP, ACC],
+            Energy | AccumTest => &[PARAMS, STATE, ACC],
             PhiloxTest => &[PARAMS, STATE],
-            AccumTest => &[PARAMS, STATE, ACC],
         }
     }
 
-    /// Whether the kernel runs one invocation per grain (else per cell, per
-    /// replica, or a single workgroup).
-    pub fn per_grain(self) -> bool {
-        use Kernel::*;
-        !matches!(self, ScanBlocks | ScanTop | Sort | Momentum | PhiloxTest)
+    /// Whether the kernel ends a step (and writes the other state buffer).
+    pub fn ends_step(self) -> bool {
+        matches!(
+            self,
+            Kernel::FinishNext | Kernel::Finish | Kernel::FinishLast
+        )
     }
 }
 
@@ -194,10 +198,12 @@ pub struct Specialisation {
     pub intruders: u32,
     /// α = 1: no dissipation terms, no collapse guard.
     pub elastic: bool,
+    /// The scene has a bath: kicks are compiled in.
+    pub bath: bool,
     /// White-noise bath (else Poisson).
     pub white: bool,
     /// The total momentum can change (a bath or intruders), so the finish
-    /// kernel sums Σv for [`Kernel::Momentum`].
+    /// kernel sums Σv and the resolve and momentum kernels fold |P|².
     pub momentum: bool,
 }
 
@@ -205,25 +211,29 @@ impl Specialisation {
     /// The override constants of `kernel` (only those its shader declares).
     pub fn constants(&self, kernel: Kernel) -> Vec<(&'static str, f64)> {
         use Kernel::*;
+        let b = |x: bool| x as u32 as f64;
         let q = ("QUANTITIES", self.quantities as f64);
+        let contacts = [
+            ("INTRUDERS", self.intruders as f64),
+            ("ELASTIC", b(self.elastic)),
+        ];
+        let kick = [("BATH", b(self.bath)), ("WHITE", b(self.white))];
         match kernel {
-            Kick => vec![q, ("WHITE", self.white as u32 as f64)],
-            SearchX | SearchY => vec![
-                ("INTRUDERS", self.intruders as f64),
-                ("ELASTIC", self.elastic as u32 as f64),
-            ],
-            ResolveXy | ResolveYx => vec![
+            Bin => vec![q, kick[0], kick[1]],
+            Search1 | Search2 => vec![q, contacts[0], contacts[1]],
+            Resolve1 => vec![q, contacts[0], contacts[1], ("MOMENTUM", b(self.momentum))],
+            FinishNext | Finish | FinishLast => vec![
                 q,
-                ("INTRUDERS", self.intruders as f64),
-                ("ELASTIC", self.elastic as u32 as f64),
+                contacts[0],
+                contacts[1],
+                kick[0],
+                kick[1],
+                ("NEXT", b(kernel == FinishNext)),
+                ("LAST", b(kernel == FinishLast)),
+                ("MOMENTUM", b(self.momentum)),
             ],
-            Finish | FinishLast => vec![
-                q,
-                ("LAST", (kernel == FinishLast) as u32 as f64),
-                ("MOMENTUM", self.momentum as u32 as f64),
-            ],
-            Momentum | AccumTest => vec![q],
-            _ => Vec::new(),
+            Momentum | Energy | AccumTest => vec![q],
+            PhiloxTest => Vec::new(),
         }
     }
 }
@@ -253,15 +263,44 @@ pub fn create(
     })
 }
 
-/// Workgroups for one invocation per grain: (⌈N/64⌉, replicas).
-pub fn grain_dispatch(grains: u32, replicas: u32) -> (u32, u32) {
-    (grains.div_ceil(GRAIN_WG), replicas)
+/// The kernels of one step, in order: two rounds of search and resolution,
+/// the second resolution fused with the end of the step. `final_step`: the
+/// last step of a submission (no next step to bin and kick); `last`: it
+/// also ends an interval.
+pub fn step_kernels(final_step: bool, last: bool) -> [Kernel; 4] {
+    let finish = match (final_step, last) {
+        (false, _) => Kernel::FinishNext,
+        (true, false) => Kernel::Finish,
+        (true, true) => Kernel::FinishLast,
+    };
+    [Kernel::Search1, Kernel::Resolve1, Kernel::Search2, finish]
 }
 
-/// Workgroups of [`CELL_WG`] covering `items`, folded into 2D when more
-/// than 65535 are needed (the shaders linearise the workgroup id).
-pub fn cell_dispatch(items: u32) -> (u32, u32) {
-    let groups = items.div_ceil(CELL_WG).max(1);
+/// The kernels of a submission of `steps` steps (an interval, or its final
+/// shorter step), in order: [`Kernel::Bin`], each step's
+/// [`step_kernels`], and [`Kernel::Momentum`] where the scene can change
+/// the total momentum.
+pub fn submission_kernels(steps: u64, last: bool, momentum: bool) -> impl Iterator<Item = Kernel> {
+    std::iter::once(Kernel::Bin)
+        .chain((0..steps).flat_map(move |s| step_kernels(s + 1 == steps, last)))
+        .chain(momentum.then_some(Kernel::Momentum))
+}
+
+/// Invocations per replica of a per-grain kernel: one per grain, and for
+/// the finish kernels at least one per cell (each clears its cell's count).
+pub fn invocations(kernel: Kernel, grains: u32, cells: u32) -> u32 {
+    if kernel.ends_step() {
+        grains.max(cells)
+    } else {
+        grains
+    }
+}
+
+/// Workgroups of [`GRAIN_WG`] for `items` invocations per replica and
+/// `replicas` replicas: (x, y, replicas), x·y ≥ ⌈items/64⌉, folded into y
+/// when more than 65535 are needed (the shaders linearise (x, y)).
+pub fn grain_dispatch(items: u32, replicas: u32) -> (u32, u32, u32) {
+    let groups = items.div_ceil(GRAIN_WG).max(1);
     let x = groups.min(65_535);
-    (x, groups.div_ceil(x))
+    (x, groups.div_ceil(x), replicas)
 }

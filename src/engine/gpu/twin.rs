@@ -3,6 +3,17 @@
 //! accumulation) must agree with the GPU bit for bit; floating-point kernels
 //! agree to rounding (the GPU may fuse multiply-adds and its log, sin, cos
 //! and sqrt differ in the last bits).
+//!
+//! The twins follow the plain sequence of a step ([`step`]: kicks, cell
+//! list, two rounds of [`search`] and [`resolve`], [`finish`],
+//! [`momentum`]); the fused kernels are compositions of them:
+//! shaders/bin.wgsl is [`kick`] and [`cell_list`] ([`bin`]),
+//! shaders/search1.wgsl and search2.wgsl are [`search`] from the state and
+//! from round 1's lines (search 2 skips grains whose answer cannot have
+//! changed, with the same result), shaders/resolve1.wgsl is [`resolve`]
+//! (and the previous step's [`momentum`]), and shaders/finish.wgsl is
+//! [`end_step`]: round 2's [`resolve`], [`finish`], and the next step's
+//! [`kick`] and [`cell_list`].
 
 use super::CellList;
 use super::layout::*;
@@ -132,7 +143,8 @@ pub fn poisson_count(su: &StepUniform, u: f32) -> u32 {
     k
 }
 
-/// The cell list the four cell kernels build: grains by cell, ascending
+/// The cell list the bin and finish kernels build (as
+/// [`super::GpuEngine::read_cells`] orders it): grains by cell, ascending
 /// index within a cell.
 pub fn cell_list(p: &Params, grains: &[Grain]) -> CellList {
     let tc = p.total_cells as usize;
@@ -195,12 +207,13 @@ fn restitution(p: &Params, cfg: &TwinConfig, speed: f32) -> (f32, u32) {
     }
 }
 
-/// shaders/bin.wgsl's trajectory start: traj = state, local times 0.
+/// Round 1's lines: each grain's state, local times 0.
 pub fn start_trajectories(state: &[Grain]) -> (Vec<Grain>, Vec<f32>) {
     (state.to_vec(), vec![0.0; state.len()])
 }
 
-/// shaders/search.wgsl: each grain's earliest contact (time bits, partner).
+/// shaders/search1.wgsl (from the state) and search2.wgsl (from round 1's
+/// lines): each grain's earliest contact (time bits, partner).
 #[allow(clippy::too_many_arguments)]
 pub fn search(
     p: &Params,
@@ -268,7 +281,8 @@ pub fn search(
         .collect()
 }
 
-/// shaders/resolve.wgsl: mutual earliest contacts and intruder contacts
+/// shaders/resolve1.wgsl, and round 2 of shaders/finish.wgsl: mutual
+/// earliest contacts and intruder contacts
 /// resolved; returns the new trajectories and updates the local times.
 pub fn resolve(
     p: &Params,
@@ -356,7 +370,8 @@ pub fn resolve(
     out
 }
 
-/// shaders/finish.wgsl; returns the number of grains faster than skin/dt.
+/// The end of a step in shaders/finish.wgsl; returns the number of grains
+/// faster than skin/dt.
 pub fn finish(
     p: &Params,
     su: &StepUniform,
@@ -398,12 +413,12 @@ pub fn finish(
     too_fast
 }
 
-/// A u32 as f32 with one rounding, as shaders/momentum.wgsl.
+/// A u32 as f32 with one rounding, as shaders/accum.wgsl.
 fn u32_to_f32(w: u32) -> f32 {
     (w >> 16) as f32 * 65536.0 + (w & 0xFFFF) as f32
 }
 
-/// A fixed-point accumulator as f32, as shaders/momentum.wgsl
+/// A fixed-point accumulator as f32, as shaders/accum.wgsl
 /// `fixed_to_f32`: the magnitude's three words, scaled, then the sign.
 pub fn fixed_to_f32(v: i128) -> f32 {
     let m = v.unsigned_abs();
@@ -413,7 +428,8 @@ pub fn fixed_to_f32(v: i128) -> f32 {
     if v < 0 { -x } else { x }
 }
 
-/// shaders/momentum.wgsl: each replica's |P|²·h/N from the step's Σv
+/// shaders/accum.wgsl `fold_momentum` (in shaders/momentum.wgsl and
+/// resolve1.wgsl): each replica's |P|²·h/N from the step's Σv
 /// scratch into [`Q_P2_INTEGRAL`], and the scratch cleared.
 pub fn momentum(p: &Params, su: &StepUniform, acc: &mut Accumulators) {
     let q = acc.quantities;
@@ -425,6 +441,55 @@ pub fn momentum(p: &Params, su: &StepUniform, acc: &mut Accumulators) {
         acc.values[r * q + Q_PX] = 0;
         acc.values[r * q + Q_PY] = 0;
     }
+}
+
+/// shaders/bin.wgsl: the kicks of step `step` if `bath`, then the cell list.
+pub fn bin(
+    p: &Params,
+    su: &StepUniform,
+    cfg: &TwinConfig,
+    bath: bool,
+    step: u64,
+    state: &mut [Grain],
+    acc: &mut Accumulators,
+) -> CellList {
+    if bath {
+        kick(p, su, cfg, step, state, acc);
+    }
+    cell_list(p, state)
+}
+
+/// shaders/finish.wgsl: round 2's contacts from `lines` (the lines after
+/// round 1, with their local times), the end of the step into `state`, and,
+/// if `next`, the kicks of step `step + 1` where `bath`; returns the number
+/// of grains faster than skin/dt and, if `next`, the next step's cell list.
+#[allow(clippy::too_many_arguments)]
+pub fn end_step(
+    p: &Params,
+    su: &StepUniform,
+    walls: &Walls,
+    cfg: &TwinConfig,
+    bath: bool,
+    step: u64,
+    lines: &[Grain],
+    tloc: &[f32],
+    earliest: &[[u32; 2]],
+    state: &mut [Grain],
+    acc: &mut Accumulators,
+    last: bool,
+    next: bool,
+) -> (u32, Option<CellList>) {
+    let mut t = tloc.to_vec();
+    let traj = resolve(p, walls, cfg, lines, &mut t, earliest, acc);
+    let too_fast = finish(p, su, cfg, state, &traj, acc, last);
+    if !next {
+        return (too_fast, None);
+    }
+    let cells = cell_list(p, state);
+    if bath {
+        kick(p, su, cfg, step + 1, state, acc);
+    }
+    (too_fast, Some(cells))
 }
 
 /// One whole step of the engine on the CPU (kick if `bath`, cell list,
