@@ -1,7 +1,7 @@
 //! The cost model of the GPU engine (src/engine/gpu/cost.rs) against the
 //! engine: the bindings each kernel holds, the sizes of the buffers it
 //! binds, the dispatches and invocations of a run, and the table of
-//! docs/gpu-engine.md, so that the table cannot drift from the code.
+//! docs/gpu-engine.md and the README, so that the table cannot drift from the code.
 
 mod gpu_support;
 
@@ -21,13 +21,15 @@ fn model_charges_exactly_the_bindings_each_kernel_holds() {
 
 #[test]
 fn docs_table_is_the_models() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/gpu-engine.md");
-    let doc = std::fs::read_to_string(path).unwrap();
     let table = cost::markdown_table();
-    assert!(
-        doc.contains(&table),
-        "docs/gpu-engine.md lacks the cost model's table; it is now:\n{table}"
-    );
+    for file in ["docs/gpu-engine.md", "README.md"] {
+        let path = format!("{}/{file}", env!("CARGO_MANIFEST_DIR"));
+        let doc = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            doc.contains(&table),
+            "{file} lacks the cost model's table; it is now:\n{table}"
+        );
+    }
 }
 
 #[test]

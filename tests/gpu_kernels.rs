@@ -198,9 +198,10 @@ fn kicks_match_twin_in_both_bath_modes() {
         assert!(acc.values[Q_KICKS] > 0, "{mode}: some kicks");
         assert_eq!(e.read_clock().step(), 3);
         if tau < 0.01 {
-            // λ = 2 per grain-step: replica 0's count over 3 steps is
-            // Poisson with mean 2·3·N, so within 5√(mean) of it.
-            let expect = 6.0 * s.grains as f64;
+            // λ = dt/τ per grain-step: replica 0's count over 3 steps is
+            // Poisson with mean 3·N·λ, so within 5√(mean) of it.
+            let lambda = s.gpu.dt / s.bath.unwrap().tau;
+            let expect = 3.0 * s.grains as f64 * lambda;
             let got = acc.values[Q_KICKS] as f64;
             assert!(
                 (got - expect).abs() < 5.0 * expect.sqrt(),

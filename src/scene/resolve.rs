@@ -121,7 +121,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         observe: observe.section(),
     };
 
-    Ok(Scene {
+    let mut scene = Scene {
         lx: bx.lx,
         ly: bx.ly,
         grains: grains.count,
@@ -142,7 +142,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         engine: run.engine,
         replicas: run.replicas,
         gpu: GpuSettings {
-            dt: gpu.dt * units.time,
+            dt: gpu.dt.unwrap_or(f64::NAN) * units.time,
             bath_mode: gpu.bath_mode,
             steps_per_submit: gpu.steps_per_submit,
         },
@@ -157,7 +157,18 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         units,
         grains_key: grains.key,
         resolved_file,
-    })
+    };
+    if gpu.dt.is_none() {
+        // The default depends on the rest of the scene; it is written out
+        // rounded down to three significant digits, so that the resolved
+        // file gives the same dt when read again.
+        let dt = round_down(crate::engine::gpu::default_dt(&scene) / units.time, 3);
+        scene.gpu.dt = dt * units.time;
+        if let Some(g) = scene.resolved_file.gpu.as_mut() {
+            g.dt = Some(dt);
+        }
+    }
+    Ok(scene)
 }
 
 // ---------------------------------------------------------------- helpers
@@ -973,15 +984,16 @@ fn check_kick_count(bath: Option<&BathE0>, grains: &Grains, run: &Run, gpu: &Gpu
 /// GPU settings, dt in t0 (checked fully by the GPU engine, which knows its
 /// limits).
 struct Gpu {
-    dt: f64,
+    /// Absent: the engine's default for the scene ([`crate::engine::gpu::default_dt`]).
+    dt: Option<f64>,
     bath_mode: BathMode,
     steps_per_submit: u32,
 }
 
 fn resolve_gpu(g: &GpuSection) -> Result<Gpu> {
     let dt = match g.dt {
-        None => 0.002,
-        Some(dt) => positive("gpu.dt", Some(dt), "t0")?,
+        None => None,
+        Some(dt) => Some(positive("gpu.dt", Some(dt), "t0")?),
     };
     let bath_mode = match g.bath_mode.as_deref().unwrap_or("poisson") {
         "white" => BathMode::White,
@@ -1013,7 +1025,7 @@ fn resolve_gpu(g: &GpuSection) -> Result<Gpu> {
 impl Gpu {
     fn section(&self) -> GpuSection {
         GpuSection {
-            dt: Some(self.dt),
+            dt: self.dt,
             bath_mode: Some(
                 match self.bath_mode {
                     BathMode::White => "white",
@@ -1024,6 +1036,18 @@ impl Gpu {
             steps_per_submit: Some(self.steps_per_submit),
         }
     }
+}
+
+/// `x` rounded toward zero to `digits` significant decimal digits.
+fn round_down(x: f64, digits: i32) -> f64 {
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    let r = (x * scale).floor() / scale;
+    // The quotient may land a rounding error below a representable
+    // decimal: keep the shortest decimal that does not exceed x.
+    let s: f64 = format!("{r:.*e}", (digits - 1) as usize)
+        .parse()
+        .unwrap_or(r);
+    if s <= x { s } else { r }
 }
 
 // ---------------------------------------------------------------- [observe]

@@ -78,13 +78,36 @@ mod tests {
     use super::*;
     use crate::scene;
 
-    /// paper-l60 at the default dt = 0.002 t0: ν_E = 3.03 t0⁻¹ at the
-    /// mean-field T0 = 1.84 e0 (Cattuto et al. 2006; docs/model.md), so
-    /// 0.0061 contacts per grain and step (1% for N's rounding).
+    /// paper-l60 at dt = 0.002 t0: ν_E = 3.03 t0⁻¹ at the mean-field
+    /// T0 = 1.84 e0 (Cattuto et al. 2006; docs/model.md), so 0.0061
+    /// contacts per grain and step (1% for N's rounding).
     #[test]
-    fn contacts_per_step_of_paper_l60_at_the_default_dt() {
-        let s = scene::preset("paper-l60", &["run.engine=\"gpu\"".parse().unwrap()]).unwrap();
+    fn contacts_per_step_of_paper_l60_at_dt_0_002() {
+        let sets = ["run.engine=\"gpu\"", "gpu.dt=0.002"].map(|s| s.parse().unwrap());
+        let s = scene::preset("paper-l60", &sets).unwrap();
         let c = contacts_per_step(&s);
         assert!((c / (3.03 * 0.002) - 1.0).abs() < 0.01, "{c}");
+    }
+
+    /// The default dt: on paper-l60 the largest accepted, rms step
+    /// √(2 T0) dt = SKIN/20 with T0 = 1.8355 e0 (docs/model.md), to the
+    /// three digits it is written with; at n = 0.85 d⁻² the contacts per
+    /// step, ν_E·dt, reach the measured bound instead (within the 1% of
+    /// rounding to three digits).
+    #[test]
+    fn default_dt_is_the_largest_accepted_within_the_measured_contacts() {
+        let s = scene::preset("paper-l60", &["run.engine=\"gpu\"".parse().unwrap()]).unwrap();
+        let top = super::super::SKIN / 20.0 / (2.0 * 1.8355f64).sqrt();
+        assert!(
+            s.gpu.dt <= top && s.gpu.dt > top * 0.998,
+            "{} {top}",
+            s.gpu.dt
+        );
+        let sets = ["run.engine=\"gpu\"", "grains.density=0.85"].map(|s| s.parse().unwrap());
+        let s = scene::preset("paper-l60", &sets).unwrap();
+        let c = contacts_per_step(&s);
+        let bound = super::super::MAX_MEASURED_CONTACTS_PER_STEP;
+        assert!(c <= bound && c > 0.99 * bound, "{c}");
+        assert!(s.gpu.dt < super::super::max_dt(&s));
     }
 }

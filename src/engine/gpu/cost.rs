@@ -11,8 +11,8 @@
 //! cell, c cells per grain (c = 1/(n·s²), s ≥ 1.5 d the cell side: 1.21 at
 //! n = 0.366 d⁻²), and a cell's slots as one 32-byte sector, the unit of a
 //! GPU's memory transactions. A grain that a contact of round 1 moved
-//! (about ν·h of the grains in a step, 0.006 for paper-l60 at the default
-//! dt) costs more, and so does a grain near one (round 2 searches again
+//! (about ν·h of the grains in a step, 0.006 for paper-l60 at dt = 0.002
+//! t0) costs more, and so does a grain near one (round 2 searches again
 //! there); [`Load`] says how many there are. Uniforms cost nothing per
 //! grain. The accumulators cost one 12-byte atomic add per quantity and
 //! workgroup of 64.

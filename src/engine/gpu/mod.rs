@@ -145,6 +145,22 @@ pub fn max_dt(scene: &Scene) -> f64 {
     RMS_STEP / (2.0 * reference_temperature(scene)).sqrt()
 }
 
+/// Most contacts per grain and step at which the engine's accuracy was
+/// measured against the event engine (n = 0.8 d⁻² at the largest accepted
+/// dt, docs/gpu-engine.md): the default dt stays within it.
+pub const MAX_MEASURED_CONTACTS_PER_STEP: f64 = 0.135;
+
+/// The default `gpu.dt` (internal time): the largest accepted dt
+/// ([`max_dt`]), or less where the Enskog collision frequency at the
+/// [`reference_temperature`] would make more than
+/// [`MAX_MEASURED_CONTACTS_PER_STEP`] contacts per grain and step. The
+/// sweeps resolve no time-step error in Poisson mode up to there, so the
+/// largest dt is the most accurate for its cost (docs/gpu-engine.md).
+pub fn default_dt(scene: &Scene) -> f64 {
+    let nu = crate::theory::eos::collision_frequency(scene.density, reference_temperature(scene));
+    max_dt(scene).min(MAX_MEASURED_CONTACTS_PER_STEP / nu)
+}
+
 /// Cells along x and y for a box (each at least 1 + 2·[`SKIN`] wide).
 pub fn cell_grid(lx: f64, ly: f64) -> (u32, u32) {
     let side = 1.0 + 2.0 * SKIN;
