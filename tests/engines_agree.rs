@@ -70,7 +70,8 @@ fn assert_agree(name: &str, lines: &[Line]) {
     }
 }
 
-/// paper-l60 (L = 60, 1 281 grains, two intruders) at dt = 0.002 t0, 10 t0
+/// paper-l60 (L = 60, 1 281 grains, two intruders) at the default dt
+/// (0.00652 t0, the largest accepted), 10 t0
 /// in windows of 0.5 t0 after 10 t0 of equilibration (the temperature
 /// relaxes from T0 = 1.84 to 1.94 e0 in a few t0), against 8 event seeds.
 /// Statistical errors are ~0.6% for T and ~15% for σ_F over 20 windows, so
@@ -90,14 +91,15 @@ fn gpu_agrees_with_event_engine_on_paper_l60_short() {
             "run.engine=\"gpu\"",
         ],
     );
-    let (lines, _, _) = both(&ctx, &s, 0.002, BathMode::Poisson, 8);
+    let (lines, _, _) = both(&ctx, &s, s.gpu.dt / s.units.time, BathMode::Poisson, 8);
     assert!(lines.iter().any(|l| l.name == "force_std"));
     assert_agree("paper-l60", &lines);
 }
 
 /// The long versions: 400 t0 of driven-bulk and of paper-l60 (windows of
-/// 2 t0 for σ_F) at dt = 0.002 t0, against 16 event seeds (about 25 minutes
-/// each on a 2-core software adapter).
+/// 2 t0 for σ_F) at a small dt, 0.002 t0, and at the default (the largest
+/// accepted, 0.00652 t0), against 16 event seeds (about 10 minutes per
+/// scene and dt on a 2-core software adapter).
 #[test]
 #[ignore = "long: the engine comparison behind the README, ~1 h on a software adapter"]
 fn gpu_agrees_with_event_engine_at_small_dt_long() {
@@ -112,11 +114,14 @@ fn gpu_agrees_with_event_engine_at_small_dt_long() {
         ];
         sets.extend(extra);
         let s = common::preset(preset, &sets);
-        let (lines, _, _) = both(&ctx, &s, 0.002, BathMode::Poisson, 16);
-        assert_agree(preset, &lines);
-        if preset == "paper-l60" {
-            let fy = lines.iter().find(|l| l.name == "force_y_mean").unwrap();
-            assert!(fy.gpu.unwrap().abs() < 3.0 * fy.gpu_stderr.unwrap());
+        for dt in [0.002, s.gpu.dt / s.units.time] {
+            eprintln!("{preset} at dt = {dt} t0");
+            let (lines, _, _) = both(&ctx, &s, dt, BathMode::Poisson, 16);
+            assert_agree(preset, &lines);
+            if preset == "paper-l60" {
+                let fy = lines.iter().find(|l| l.name == "force_y_mean").unwrap();
+                assert!(fy.gpu.unwrap().abs() < 3.0 * fy.gpu_stderr.unwrap());
+            }
         }
     }
 }

@@ -136,19 +136,96 @@ fn reported_errors_match_the_spread_over_independent_seeds() {
 
 /// Long version, 200 seeds per case (the ratio uncertain by 5%, tolerance
 /// 15%; 100 seeds for the last, 21%), about five minutes. Measured: F12 of
-/// the pair scene 0.966 over 128 t0 and 1.003 over 512 t0; T of the small
-/// box 1.100 over 512 t0; T of the pair scene 1.061 over 2048 t0, where its
-/// blocks reach the asymptote.
+/// the pair scene 0.934 ± 0.047 over 128 t0 and 0.988 ± 0.050 over 512 t0;
+/// T of the small box 1.046 ± 0.052 over 512 t0; T of the pair scene
+/// 1.026 ± 0.073 over 2048 t0, where its blocks reach the asymptote.
+///
+/// It also draws the calibration figure, spread/reported against the run's
+/// length for F12 and T of the pair scene and T of the small box (the pair
+/// scene's T at 128 and 512 t0, where its blocks have not reached their
+/// asymptote, shown and not asserted), into
+/// `target/tmp/error-bars.{csv,svg,png}` (docs/figures/error-bars.png).
 #[test]
 #[ignore = "long: 700 runs of 128 to 2048 t0, about five minutes"]
 fn reported_errors_match_the_spread_over_many_independent_seeds() {
-    check("F12, 128 t0 (e0/d)", &forces(&run_seeds(PAIR, 200, &[])));
+    let short = run_seeds(PAIR, 200, &[]);
+    check("F12, 128 t0 (e0/d)", &forces(&short));
     let long = run_seeds(PAIR, 200, &["run.duration=512"]);
     check("F12, 512 t0 (e0/d)", &forces(&long));
-    check(
-        "T, small box, 512 t0 (e0)",
-        &temperatures(&run_seeds(SMALL, 200, &[])),
-    );
+    let small = run_seeds(SMALL, 200, &[]);
+    check("T, small box, 512 t0 (e0)", &temperatures(&small));
     let longer = run_seeds(PAIR, 100, &["run.duration=2048"]);
     check("T, 2048 t0 (e0)", &temperatures(&longer));
+
+    let pair = [(128.0, &short), (512.0, &long), (2048.0, &longer)];
+    let cases: Vec<Case> = vec![
+        (
+            "F12, pair scene (L = 20, 137 grains)",
+            pair.iter().map(|(t, v)| (*t, forces(v))).collect(),
+        ),
+        (
+            "T, pair scene",
+            pair.iter().map(|(t, v)| (*t, temperatures(v))).collect(),
+        ),
+        (
+            "T, small box (L = 10, 37 grains)",
+            vec![(512.0, temperatures(&small))],
+        ),
+    ];
+    calibration_figure(&cases);
+}
+
+/// One curve of the calibration figure: its name and, per run length (t0),
+/// each seed's (mean, reported error, plateau).
+type Case<'a> = (&'a str, Vec<(f64, Vec<(f64, f64, bool)>)>);
+
+/// Writes the calibration points (CSV) and the figure: spread/reported
+/// with the 1/√(2(K − 1)) uncertainty of a K-seed spread, against the run's
+/// length.
+fn calibration_figure(cases: &[Case]) {
+    use casimir::output::figure::{self, Series};
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let mut csv = String::from(
+        "quantity,duration_t0,seeds,spread,rms_reported,ratio,ratio_stderr,plateaus\n",
+    );
+    let mut series = Vec::new();
+    for (i, (name, points)) in cases.iter().enumerate() {
+        let mut pts = Vec::new();
+        let mut err = Vec::new();
+        for (t, v) in points {
+            let (spread, reported, ratio, plateaus) = calibration(v);
+            let e = ratio / (2.0 * (v.len() as f64 - 1.0)).sqrt();
+            csv += &format!(
+                "{name},{t},{},{spread},{reported},{ratio},{e},{plateaus}\n",
+                v.len()
+            );
+            pts.push((*t, ratio));
+            err.push(e);
+        }
+        let mut s = Series::new(*name, pts);
+        s.y_err = Some(err);
+        s.colour = Some(i);
+        s.markers_only = true;
+        series.push(s);
+    }
+    let mut one = Series::new("1: errors as reported", vec![(100.0, 1.0), (2600.0, 1.0)]);
+    one.dashed = true;
+    one.plain = true;
+    one.colour = Some(7);
+    series.push(one);
+    std::fs::write(dir.join("error-bars.csv"), csv).unwrap();
+    figure::line_plot(
+        &dir.join("error-bars.svg"),
+        "Spread of run means over seeds / reported standard error",
+        "run length (t0)",
+        "spread over seeds / rms reported error",
+        &series,
+        true,
+        false,
+    )
+    .unwrap();
+    eprintln!(
+        "calibration figure: {}",
+        dir.join("error-bars.png").display()
+    );
 }

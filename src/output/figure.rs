@@ -233,11 +233,19 @@ fn plot(path: &Path, labels: &Labels, series: &[Series]) -> Result<()> {
     ensure_font();
     let (log_x, log_y) = (labels.log_x, labels.log_y);
     let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+    // Error bars and bands are inside the frame, not cut by it.
     let ys = series.iter().flat_map(|s| {
+        let bars = s.y_err.iter().flat_map(move |e| {
+            s.points
+                .iter()
+                .zip(e)
+                .flat_map(|(p, e)| [p.1 - e.abs(), p.1 + e.abs()])
+        });
         s.points
             .iter()
             .map(|p| p.1)
             .chain(s.band.iter().flatten().flat_map(|b| [b.0, b.1]))
+            .chain(bars)
     });
     let no_data = || {
         Error::input(
@@ -312,6 +320,20 @@ pub fn tick(v: f64) -> String {
     }
 }
 
+/// A tick label on an axis that may be logarithmic: there, only the
+/// mantissas 1, 2 and 5 are labelled (the 3…9 of a decade crowd into each
+/// other near its end); the grid lines stay.
+fn log_tick(v: f64, log: bool) -> String {
+    if log && v > 0.0 {
+        let mantissa = v / 10f64.powf(v.log10().floor());
+        let m = mantissa.round();
+        if (mantissa - m).abs() < 1e-6 * m && ![1.0, 2.0, 5.0, 10.0].contains(&m) {
+            return String::new();
+        }
+    }
+    tick(v)
+}
+
 /// Text and axis kinds of one figure.
 struct Labels<'a> {
     title: &'a str,
@@ -348,8 +370,8 @@ where
         .configure_mesh()
         .x_desc(labels.x_label)
         .y_desc(labels.y_label)
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
+        .x_label_formatter(&|v| log_tick(*v, labels.log_x))
+        .y_label_formatter(&|v| log_tick(*v, labels.log_y))
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
         .draw()
