@@ -71,7 +71,7 @@ fn assert_agree(name: &str, lines: &[Line]) {
 }
 
 /// paper-l60 (L = 60, 1 281 grains, two intruders) at the default dt
-/// (0.00652 t0, the largest accepted), 10 t0
+/// (0.00326 t0, half the largest accepted), 10 t0
 /// in windows of 0.5 t0 after 10 t0 of equilibration (the temperature
 /// relaxes from T0 = 1.84 to 1.94 e0 in a few t0), against 8 event seeds.
 /// Statistical errors are ~0.6% for T and ~15% for σ_F over 20 windows, so
@@ -97,9 +97,9 @@ fn gpu_agrees_with_event_engine_on_paper_l60_short() {
 }
 
 /// The long versions: 400 t0 of driven-bulk and of paper-l60 (windows of
-/// 2 t0 for σ_F) at a small dt, 0.002 t0, and at the default (the largest
-/// accepted, 0.00652 t0), against 16 event seeds (about 10 minutes per
-/// scene and dt on a 2-core software adapter).
+/// 2 t0 for σ_F) at a small dt, 0.002 t0, and at the default (half the
+/// largest accepted, 0.00326 t0), against 16 event seeds (about 5 minutes
+/// per scene and dt on a 2-core software adapter).
 #[test]
 #[ignore = "long: the engine comparison behind the README, ~1 h on a software adapter"]
 fn gpu_agrees_with_event_engine_at_small_dt_long() {
@@ -126,9 +126,9 @@ fn gpu_agrees_with_event_engine_at_small_dt_long() {
     }
 }
 
-/// A dense driven box (n = 0.8, α = 0.8, L = 14): the scene where the GPU's
-/// bias is largest for its dt (about 0.13 collisions per grain and step at
-/// the largest dt, against 0.02 on paper-l60).
+/// A dense driven box (n = 0.8, α = 0.8, L = 14): the scene where the GPU
+/// makes the most contacts per step (about 0.13 per grain at the largest
+/// dt, against 0.02 on paper-l60).
 fn dense(sets: &[&str]) -> Scene {
     let mut all = vec!["run.engine=\"gpu\""];
     all.extend_from_slice(sets);
@@ -231,6 +231,79 @@ fn gpu_error_stays_within_its_allowance_and_does_not_grow_as_dt_shrinks() {
             );
         }
     }
+}
+
+/// Convergence in the strict sense, where an error is resolved: in the
+/// driven box of L = 60 d (driven-bulk), Poisson mode, T is +0.88 ± 0.24%
+/// off the event engine at the largest dt (docs/gpu-engine.md). Halving dt
+/// shrinks the error by more than two standard errors of the difference of
+/// the two GPU runs, and the error at dt/2 is within its allowance. ν's
+/// error (−0.19 ± 0.09% at the largest dt) is too small to show this at
+/// 8 replicas × 200 t0 and is only checked against its allowance. Against
+/// 32 event seeds; the same runs as `casimir accuracy --preset driven-bulk
+/// --set run.engine=gpu --set run.replicas=8 --set run.duration=200 --set
+/// run.equilibration=20 --event-seeds 32 --bath-mode poisson`.
+#[test]
+#[ignore = "long: ~20 min on a software adapter"]
+fn temperature_error_of_a_large_box_shrinks_when_dt_is_halved() {
+    let Some(ctx) = gpu_support::device() else {
+        return;
+    };
+    let s = common::preset(
+        "driven-bulk",
+        &[
+            "run.engine=\"gpu\"",
+            "run.replicas=8",
+            "run.duration=200",
+            "run.equilibration=20",
+        ],
+    );
+    let top = max_dt(&s) / s.units.time;
+    let opts = RunOptions::default();
+    let oe = compare::run_event(&s, 32, &opts)
+        .unwrap()
+        .recorder
+        .observables();
+    let mut t = Vec::new();
+    for dt in [top, top / 2.0] {
+        let (gs, g) =
+            compare::run_gpu(&s, &ctx, Some(dt), Some(BathMode::Poisson), &[], &opts).unwrap();
+        let og = g.recorder.observables();
+        let err = og.temperature / oe.temperature - 1.0;
+        let nu = og.collision_frequency / oe.collision_frequency - 1.0;
+        let nu_se = og
+            .stderr
+            .collision_frequency
+            .hypot(oe.stderr.collision_frequency)
+            / oe.collision_frequency;
+        eprintln!(
+            "dt = {dt:.5}: T error {err:+.4} (GPU ± {:.4}), ν error {nu:+.4} ± {nu_se:.4}",
+            og.stderr.temperature / oe.temperature
+        );
+        let nu_allow = bias::allowance(&gs, bias::Observable::CollisionFrequency);
+        assert!(
+            nu.abs() <= nu_allow + 3.0 * nu_se,
+            "ν error {nu} beyond {nu_allow}"
+        );
+        t.push((
+            og.temperature,
+            og.stderr.temperature,
+            bias::allowance(&gs, bias::Observable::Temperature),
+        ));
+    }
+    // The two GPU runs are independent of each other; the event reference
+    // is common to both errors and drops out of their difference.
+    let drop = (t[0].0 - t[1].0) / oe.temperature;
+    let se = t[0].1.hypot(t[1].1) / oe.temperature;
+    eprintln!("T error shrinks by {drop:+.4} ± {se:.4} when dt is halved");
+    assert!(drop > 2.0 * se, "T error shrank by {drop} ± {se}");
+    let half = t[1].0 / oe.temperature - 1.0;
+    let half_se = t[1].1.hypot(oe.stderr.temperature) / oe.temperature;
+    assert!(
+        half.abs() <= t[1].2 + 3.0 * half_se,
+        "T error {half} at dt/2 beyond {}",
+        t[1].2
+    );
 }
 
 /// Mean depth of the overlapping pairs (d) and their number per grain at

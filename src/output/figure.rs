@@ -233,13 +233,16 @@ fn plot(path: &Path, labels: &Labels, series: &[Series]) -> Result<()> {
     ensure_font();
     let (log_x, log_y) = (labels.log_x, labels.log_y);
     let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
-    // Error bars and bands are inside the frame, not cut by it.
+    // Error bars and bands are inside the frame, not cut by it; on a log
+    // axis a bar reaching toward zero may leave the frame a decade below
+    // its point.
     let ys = series.iter().flat_map(|s| {
         let bars = s.y_err.iter().flat_map(move |e| {
-            s.points
-                .iter()
-                .zip(e)
-                .flat_map(|(p, e)| [p.1 - e.abs(), p.1 + e.abs()])
+            s.points.iter().zip(e).flat_map(move |(p, e)| {
+                let lo = p.1 - e.abs();
+                let lo = if log_y { lo.max(0.1 * p.1) } else { lo };
+                [lo, p.1 + e.abs()]
+            })
         });
         s.points
             .iter()
@@ -297,6 +300,8 @@ fn draw_axes<DB: DrawingBackend>(
 /// in exponent form outside [10⁻³, 10⁵).
 pub fn tick(v: f64) -> String {
     let a = v.abs();
+    // Zero reached by summing steps (−5.55e−17) is zero.
+    let a = if a < 1e-14 { 0.0 } else { a };
     if a == 0.0 || !a.is_finite() {
         return if a == 0.0 { "0".into() } else { v.to_string() };
     }

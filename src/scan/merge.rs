@@ -482,7 +482,7 @@ fn groups<T, K: PartialEq>(items: Vec<T>, key: impl Fn(&T) -> K) -> Vec<(K, Vec<
 /// A vertical line at `x` over [lo, hi] (it also makes the y range hold
 /// every error bar, which the plot's range does not count).
 fn vline(label: String, x: f64, lo: f64, hi: f64) -> Series {
-    Series::new(label, vec![(x, lo), (x, hi)])
+    Series::new(label, vec![(x, lo), (x, hi)]).plain()
 }
 
 /// The y extent of measured points with their errors and of curves.
@@ -559,7 +559,7 @@ fn force_vs_separation(rows: &[&Measured], path: &Path) -> Result<bool> {
                     })
                     .collect();
                 if curve.len() > 1 {
-                    series.push(Series::new(format!("{what}, {label}"), curve));
+                    series.push(Series::new(format!("{what}, {label}"), curve).plain());
                 }
             }
         }
@@ -661,14 +661,14 @@ fn force_vs_density(rows: &[&Measured], path: &Path) -> Result<bool> {
                     })
                     .collect();
                 if curve.len() > 1 {
-                    series.push(Series::new(format!("{what}, {label}"), curve));
+                    series.push(Series::new(format!("{what}, {label}"), curve).plain());
                 }
             }
         }
         all_pts.extend(p);
     }
     let (lo, hi) = extent(&all_pts, &series.iter().collect::<Vec<_>>());
-    series.push(Series::new("F = 0", vec![(nmin, 0.0), (nmax, 0.0)]));
+    series.push(Series::new("F = 0", vec![(nmin, 0.0), (nmax, 0.0)]).plain());
     if let Some((alpha, gamma)) = alpha_gamma {
         for k in Kernel::ALL {
             let n = sign_change_density_with(k, alpha, gamma).filter(|n| (nmin..=nmax).contains(n));
@@ -751,20 +751,24 @@ fn temperature_vs_box(rows: &[&Measured], path: &Path) -> Result<(bool, Option<L
         Series::new(
             format!("mean-field T0 = {t0:.4} e0"),
             vec![(x0, t0), (x1, t0)],
-        ),
+        )
+        .plain(),
     ];
     let title = match &fit {
         Some(f) => {
-            series.push(Series::new(
-                format!(
-                    "fit T/T0 = A + B ln L: A = {:.4} ± {:.4}, B = {:.5} ± {:.5}",
-                    f.a.0, f.a.1, f.b.0, f.b.1
-                ),
-                [x0, x1]
-                    .iter()
-                    .map(|&x| (x, t0 * (f.a.0 + f.b.0 * x)))
-                    .collect(),
-            ));
+            series.push(
+                Series::new(
+                    format!(
+                        "fit T/T0 = A + B ln L: A = {:.4} ± {:.4}, B = {:.5} ± {:.5}",
+                        f.a.0, f.a.1, f.b.0, f.b.1
+                    ),
+                    [x0, x1]
+                        .iter()
+                        .map(|&x| (x, t0 * (f.a.0 + f.b.0 * x)))
+                        .collect(),
+                )
+                .plain(),
+            );
             format!(
                 "Temperature against box size (n = {:.3} d⁻², χ²/dof = {:.2})",
                 g[0].density, f.chi2_per_dof

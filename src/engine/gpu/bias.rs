@@ -2,30 +2,33 @@
 //! observable at a time step, the numbers `casimir validate` adds to the
 //! statistical errors before it calls two runs different.
 //!
-//! The time-step error comes from contacts a step cannot resolve in time
-//! (see the list at the top of this module's parent), so it grows with the
-//! number of contacts per grain and step, c = ν_E·dt, ν_E the Enskog
-//! collision frequency at the scene's reference temperature
-//! ([`super::reference_temperature`]): the allowance is a·c^p for each
-//! observable. No sweep has resolved a time-step error in Poisson mode
-//! ([`MEASURED_ON`]): at n = 0.8 d⁻² and the largest accepted dt (c = 0.135)
-//! T is +0.23 ± 0.26%, ν +0.02 ± 0.14%, p +0.19 ± 0.18% and the velocity
-//! kurtosis −0.016 ± 0.009 off the event engine's. The coefficients are the
-//! two-standard-error bounds there, |error| + 2σ, divided by c: a first-order
-//! bound that every measured error of the sweeps (paper-l60 and driven boxes
-//! at n = 0.366 and 0.8 d⁻², dt down to 1/16 of the largest) lies within,
-//! with three standard errors. σ_F is not resolved by the sweeps (±7–12%
-//! per point); its allowance is the temperature's, by σ_F² ∝ T. Outside the
-//! measured densities the allowance is an extrapolation.
+//! The time-step error grows with the step: the allowance is a·s for each
+//! observable, s = dt/dt_max the step as a fraction of the largest accepted
+//! ([`super::max_dt`], where the rms displacement per step is the same
+//! fraction of the cell skin at any density and temperature). The
+//! coefficients are the two-standard-error bounds |error| + 2σ at s = 1 of
+//! the sweeps ([`MEASURED_ON`]), the largest over them: in the driven box
+//! of L = 60 d at n = 0.366 d⁻² T is +0.88 ± 0.24%, ν −0.19 ± 0.09% and p
+//! +0.44 ± 0.16% off the event engine's; at n = 0.8 d⁻² (L = 14 d, 0.13
+//! contacts per grain and step) T +0.23 ± 0.26%, ν +0.02 ± 0.14%, p
+//! +0.19 ± 0.18% and the velocity kurtosis −0.016 ± 0.009. A bound linear
+//! in s: at s = 1/2 and 1/4 the measured errors are smaller than it (the
+//! fitted order in T is 1.6 ± 1.6). The count of contacts per grain and
+//! step, ν_E·dt, does not order the errors (0.02 in the box of L = 60 d,
+//! 0.13 in the dense one) and is not used. σ_F is not resolved by the
+//! sweeps (±7–12% per point); its allowance is the temperature's, by
+//! σ_F² ∝ T. The error at s = 1 grew from L = 20 d (−0.06 ± 0.42%) to
+//! L = 60 d; for larger boxes the allowance is an extrapolation.
 
-use super::reference_temperature;
+use super::{max_dt, reference_temperature};
 use crate::scene::Scene;
 use crate::theory::eos;
 
 /// The sweeps the coefficients come from.
-pub const MEASURED_ON: &str = "casimir accuracy against the event engine on driven boxes at \
-     n = 0.366 and 0.8 d⁻² (8 replicas × 200 t0 against 32 seeds) and on paper-l60 (α = 0.8, \
-     Γ = 1, τ = 0.1 t0), dt from the largest accepted down to 1/16 of it, in both bath modes";
+pub const MEASURED_ON: &str = "casimir accuracy against the event engine on driven boxes \
+     (α = 0.8, Γ = 1, τ = 0.1 t0) at n = 0.366 d⁻² in L = 20 and 60 d and at n = 0.8 d⁻² in \
+     L = 14 d (8 replicas × 200 t0 against 32 seeds) and on paper-l60, dt from the largest \
+     accepted down to 1/16 of it, in both bath modes";
 
 /// An observable with a stated allowance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -46,31 +49,37 @@ pub enum Observable {
     EnergyBalance,
 }
 
-/// a and p of a·c^p for each observable (both bath modes: white mode's
+/// a and p of a·s^p for each observable (both bath modes: white mode's
 /// time-step error is no larger; its difference from a bath of finite τ is
 /// the model's, not an error, and is not allowed for).
 fn coefficients(o: Observable) -> (f64, f64) {
     use Observable::*;
     match o {
-        Temperature => (0.06, 1.0),
-        CollisionFrequency => (0.03, 1.0),
-        Pressure => (0.04, 1.0),
-        ForceStd => (0.06, 1.0),
-        VelocityKurtosis => (0.25, 1.0),
+        Temperature => (0.014, 1.0),
+        CollisionFrequency => (0.004, 1.0),
+        Pressure => (0.008, 1.0),
+        ForceStd => (0.014, 1.0),
+        VelocityKurtosis => (0.034, 1.0),
         EnergyBalance => (1e-3, 0.0),
     }
 }
 
-/// Contacts per grain and step at the scene's time step, ν_E·dt.
+/// Contacts per grain and step at the scene's time step, ν_E·dt (ν_E the
+/// Enskog collision frequency at the [`reference_temperature`]).
 pub fn contacts_per_step(scene: &Scene) -> f64 {
     eos::collision_frequency(scene.density, reference_temperature(scene)) * scene.gpu.dt
+}
+
+/// The scene's dt as a fraction of the largest accepted, s = dt/dt_max.
+pub fn step_fraction(scene: &Scene) -> f64 {
+    scene.gpu.dt / max_dt(scene)
 }
 
 /// The allowance for observable `o` of the GPU engine on `scene` at the
 /// scene's time step (relative, or absolute where [`Observable`] says so).
 pub fn allowance(scene: &Scene, o: Observable) -> f64 {
     let (a, p) = coefficients(o);
-    a * contacts_per_step(scene).powf(p)
+    a * step_fraction(scene).powf(p)
 }
 
 #[cfg(test)]
@@ -89,25 +98,46 @@ mod tests {
         assert!((c / (3.03 * 0.002) - 1.0).abs() < 0.01, "{c}");
     }
 
-    /// The default dt: on paper-l60 the largest accepted, rms step
-    /// √(2 T0) dt = SKIN/20 with T0 = 1.8355 e0 (docs/model.md), to the
-    /// three digits it is written with; at n = 0.85 d⁻² the contacts per
-    /// step, ν_E·dt, reach the measured bound instead (within the 1% of
-    /// rounding to three digits).
+    /// The default dt: on paper-l60 half the largest accepted, whose rms
+    /// step √(2 T0) dt is SKIN/20 with T0 = 1.8355 e0 (docs/model.md), to
+    /// the three digits it is written with. At the densest scene accepted,
+    /// n = 0.9 d⁻², and at a temperature 100 times higher, its contacts per
+    /// grain and step, ν_E·dt, stay within those the engine was measured at.
     #[test]
-    fn default_dt_is_the_largest_accepted_within_the_measured_contacts() {
+    fn default_dt_is_half_the_largest_within_the_measured_contacts() {
         let s = scene::preset("paper-l60", &["run.engine=\"gpu\"".parse().unwrap()]).unwrap();
-        let top = super::super::SKIN / 20.0 / (2.0 * 1.8355f64).sqrt();
+        let half = 0.5 * super::super::SKIN / 20.0 / (2.0 * 1.8355f64).sqrt();
         assert!(
-            s.gpu.dt <= top && s.gpu.dt > top * 0.998,
-            "{} {top}",
+            s.gpu.dt <= half && s.gpu.dt > half * 0.998,
+            "{} {half}",
             s.gpu.dt
         );
-        let sets = ["run.engine=\"gpu\"", "grains.density=0.85"].map(|s| s.parse().unwrap());
-        let s = scene::preset("paper-l60", &sets).unwrap();
-        let c = contacts_per_step(&s);
+        assert!((step_fraction(&s) - 0.5).abs() < 0.005);
         let bound = super::super::MAX_MEASURED_CONTACTS_PER_STEP;
-        assert!(c <= bound && c > 0.99 * bound, "{c}");
-        assert!(s.gpu.dt < super::super::max_dt(&s));
+        for t in ["1.0", "100.0"] {
+            let sets = [
+                "run.engine=\"gpu\"".to_string(),
+                "grains.density=0.9".into(),
+                "collisions.restitution=1.0".into(),
+                format!("initial.temperature={t}"),
+            ]
+            .map(|s| s.parse().unwrap());
+            let s = scene::preset("elastic-disks", &sets).unwrap();
+            let c = contacts_per_step(&s);
+            assert!(
+                c < bound && (step_fraction(&s) - 0.5).abs() < 0.005,
+                "T = {t}: {c}"
+            );
+        }
+    }
+
+    /// The allowance is linear in the step fraction: at paper-l60's
+    /// default, half the largest dt, T's is 0.7% (the 1.4% bound of the
+    /// sweeps at the largest dt, halved).
+    #[test]
+    fn allowance_of_paper_l60_at_its_default_dt() {
+        let s = scene::preset("paper-l60", &["run.engine=\"gpu\"".parse().unwrap()]).unwrap();
+        let a = allowance(&s, Observable::Temperature);
+        assert!((a - 0.007).abs() < 0.0001, "{a}");
     }
 }

@@ -147,18 +147,23 @@ pub fn max_dt(scene: &Scene) -> f64 {
 
 /// Most contacts per grain and step at which the engine's accuracy was
 /// measured against the event engine (n = 0.8 d⁻² at the largest accepted
-/// dt, docs/gpu-engine.md): the default dt stays within it.
+/// dt, docs/gpu-engine.md).
 pub const MAX_MEASURED_CONTACTS_PER_STEP: f64 = 0.135;
 
-/// The default `gpu.dt` (internal time): the largest accepted dt
-/// ([`max_dt`]), or less where the Enskog collision frequency at the
-/// [`reference_temperature`] would make more than
-/// [`MAX_MEASURED_CONTACTS_PER_STEP`] contacts per grain and step. The
-/// sweeps resolve no time-step error in Poisson mode up to there, so the
-/// largest dt is the most accurate for its cost (docs/gpu-engine.md).
+/// The default dt as a fraction of the largest accepted ([`max_dt`]). At
+/// the largest, the driven box of L = 60 d runs +0.88 ± 0.24% hot; at half
+/// of it the sweep resolves no error (+0.24 ± 0.24%, and +0.14 ± 0.20% at
+/// a quarter, 8 replicas × 200 t0 against 32 event seeds;
+/// docs/gpu-engine.md), at twice the speed of a quarter. The contacts per
+/// grain and step at this fraction depend on the density only (ν_E ∝ √T,
+/// dt_max ∝ 1/√T) and stay below [`MAX_MEASURED_CONTACTS_PER_STEP`] up to
+/// the densest scene accepted (0.11 at n = 0.9 d⁻²).
+pub const DEFAULT_DT_FRACTION: f64 = 0.5;
+
+/// The default `gpu.dt` (internal time): [`DEFAULT_DT_FRACTION`] of the
+/// largest accepted.
 pub fn default_dt(scene: &Scene) -> f64 {
-    let nu = crate::theory::eos::collision_frequency(scene.density, reference_temperature(scene));
-    max_dt(scene).min(MAX_MEASURED_CONTACTS_PER_STEP / nu)
+    DEFAULT_DT_FRACTION * max_dt(scene)
 }
 
 /// Cells along x and y for a box (each at least 1 + 2·[`SKIN`] wide).
