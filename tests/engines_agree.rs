@@ -163,8 +163,10 @@ replicas = 8
 /// limit it reproduces; Poisson mode at the scene's τ = 0.1 t0). The
 /// stronger statement, a smaller error at dt/2 beyond the noise, needs an
 /// error that is resolved, and none is: at the largest dt T is
-/// +0.23 ± 0.26% off (docs/gpu-engine.md). 8 replicas × 200 t0 against 32
-/// event seeds.
+/// +0.23 ± 0.26% off here, and in the driven box of L = 60 d two runs of
+/// 8 replicas × 200 t0 gave +0.88 ± 0.24% and −0.03 ± 0.22%, errors that
+/// reach no plateau in 200 t0 (docs/gpu-engine.md). 8 replicas × 200 t0
+/// against 32 event seeds.
 #[test]
 #[ignore = "long: ~10 min on a software adapter"]
 fn gpu_error_stays_within_its_allowance_and_does_not_grow_as_dt_shrinks() {
@@ -231,79 +233,6 @@ fn gpu_error_stays_within_its_allowance_and_does_not_grow_as_dt_shrinks() {
             );
         }
     }
-}
-
-/// Convergence in the strict sense, where an error is resolved: in the
-/// driven box of L = 60 d (driven-bulk), Poisson mode, T is +0.88 ± 0.24%
-/// off the event engine at the largest dt (docs/gpu-engine.md). Halving dt
-/// shrinks the error by more than two standard errors of the difference of
-/// the two GPU runs, and the error at dt/2 is within its allowance. ν's
-/// error (−0.19 ± 0.09% at the largest dt) is too small to show this at
-/// 8 replicas × 200 t0 and is only checked against its allowance. Against
-/// 32 event seeds; the same runs as `casimir accuracy --preset driven-bulk
-/// --set run.engine=gpu --set run.replicas=8 --set run.duration=200 --set
-/// run.equilibration=20 --event-seeds 32 --bath-mode poisson`.
-#[test]
-#[ignore = "long: ~20 min on a software adapter"]
-fn temperature_error_of_a_large_box_shrinks_when_dt_is_halved() {
-    let Some(ctx) = gpu_support::device() else {
-        return;
-    };
-    let s = common::preset(
-        "driven-bulk",
-        &[
-            "run.engine=\"gpu\"",
-            "run.replicas=8",
-            "run.duration=200",
-            "run.equilibration=20",
-        ],
-    );
-    let top = max_dt(&s) / s.units.time;
-    let opts = RunOptions::default();
-    let oe = compare::run_event(&s, 32, &opts)
-        .unwrap()
-        .recorder
-        .observables();
-    let mut t = Vec::new();
-    for dt in [top, top / 2.0] {
-        let (gs, g) =
-            compare::run_gpu(&s, &ctx, Some(dt), Some(BathMode::Poisson), &[], &opts).unwrap();
-        let og = g.recorder.observables();
-        let err = og.temperature / oe.temperature - 1.0;
-        let nu = og.collision_frequency / oe.collision_frequency - 1.0;
-        let nu_se = og
-            .stderr
-            .collision_frequency
-            .hypot(oe.stderr.collision_frequency)
-            / oe.collision_frequency;
-        eprintln!(
-            "dt = {dt:.5}: T error {err:+.4} (GPU ± {:.4}), ν error {nu:+.4} ± {nu_se:.4}",
-            og.stderr.temperature / oe.temperature
-        );
-        let nu_allow = bias::allowance(&gs, bias::Observable::CollisionFrequency);
-        assert!(
-            nu.abs() <= nu_allow + 3.0 * nu_se,
-            "ν error {nu} beyond {nu_allow}"
-        );
-        t.push((
-            og.temperature,
-            og.stderr.temperature,
-            bias::allowance(&gs, bias::Observable::Temperature),
-        ));
-    }
-    // The two GPU runs are independent of each other; the event reference
-    // is common to both errors and drops out of their difference.
-    let drop = (t[0].0 - t[1].0) / oe.temperature;
-    let se = t[0].1.hypot(t[1].1) / oe.temperature;
-    eprintln!("T error shrinks by {drop:+.4} ± {se:.4} when dt is halved");
-    assert!(drop > 2.0 * se, "T error shrank by {drop} ± {se}");
-    let half = t[1].0 / oe.temperature - 1.0;
-    let half_se = t[1].1.hypot(oe.stderr.temperature) / oe.temperature;
-    assert!(
-        half.abs() <= t[1].2 + 3.0 * half_se,
-        "T error {half} at dt/2 beyond {}",
-        t[1].2
-    );
 }
 
 /// Mean depth of the overlapping pairs (d) and their number per grain at

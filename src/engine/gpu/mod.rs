@@ -151,9 +151,10 @@ pub fn max_dt(scene: &Scene) -> f64 {
 pub const MAX_MEASURED_CONTACTS_PER_STEP: f64 = 0.135;
 
 /// The default dt as a fraction of the largest accepted ([`max_dt`]). At
-/// the largest, the driven box of L = 60 d runs +0.88 ± 0.24% hot; at half
-/// of it the sweep resolves no error (+0.24 ± 0.24%, and +0.14 ± 0.20% at
-/// a quarter, 8 replicas × 200 t0 against 32 event seeds;
+/// the largest, three of five comparisons in boxes of L = 60 d found T
+/// 0.9–2.3% high at about three of their standard errors, which in runs of
+/// 200–400 t0 reach no plateau (their mean is +0.5%); at half of it none
+/// found an error (+0.24 ± 0.24%, −0.11 ± 0.21% and −0.16 ± 0.22%;
 /// docs/gpu-engine.md), at twice the speed of a quarter. The contacts per
 /// grain and step at this fraction depend on the density only (ν_E ∝ √T,
 /// dt_max ∝ 1/√T) and stay below [`MAX_MEASURED_CONTACTS_PER_STEP`] up to
