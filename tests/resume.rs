@@ -10,84 +10,17 @@
 mod common;
 mod gpu_support;
 
-use casimir::simulation::{self, CHECKPOINT_FILE, Checkpoint, DONE_FILE, RunOptions, RunOutcome};
-use std::path::{Path, PathBuf};
+use casimir::simulation::{self, CHECKPOINT_FILE, Checkpoint, DONE_FILE, RunOptions};
+use common::folders::{assert_same, csv_rows, dirs, run_in};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-/// `summary.json` without the wall-clock fields.
-fn summary(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    for k in ["wall_seconds", "collisions_per_second", "events_per_second"] {
-        v.as_object_mut().unwrap().remove(k).expect("field present");
-    }
-    v
-}
-
 /// Asserts that two run folders hold the same results, bit for bit.
 fn assert_same_outputs(a: &Path, b: &Path) {
-    assert_eq!(summary(a), summary(b), "summary.json differs");
-    for f in ["force.csv", "force_histogram.csv", "scene.toml"] {
-        let (x, y) = (
-            std::fs::read(a.join(f)).unwrap(),
-            std::fs::read(b.join(f)).unwrap(),
-        );
-        assert!(x == y, "{f} differs ({} vs {} bytes)", x.len(), y.len());
-    }
-}
-
-/// Runs `scene` in `dir` through the library, as `casimir run` does,
-/// checkpointing at every candidate; with `stop_after`, the run is stopped
-/// (as by Ctrl-C) once a checkpoint is on disk and force.csv holds that
-/// many windows.
-fn run_in(
-    scene: &casimir::scene::Scene,
-    dir: &Path,
-    resume: bool,
-    stop_after: Option<usize>,
-) -> RunOutcome {
-    let flag = Arc::new(AtomicBool::new(false));
-    let opts = RunOptions {
-        stop: Some(flag.clone()),
-        ..Default::default()
-    };
-    let done = Arc::new(AtomicBool::new(false));
-    let watcher = stop_after.map(|rows| {
-        let (dir, flag, done) = (dir.to_path_buf(), flag.clone(), done.clone());
-        std::thread::spawn(move || {
-            while !done.load(Ordering::Relaxed) {
-                if dir.join(CHECKPOINT_FILE).exists() && csv_rows(&dir) >= rows {
-                    // Into the next window (of a few ms).
-                    std::thread::sleep(Duration::from_millis(3));
-                    flag.store(true, Ordering::Relaxed);
-                    return;
-                }
-                std::thread::sleep(Duration::from_millis(1));
-            }
-        })
-    });
-    let (out, _) = simulation::run_in_folder(scene, dir, &opts, Duration::ZERO, resume).unwrap();
-    done.store(true, Ordering::Relaxed);
-    if let Some(w) = watcher {
-        w.join().unwrap();
-    }
-    out
-}
-
-/// Data rows in a folder's force.csv (0 if absent).
-fn csv_rows(dir: &Path) -> usize {
-    std::fs::read_to_string(dir.join("force.csv"))
-        .map(|t| t.lines().count().saturating_sub(1))
-        .unwrap_or(0)
-}
-
-fn dirs() -> (tempfile::TempDir, PathBuf, PathBuf) {
-    let tmp = tempfile::tempdir().unwrap();
-    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    (tmp, a, b)
+    assert_same(a, b, &["force.csv", "force_histogram.csv", "scene.toml"]);
 }
 
 /// paper-l60 with 5 t0 of equilibration and 12 windows of 4 t0 (about

@@ -12,11 +12,10 @@ mod gpu_support;
 use casimir::engine::{Engine, EventCounts, Snapshot};
 use casimir::observe::Tally;
 use casimir::physics::Vec2;
-use casimir::simulation::{self, CHECKPOINT_FILE, Checkpoint, RunOptions, RunOutcome};
-use std::path::{Path, PathBuf};
+use casimir::simulation::{self, CHECKPOINT_FILE, Checkpoint, RunOptions};
+use common::folders::{assert_same, csv_rows, dirs, run_in, summary};
+use std::path::Path;
 use std::process::{Command, Stdio};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// The sampling keys of these tests: a snapshot every 4 t0, 12 × 12 field
@@ -36,79 +35,16 @@ fn with_sampling(sets: &[&str]) -> Vec<String> {
         .collect()
 }
 
-fn summary(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    for k in ["wall_seconds", "collisions_per_second", "events_per_second"] {
-        v.as_object_mut().unwrap().remove(k).expect("field present");
-    }
-    v
-}
-
 /// Asserts that two run folders hold the same results, bit for bit.
 fn assert_same_outputs(a: &Path, b: &Path) {
-    assert_eq!(summary(a), summary(b), "summary.json differs");
-    for f in [
+    let files = [
         "force.csv",
         "scene.toml",
         "snapshots.extxyz",
         "fields.csv",
         "structure.csv",
-    ] {
-        let (x, y) = (
-            std::fs::read(a.join(f)).unwrap(),
-            std::fs::read(b.join(f)).unwrap(),
-        );
-        assert!(x == y, "{f} differs ({} vs {} bytes)", x.len(), y.len());
-    }
-}
-
-fn csv_rows(dir: &Path) -> usize {
-    std::fs::read_to_string(dir.join("force.csv"))
-        .map(|t| t.lines().count().saturating_sub(1))
-        .unwrap_or(0)
-}
-
-/// As `casimir run` does, checkpointing at every candidate; with
-/// `stop_after`, stopped once a checkpoint exists and force.csv holds that
-/// many windows.
-fn run_in(
-    scene: &casimir::scene::Scene,
-    dir: &Path,
-    resume: bool,
-    stop_after: Option<usize>,
-) -> RunOutcome {
-    let flag = Arc::new(AtomicBool::new(false));
-    let opts = RunOptions {
-        stop: Some(flag.clone()),
-        ..Default::default()
-    };
-    let done = Arc::new(AtomicBool::new(false));
-    let watcher = stop_after.map(|rows| {
-        let (dir, flag, done) = (dir.to_path_buf(), flag.clone(), done.clone());
-        std::thread::spawn(move || {
-            while !done.load(Ordering::Relaxed) {
-                if dir.join(CHECKPOINT_FILE).exists() && csv_rows(&dir) >= rows {
-                    std::thread::sleep(Duration::from_millis(3));
-                    flag.store(true, Ordering::Relaxed);
-                    return;
-                }
-                std::thread::sleep(Duration::from_millis(1));
-            }
-        })
-    });
-    let (out, _) = simulation::run_in_folder(scene, dir, &opts, Duration::ZERO, resume).unwrap();
-    done.store(true, Ordering::Relaxed);
-    if let Some(w) = watcher {
-        w.join().unwrap();
-    }
-    out
-}
-
-fn dirs() -> (tempfile::TempDir, PathBuf, PathBuf) {
-    let tmp = tempfile::tempdir().unwrap();
-    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    (tmp, a, b)
+    ];
+    assert_same(a, b, &files);
 }
 
 fn preset(sets: &[String]) -> casimir::scene::Scene {

@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod folders;
+
 use casimir::engine::{self, Engine};
 use casimir::scene::{self, Override, Scene};
 use casimir::simulation::{self, RunOptions, RunOutcome};
