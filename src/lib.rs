@@ -9,6 +9,7 @@ pub mod engine;
 pub mod error;
 pub mod observe;
 pub mod output;
+pub mod parallel;
 pub mod physics;
 pub mod scan;
 pub mod scene;

@@ -26,9 +26,9 @@ use crate::error::{Error, Result};
 use crate::observe::sampling::{Due, Samplers, SamplersState};
 use crate::observe::{Recorder, RecorderState, Tally};
 use crate::output::extxyz::{self, SnapshotFile};
-use crate::output::{self, ForceCsv, Summary};
+use crate::output::{self, ForceCsv, Progress, Summary};
+use crate::parallel;
 use crate::scene::Scene;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -59,8 +59,12 @@ pub const DONE_FILE: &str = "done";
 /// How to run.
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
-    /// Show a progress bar on stderr.
-    pub progress: bool,
+    /// Where to report progress (a display of this run's, or one shared by
+    /// the runs of a scan); `None` shows nothing.
+    pub progress: Option<Progress>,
+    /// Threads the engine may use for its replicas (`None`: every core,
+    /// [`parallel::default_threads`]); results do not depend on it.
+    pub threads: Option<usize>,
     /// Set to true to stop at the next interval boundary.
     pub stop: Option<Arc<AtomicBool>>,
     /// Sample the grain velocities at the end of every measured interval
@@ -327,8 +331,7 @@ pub fn run_with(
         ),
     };
     let begin = cur.begin;
-    let total_t0 = (scene.equilibration + scene.duration) / t0;
-    let bar = progress_bar(opts.progress, total_t0);
+    let mut bar = Meter::new(opts.progress.clone(), engine, (cur.t - begin) / t0);
     let mut saver = Saver::new(scene, persist, &recorder, &samplers, prior_wall, start)?;
 
     // Equilibration: advanced in chunks, measured by nobody.
@@ -343,7 +346,7 @@ pub fn run_with(
             .collect();
         engine.advance(cur.t, &mut scratch)?;
         cur.equilibration_chunks += 1;
-        update_bar(&bar, engine, (cur.t - begin) / t0, start);
+        bar.update(engine, (cur.t - begin) / t0);
         let over = cur.t >= eq_end;
         if over {
             cur.measuring = true;
@@ -427,7 +430,7 @@ pub fn run_with(
                 }
             }
             cur.chunk = s;
-            update_bar(&bar, engine, (cur.t - begin) / t0, start);
+            bar.update(engine, (cur.t - begin) / t0);
             if s < subs {
                 if candidates && s % CANDIDATE_CHUNKS == 0 {
                     saver.candidate(engine, &cur, &recorder, &samplers, false)?;
@@ -460,7 +463,6 @@ pub fn run_with(
     }
     let complete = cur.t >= end;
     saver.finish()?;
-    bar.finish_and_clear();
     Ok(RunOutcome {
         recorder,
         samplers,
@@ -637,7 +639,8 @@ pub fn run_in_folder(
     checkpoint_every: Duration,
     resume: bool,
 ) -> Result<(RunOutcome, Summary)> {
-    let mut engine = engine::build(scene)?;
+    let threads = opts.threads.unwrap_or_else(parallel::default_threads);
+    let mut engine = engine::build(scene, threads)?;
     let ckpt_path = dir.join(CHECKPOINT_FILE);
     let checkpoint = if resume {
         Checkpoint::read(&ckpt_path)?
@@ -682,36 +685,35 @@ pub fn run_in_folder(
     Ok((outcome, summary))
 }
 
-fn progress_bar(show: bool, total_t0: f64) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::with_draw_target(
-        Some((total_t0 * 100.0).ceil() as u64),
-        ProgressDrawTarget::stderr_with_hz(4),
-    );
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:30} {msg}  elapsed {elapsed_precise}  ETA {eta_precise}",
-        )
-        .expect("the progress template is valid"),
-    );
-    bar
+/// What a run reports to its progress display: the simulated time and the
+/// collisions added since its last report.
+struct Meter {
+    progress: Option<Progress>,
+    t0: f64,
+    collisions: u64,
 }
 
-fn update_bar(bar: &ProgressBar, engine: &dyn Engine, t_t0: f64, start: Instant) {
-    if bar.is_hidden() {
-        return;
+impl Meter {
+    /// A meter of a run that starts (or resumes) `done_t0` into its plan.
+    fn new(progress: Option<Progress>, engine: &dyn Engine, done_t0: f64) -> Self {
+        if let Some(p) = &progress {
+            p.add(done_t0, 0);
+        }
+        Meter {
+            progress,
+            t0: done_t0,
+            collisions: engine.counts().collisions,
+        }
     }
-    let c = engine.counts();
-    let secs = start.elapsed().as_secs_f64().max(1e-9);
-    bar.set_position((t_t0 * 100.0) as u64);
-    bar.set_message(format!(
-        "t = {:.1}/{:.1} t0  {:.2e} collisions/s",
-        t_t0,
-        bar.length().unwrap_or(0) as f64 / 100.0,
-        c.collisions as f64 / secs
-    ));
+
+    /// Reports the run at `t0` into its plan.
+    fn update(&mut self, engine: &dyn Engine, t0: f64) {
+        if let Some(p) = &self.progress {
+            let c = engine.counts().collisions;
+            p.add(t0 - self.t0, c - self.collisions);
+            (self.t0, self.collisions) = (t0, c);
+        }
+    }
 }
 
 /// A compact binary serde format for checkpoints: every number as its

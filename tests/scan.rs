@@ -239,8 +239,46 @@ fn interrupted_scan_resumes_to_the_uninterrupted_table() {
     let partial = merged(&b);
     let unfinished = partial[1..].iter().filter(|r| r[4] != "done").count();
     eprintln!("stopped with {unfinished} points unfinished");
+    assert!(unfinished > 0, "the signal came after the scan's end");
     ok(&[&base[..], &[p(&b)]].concat());
     assert_eq!(merged(&b), merged(&a));
+}
+
+/// A scan run two points at a time (`--jobs 2`) gives the merged table of
+/// the scan run a point at a time, wall-clock columns aside; so does a scan
+/// of points with two replicas each, run on two threads either as two
+/// points at a time or as one point's two replicas at a time.
+#[test]
+fn scan_with_two_jobs_merges_to_the_table_of_one_job() {
+    let (tmp, file) = setup();
+    let run = |dir: &Path, jobs: &str| {
+        ok(&[
+            "scan",
+            p(&file),
+            "--out",
+            p(dir),
+            "--quiet",
+            "--threads",
+            "2",
+            "--jobs",
+            jobs,
+        ])
+    };
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    run(&a, "1");
+    run(&b, "2");
+    assert_eq!(merged(&b), merged(&a));
+    std::fs::write(
+        &file,
+        SCAN.replace("[vary]", "\"run.replicas\" = 2\n[vary]"),
+    )
+    .unwrap();
+    let (c, d) = (tmp.path().join("c"), tmp.path().join("d"));
+    run(&c, "1");
+    run(&d, "2");
+    let (one, two) = (merged(&c), merged(&d));
+    assert_eq!(two, one);
+    assert_ne!(one, merged(&a), "the replicas changed nothing");
 }
 
 /// Bad scan files and flags: exit status 2, one line naming the key, and

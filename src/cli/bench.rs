@@ -92,16 +92,7 @@ pub fn bench_event(scene: &Scene, collisions: u64) -> Result<BenchResult> {
         e.advance(t, &mut tallies)?;
     }
     let seconds = start.elapsed().as_secs_f64();
-    let after = e.counts();
-    let counts = EventCounts {
-        collisions: after.collisions - before.collisions,
-        intruder_collisions: after.intruder_collisions - before.intruder_collisions,
-        kicks: after.kicks - before.kicks,
-        bookkeeping: after.bookkeeping - before.bookkeeping,
-        stale: after.stale - before.stale,
-        guarded: after.guarded - before.guarded,
-        total: after.total - before.total,
-    };
+    let counts = e.counts().since(&before);
     Ok(BenchResult {
         grains: scene.grains,
         counts,
@@ -326,7 +317,7 @@ struct EffectCost {
 }
 
 fn effect_cost(scene: &Scene) -> Result<EffectCost> {
-    let mut e = engine::build(scene)?;
+    let mut e = engine::build(scene, crate::parallel::default_threads())?;
     // Warm-up, not timed: 0.5 t0 of the bath (pipelines compiled, the
     // lattice start melted a little).
     let nint = scene.intruders.len();

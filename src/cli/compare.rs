@@ -5,7 +5,8 @@ use super::run::{SceneSource, stop_on_ctrl_c};
 use crate::compare::{self, Verdict, accuracy};
 use crate::engine::gpu::GpuContext;
 use crate::error::{Error, Result};
-use crate::output::compare as out;
+use crate::output::{Progress, compare as out};
+use crate::parallel;
 use crate::scene::BathMode;
 use crate::simulation::RunOptions;
 use clap::Args;
@@ -33,6 +34,10 @@ pub struct ValidateArgs {
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
+    /// Threads for the event engine's seeds (default: every core this
+    /// process may use; under Slurm, SLURM_CPUS_PER_TASK).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
 }
 
 /// `casimir accuracy`.
@@ -40,10 +45,19 @@ pub struct ValidateArgs {
 pub struct AccuracyArgs {
     #[command(flatten)]
     scene: SceneSource,
+    /// Which engine's setting to sweep: gpu (its time step, against the
+    /// event engine) or event (its bath kick interval τ_bath, against the
+    /// smallest in --tau).
+    #[arg(long, default_value = "gpu")]
+    engine: String,
     /// Time steps (t0), comma-separated; default: the largest accepted and
     /// its halves down to 1/16 of it.
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     dt: Option<Vec<f64>>,
+    /// Bath kick intervals τ_bath (t0) for --engine event, comma-separated,
+    /// at the scene's Γ; default: 0.3, 0.1, 0.03, 0.01.
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    tau: Option<Vec<f64>>,
     /// Bath modes, comma-separated (poisson, white); default: both.
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     bath_mode: Option<Vec<String>>,
@@ -56,6 +70,10 @@ pub struct AccuracyArgs {
     /// No progress bars (one line per finished run is still printed).
     #[arg(long)]
     quiet: bool,
+    /// Threads for the event engine's seeds (default: every core this
+    /// process may use; under Slurm, SLURM_CPUS_PER_TASK).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
 }
 
 fn seeds(flag: Option<u32>, replicas: u32) -> Result<u32> {
@@ -86,13 +104,19 @@ pub fn validate(a: &ValidateArgs) -> Result<()> {
     let gpu_scene = compare::check(&scene, a.dt, &a.gpu_set)?;
     let seeds = seeds(a.event_seeds, gpu_scene.replicas)?;
     let ctx = GpuContext::new()?;
+    // One display for the GPU run and every event seed.
+    let planned = scene.planned_t0() * (1 + seeds) as f64;
     let opts = RunOptions {
-        progress: !a.quiet,
+        progress: (!a.quiet).then(|| Progress::new(planned)),
+        threads: Some(parallel::threads_flag(a.threads, "--threads")?),
         stop: Some(stop_on_ctrl_c()),
         sample_velocities: true,
     };
     let (gpu_scene, gpu) = compare::run_gpu(&scene, &ctx, a.dt, None, &a.gpu_set, &opts)?;
     let event = compare::run_event(&scene, seeds, &opts)?;
+    if let Some(p) = &opts.progress {
+        p.finish();
+    }
     let c = compare::compare(&gpu_scene, &event, &gpu);
     let dir = a
         .out
@@ -126,6 +150,22 @@ pub fn validate(a: &ValidateArgs) -> Result<()> {
 /// Runs `casimir accuracy`.
 pub fn accuracy(a: &AccuracyArgs) -> Result<()> {
     let (scene, name) = a.scene.load()?;
+    match a.engine.as_str() {
+        "gpu" => {}
+        "event" => return accuracy_event(a, &scene, &name),
+        other => {
+            return Err(Error::input(
+                "--engine",
+                format!("must be \"gpu\" or \"event\", got \"{other}\""),
+            ));
+        }
+    }
+    if a.tau.is_some() {
+        return Err(Error::input(
+            "--tau",
+            "sweeps the event engine's τ_bath: use it with --engine event",
+        ));
+    }
     let dts = match &a.dt {
         Some(list) => {
             for &d in list {
@@ -155,18 +195,79 @@ pub fn accuracy(a: &AccuracyArgs) -> Result<()> {
     };
     let seeds = seeds(a.event_seeds, scene.replicas)?;
     let ctx = GpuContext::new()?;
+    // One display for the event seeds and every GPU run.
+    let planned = scene.planned_t0() * (seeds as usize + dts.len() * modes.len()) as f64;
+    let progress = (!a.quiet).then(|| Progress::new(planned));
     let opts = RunOptions {
-        progress: !a.quiet,
+        progress: progress.clone(),
+        threads: Some(parallel::threads_flag(a.threads, "--threads")?),
         stop: Some(stop_on_ctrl_c()),
         sample_velocities: true,
     };
     let sw = accuracy::sweep(&scene, &ctx, &dts, &modes, seeds, &opts, |line| {
-        eprintln!("{line}");
-    })?;
+        progress.clone().unwrap_or_default().println(line);
+    });
+    if let Some(p) = &progress {
+        p.finish();
+    }
+    let sw = sw?;
     let dir = a
         .out
         .clone()
         .unwrap_or_else(|| crate::output::default_dir(&format!("accuracy-{name}"), scene.seed));
+    out::write_accuracy(&dir, &sw)?;
+    println!("{}", out::accuracy_table(&sw));
+    println!("outputs in {}", dir.display());
+    Ok(())
+}
+
+/// `casimir accuracy --engine event`: the τ_bath sweep.
+fn accuracy_event(a: &AccuracyArgs, scene: &crate::scene::Scene, name: &str) -> Result<()> {
+    for (flag, given) in [
+        ("--dt", a.dt.is_some()),
+        ("--bath-mode", a.bath_mode.is_some()),
+    ] {
+        if given {
+            return Err(Error::input(
+                flag,
+                "sets the GPU sweep: leave it out with --engine event",
+            ));
+        }
+    }
+    let taus = a.tau.clone().unwrap_or(accuracy::DEFAULT_TAUS.to_vec());
+    for &t in &taus {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(Error::input(
+                "--tau",
+                format!("must be positive numbers of t0, got {t}"),
+            ));
+        }
+        // Each τ_bath must make a valid scene (the kick count limit, say).
+        compare::variant(scene, &[format!("bath.tau={t}")]).map_err(|e| match e {
+            Error::Input(i) => Error::input("--tau", format!("{t}: {}", i)),
+            other => other,
+        })?;
+    }
+    let seeds = seeds(a.event_seeds, scene.replicas)?;
+    let planned = scene.planned_t0() * (seeds as usize * taus.len()) as f64;
+    let progress = (!a.quiet).then(|| Progress::new(planned));
+    let opts = RunOptions {
+        progress: progress.clone(),
+        threads: Some(parallel::threads_flag(a.threads, "--threads")?),
+        stop: Some(stop_on_ctrl_c()),
+        sample_velocities: true,
+    };
+    let sw = accuracy::sweep_tau(scene, &taus, seeds, &opts, |line| {
+        progress.clone().unwrap_or_default().println(line);
+    });
+    if let Some(p) = &progress {
+        p.finish();
+    }
+    let sw = sw?;
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::output::default_dir(&format!("accuracy-tau-{name}"), scene.seed));
     out::write_accuracy(&dir, &sw)?;
     println!("{}", out::accuracy_table(&sw));
     println!("outputs in {}", dir.display());

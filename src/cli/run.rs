@@ -1,7 +1,8 @@
 //! `casimir run` and `casimir scene`.
 
 use crate::error::{Error, Result};
-use crate::output;
+use crate::output::{self, Progress};
+use crate::parallel;
 use crate::scene::{self, Override, PRESET_NAMES, Scene};
 use crate::simulation::{self, RunOptions};
 use clap::Args;
@@ -69,6 +70,11 @@ pub struct RunArgs {
     /// No progress bar and no summary on stdout.
     #[arg(long)]
     quiet: bool,
+    /// Threads for the event engine's replicas (default: every core this
+    /// process may use; under Slurm, SLURM_CPUS_PER_TASK). The results do
+    /// not depend on it.
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
 }
 
 /// The `--checkpoint-every` flag as a duration (bad input if not ≥ 0).
@@ -122,13 +128,18 @@ pub fn run(a: &RunArgs) -> Result<()> {
         }
     };
     let opts = RunOptions {
-        progress: !a.quiet,
+        progress: (!a.quiet).then(|| Progress::new(scene.planned_t0())),
+        threads: Some(parallel::threads_flag(a.threads, "--threads")?),
         stop: Some(stop_on_ctrl_c()),
         ..Default::default()
     };
     // The engine is built (and can refuse the scene), and a checkpoint is
     // checked against it, before anything is written.
-    let (outcome, summary) = simulation::run_in_folder(&scene, &dir, &opts, every, resume)?;
+    let result = simulation::run_in_folder(&scene, &dir, &opts, every, resume);
+    if let Some(p) = &opts.progress {
+        p.finish();
+    }
+    let (outcome, summary) = result?;
     if !outcome.complete && !a.quiet {
         eprintln!(
             "stopped: continue with `casimir run --resume {}`",

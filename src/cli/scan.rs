@@ -2,6 +2,8 @@
 //! own folder, resumable and shardable (see [`crate::scan`]).
 
 use crate::error::{Error, Result};
+use crate::output::Progress;
+use crate::parallel;
 use crate::scan::{self, PointState, ScanOptions, Shard};
 use crate::scene::Override;
 use crate::simulation::RunOptions;
@@ -36,6 +38,16 @@ pub struct ScanArgs {
     /// No progress bars and no lines per point.
     #[arg(long)]
     pub quiet: bool,
+    /// Threads the scan may use in all (default: every core this process
+    /// may use; under Slurm, SLURM_CPUS_PER_TASK). The results do not
+    /// depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Points run at once (default: one per thread, or fewer when points
+    /// have several replicas to spread over threads); each point gets
+    /// threads / jobs threads. Combines with --shard.
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
 }
 
 /// The scan the arguments name, resolved.
@@ -108,21 +120,40 @@ pub fn run(a: &ScanArgs) -> Result<()> {
         return Ok(());
     }
     let dir = a.out.clone().expect("clap requires --out without --list");
+    let threads = parallel::threads_flag(a.threads, "--threads")?;
+    let jobs = match a.jobs {
+        Some(0) => return Err(Error::input("--jobs", "must be at least 1")),
+        Some(j) => j,
+        None => scan::default_jobs(&scan, threads),
+    };
+    let planned: f64 = scan
+        .points
+        .iter()
+        .filter(|p| shard.owns(p.index))
+        .map(|p| p.scene.planned_t0())
+        .sum();
+    let progress = (!a.quiet).then(|| Progress::new(planned));
     let opts = ScanOptions {
         dir: dir.clone(),
         shard,
         run: RunOptions {
-            progress: !a.quiet,
+            progress: progress.clone(),
+            threads: Some((threads / jobs).max(1)),
             stop: Some(super::run::stop_on_ctrl_c()),
             ..Default::default()
         },
+        jobs,
         checkpoint_every: every,
         verbose: !a.quiet,
     };
-    let r = scan::run(&scan, &opts)?;
+    let r = scan::run(&scan, &opts);
+    if let Some(p) = &progress {
+        p.finish();
+    }
+    let r = r?;
     if !a.quiet {
         eprintln!(
-            "shard {}/{}: {} points, {} already finished, {} finished now{}",
+            "shard {}/{}: {} points ({jobs} at a time), {} already finished, {} finished now{}",
             shard.index,
             shard.count,
             r.owned,

@@ -11,6 +11,7 @@ use crate::engine::gpu::bias::{self, Observable};
 use crate::engine::gpu::{GpuContext, GpuEngine};
 use crate::error::{Error, Result};
 use crate::observe::{Recorder, ks, pooled_stats};
+use crate::parallel;
 use crate::scene::{self, BathMode, EngineKind, Override, Scene};
 use crate::simulation::{self, RunOptions};
 use serde::Serialize;
@@ -110,8 +111,9 @@ pub fn run_gpu(
 }
 
 /// Runs `scene` on the event engine with `seeds` consecutive seeds from the
-/// scene's, on as many threads as the machine has cores; the results are
-/// pooled in seed order, so they do not depend on the thread count.
+/// scene's, one run per thread on up to `opts.threads` threads (each run
+/// on one); the results are pooled in seed order, so they do not depend on
+/// the thread count.
 pub fn run_event(scene: &Scene, seeds: u32, opts: &RunOptions) -> Result<EngineRun> {
     let base = variant(
         scene,
@@ -120,40 +122,17 @@ pub fn run_event(scene: &Scene, seeds: u32, opts: &RunOptions) -> Result<EngineR
     let scenes = (0..seeds.max(1) as u64)
         .map(|k| variant(&base, &[format!("run.seed={}", base.seed + k)]))
         .collect::<Result<Vec<_>>>()?;
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(scenes.len());
-    // Each thread takes the next seed until none is left; results are put
-    // back in seed order.
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut done: Vec<(usize, Result<simulation::RunOutcome>)> = std::thread::scope(|sc| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                sc.spawn(|| {
-                    let mut mine = Vec::new();
-                    loop {
-                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(s) = scenes.get(k) else { break };
-                        let mut o = opts.clone();
-                        o.progress = opts.progress && k == 0;
-                        let out =
-                            engine::build(s).and_then(|mut e| simulation::run(s, e.as_mut(), &o));
-                        mine.push((k, out));
-                    }
-                    mine
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|w| w.join().expect("an event-engine worker thread"))
-            .collect()
-    });
-    done.sort_by_key(|(k, _)| *k);
-    let outs = done
-        .into_iter()
-        .map(|(_, r)| r)
-        .collect::<Result<Vec<_>>>()?;
+    let threads = opts.threads.unwrap_or_else(parallel::default_threads);
+    let one = RunOptions {
+        threads: Some(1),
+        ..opts.clone()
+    };
+    let outs = parallel::map(threads, scenes.len(), |k| {
+        let s = &scenes[k];
+        engine::build(s, 1).and_then(|mut e| simulation::run(s, e.as_mut(), &one))
+    })
+    .into_iter()
+    .collect::<Result<Vec<_>>>()?;
     let complete = outs.iter().all(|o| o.complete);
     let seconds = outs.iter().map(|o| o.wall_seconds).sum();
     Ok(EngineRun {

@@ -71,6 +71,9 @@ const GPU_HOST_GRAIN: f64 = 16.0 + 16.0 + 32.0;
 
 /// Most cells a 32-bit cell index reaches (event engine).
 const MAX_EVENT_CELLS: f64 = u32::MAX as f64;
+/// Most grains, all replicas together, the event engine's 32-bit kick
+/// stream ids number.
+const MAX_EVENT_STREAMS: f64 = u32::MAX as f64 + 1.0;
 /// Most cells, all replicas together, the GPU engine accepts.
 const MAX_GPU_CELLS: f64 = (u32::MAX / 2) as f64;
 
@@ -157,8 +160,16 @@ impl Shape {
         }
     }
 
-    /// The event engine's peak, the initial state included.
+    /// The event engine's peak, all replicas: each is built (its initial
+    /// state included) while the others are held, on several threads at
+    /// once, so every replica may be at its own peak together.
     fn event(&self) -> f64 {
+        self.replicas * self.event_replica()
+    }
+
+    /// One replica of the event engine at its peak, the initial state
+    /// included.
+    fn event_replica(&self) -> f64 {
         let n = self.grains;
         let (building, held) = self.initial_state();
         let records = (EVENT_GRAIN + EVENT_SCHED + EVENT_KICK) * n;
@@ -280,12 +291,30 @@ pub fn check(scene: &Scene) -> Result<()> {
 fn check_indices(scene: &Scene) -> Result<()> {
     let shape = Shape::of(scene);
     let (cells, side, max, engine) = match scene.engine {
-        EngineKind::Event => (
-            shape.cells(EVENT_CELL_SIDE),
-            EVENT_CELL_SIDE,
-            MAX_EVENT_CELLS,
-            "event",
-        ),
+        EngineKind::Event => {
+            // Each grain of each replica has a kick stream of its own, with
+            // a 32-bit id (`EventEngine::replica`).
+            let streams = scene.grains as f64 * shape.replicas;
+            if streams > MAX_EVENT_STREAMS {
+                return Err(Error::input(
+                    "run.replicas",
+                    format!(
+                        "the event engine numbers kick streams with 32 bits: at most \
+                         {MAX_EVENT_STREAMS} grains in all replicas, so at most {} replicas of \
+                         {} grains, got {}",
+                        (MAX_EVENT_STREAMS / scene.grains as f64).floor(),
+                        scene.grains,
+                        scene.replicas
+                    ),
+                ));
+            }
+            (
+                shape.cells(EVENT_CELL_SIDE),
+                EVENT_CELL_SIDE,
+                MAX_EVENT_CELLS,
+                "event",
+            )
+        }
         EngineKind::Gpu => {
             let side = 1.0 + 2.0 * crate::engine::gpu::SKIN;
             let cells = shape.cells(side);

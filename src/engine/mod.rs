@@ -5,6 +5,7 @@
 pub mod event;
 pub mod gpu;
 pub mod memory;
+pub mod replicas;
 
 use crate::error::Result;
 use crate::observe::Tally;
@@ -30,6 +31,34 @@ pub struct EventCounts {
     /// All events processed, stale ones included (event engine), or
     /// grain-steps (GPU engine).
     pub total: u64,
+}
+
+impl EventCounts {
+    /// The counts of two engines (or replicas) together.
+    pub fn plus(&self, o: &EventCounts) -> EventCounts {
+        EventCounts {
+            collisions: self.collisions + o.collisions,
+            intruder_collisions: self.intruder_collisions + o.intruder_collisions,
+            kicks: self.kicks + o.kicks,
+            bookkeeping: self.bookkeeping + o.bookkeeping,
+            stale: self.stale + o.stale,
+            guarded: self.guarded + o.guarded,
+            total: self.total + o.total,
+        }
+    }
+
+    /// What was counted since `earlier` (counts of the same engine).
+    pub fn since(&self, earlier: &EventCounts) -> EventCounts {
+        EventCounts {
+            collisions: self.collisions - earlier.collisions,
+            intruder_collisions: self.intruder_collisions - earlier.intruder_collisions,
+            kicks: self.kicks - earlier.kicks,
+            bookkeeping: self.bookkeeping - earlier.bookkeeping,
+            stale: self.stale - earlier.stale,
+            guarded: self.guarded - earlier.guarded,
+            total: self.total - earlier.total,
+        }
+    }
 }
 
 /// The dynamic state of one replica, enough to continue a run exactly.
@@ -97,11 +126,21 @@ pub trait Engine {
 /// Builds the engine the scene asks for, in its initial state. A scene
 /// that would not fit the machine's memory, or whose cells overflow the
 /// engines' 32-bit indices, is refused first (bad input, naming the key),
-/// before anything large is allocated.
-pub fn build(scene: &Scene) -> Result<Box<dyn Engine>> {
+/// before anything large is allocated. The event engine runs its
+/// `run.replicas` on up to `threads` threads (the GPU engine runs its own
+/// in the same dispatches); the trajectories do not depend on `threads`.
+pub fn build(scene: &Scene, threads: usize) -> Result<Box<dyn Engine>> {
     memory::check(scene)?;
     match scene.engine {
-        EngineKind::Event => Ok(Box::new(event::EventEngine::new(scene)?)),
+        EngineKind::Event if scene.replicas == 1 => Ok(Box::new(event::EventEngine::new(scene)?)),
+        EngineKind::Event => {
+            let scene = std::sync::Arc::new(scene.clone());
+            Ok(Box::new(replicas::Replicas::new(
+                scene.replicas,
+                threads,
+                move |r| event::EventEngine::replica(&scene, r),
+            )?))
+        }
         EngineKind::Gpu => Ok(Box::new(gpu::GpuEngine::new(scene)?)),
     }
 }

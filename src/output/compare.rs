@@ -4,7 +4,7 @@
 
 use super::figure::{self, Series};
 use super::{csv_err, io};
-use crate::compare::accuracy::{ABSOLUTE, OBSERVABLES, Sweep};
+use crate::compare::accuracy::{ABSOLUTE, Knob, OBSERVABLES, Sweep};
 use crate::compare::{Comparison, Verdict};
 use crate::error::Result;
 use std::fmt::Write as _;
@@ -131,17 +131,19 @@ pub fn write_accuracy(dir: &Path, sw: &Sweep) -> Result<()> {
     let p = dir.join("accuracy.csv");
     let mut w = csv::Writer::from_path(&p).map_err(|e| csv_err(&p, e))?;
     w.write_record([
+        "engine",
         "bath_mode",
         "dt",
+        "bath_tau",
         "observable",
         "relative_error",
         "relative_error_stderr",
         "error",
         "error_stderr",
-        "gpu",
-        "gpu_stderr",
-        "event",
-        "event_stderr",
+        "value",
+        "value_stderr",
+        "reference",
+        "reference_stderr",
         "gpu_seconds_per_grain_t0",
         "event_seconds_per_grain_t0",
         "adapter",
@@ -150,21 +152,23 @@ pub fn write_accuracy(dir: &Path, sw: &Sweep) -> Result<()> {
     .map_err(|e| csv_err(&p, e))?;
     for x in &sw.points {
         w.write_record([
+            x.engine.to_string(),
             x.bath_mode.to_string(),
-            x.dt.to_string(),
+            opt(x.dt),
+            opt(x.bath_tau),
             x.observable.to_string(),
             x.relative_error.to_string(),
             x.relative_error_stderr.to_string(),
             x.error.to_string(),
             x.error_stderr.to_string(),
-            x.gpu.to_string(),
-            x.gpu_stderr.to_string(),
-            x.event.to_string(),
-            x.event_stderr.to_string(),
-            x.gpu_seconds_per_grain_t0.to_string(),
+            x.value.to_string(),
+            x.value_stderr.to_string(),
+            x.reference.to_string(),
+            x.reference_stderr.to_string(),
+            opt(x.gpu_seconds_per_grain_t0),
             x.event_seconds_per_grain_t0.to_string(),
-            sw.adapter.clone(),
-            sw.backend.clone(),
+            sw.adapter.clone().unwrap_or_default(),
+            sw.backend.clone().unwrap_or_default(),
         ])
         .map_err(|e| csv_err(&p, e))?;
     }
@@ -172,9 +176,9 @@ pub fn write_accuracy(dir: &Path, sw: &Sweep) -> Result<()> {
     accuracy_figure(&dir.join("accuracy.svg"), sw)
 }
 
-/// |relative error| against GPU cost, log-log, one curve per observable and
-/// bath mode (the absolutely judged ones are in the CSV only), and the event
-/// engine at its cost and its own statistical error of T.
+/// |relative error| against cost, log-log, one curve per observable and
+/// bath mode (the absolutely judged ones are in the CSV only), and the
+/// reference at its cost and its own statistical error of T.
 fn accuracy_figure(path: &Path, sw: &Sweep) -> Result<()> {
     let mut series = Vec::new();
     let modes: Vec<&str> = {
@@ -192,31 +196,57 @@ fn accuracy_figure(path: &Path, sw: &Sweep) -> Result<()> {
             if pts.is_empty() {
                 continue;
             }
+            let label = match sw.knob {
+                Knob::Dt => format!("{o} ({mode})"),
+                Knob::BathTau => o.to_string(),
+            };
             series.push(
                 Series::new(
-                    format!("{o} ({mode})"),
+                    label,
                     pts.iter()
-                        .map(|p| (p.gpu_seconds_per_grain_t0, p.relative_error.abs()))
+                        .map(|p| (p.cost(), p.relative_error.abs()))
                         .collect(),
                 )
                 .with_errors(pts.iter().map(|p| p.relative_error_stderr).collect()),
             );
         }
     }
+    let (title, reference, against) = match sw.knob {
+        Knob::Dt => (
+            format!(
+                "GPU error against cost on {} ({})",
+                sw.adapter.as_deref().unwrap_or("?"),
+                sw.backend.as_deref().unwrap_or("?")
+            ),
+            "event engine (exact; its statistical error of T)".to_string(),
+            "|relative error| against the event engine",
+        ),
+        Knob::BathTau => {
+            let smallest = sw.values.iter().copied().fold(f64::INFINITY, f64::min);
+            (
+                "event engine: error of the bath's kick interval against cost".to_string(),
+                format!("τ_bath = {smallest} t0 (the reference; its statistical error of T)"),
+                "|relative error| against the smallest τ_bath",
+            )
+        }
+    };
     if let Some(t) = sw.points.iter().find(|p| p.observable == "temperature") {
         series.push(
             Series::new(
-                "event engine (exact; its statistical error of T)",
-                vec![(sw.event_seconds_per_grain_t0, t.event_stderr / t.event)],
+                reference,
+                vec![(
+                    sw.event_seconds_per_grain_t0,
+                    t.reference_stderr / t.reference,
+                )],
             )
             .markers(),
         );
     }
     figure::line_plot_legend_left(
         path,
-        &format!("GPU error against cost on {} ({})", sw.adapter, sw.backend),
+        &title,
         "compute seconds per grain per t0",
-        "|relative error| against the event engine",
+        against,
         &series,
         true,
         true,
@@ -226,15 +256,34 @@ fn accuracy_figure(path: &Path, sw: &Sweep) -> Result<()> {
 /// The sweep as tables for the terminal.
 pub fn accuracy_table(sw: &Sweep) -> String {
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "GPU on {} ({}), {} replicas; event engine {} seeds; {:.1} t0 measured each",
-        sw.adapter, sw.backend, sw.gpu_replicas, sw.event_seeds, sw.duration
-    );
+    let knob = sw.knob.name();
+    match (sw.knob, &sw.adapter, &sw.backend, sw.gpu_replicas) {
+        (Knob::Dt, Some(a), Some(b), Some(r)) => {
+            let _ = writeln!(
+                s,
+                "GPU on {a} ({b}), {r} replicas; event engine {} seeds; {:.1} t0 measured each",
+                sw.event_seeds, sw.duration
+            );
+        }
+        _ => {
+            let _ = writeln!(
+                s,
+                "event engine, {} seeds per τ_bath; {:.1} t0 measured each; errors against τ_bath = {} t0",
+                sw.event_seeds,
+                sw.duration,
+                sw.values.iter().copied().fold(f64::INFINITY, f64::min)
+            );
+        }
+    }
     let _ = writeln!(
         s,
         "{:<8} {:>10} {:<20} {:>12} {:>10} {:>14}",
-        "bath", "dt (t0)", "observable", "error", "± stderr", "gpu s/grain/t0"
+        "bath",
+        format!("{knob} (t0)"),
+        "observable",
+        "error",
+        "± stderr",
+        "s/grain/t0"
     );
     for p in &sw.points {
         let (e, se, unit) = if ABSOLUTE.contains(&p.observable) {
@@ -249,15 +298,20 @@ pub fn accuracy_table(sw: &Sweep) -> String {
         let _ = writeln!(
             s,
             "{:<8} {:>10.6} {:<20} {:>+12.4} {:>10.4}{unit:<7} {:>14.3e}",
-            p.bath_mode, p.dt, p.observable, e, se, p.gpu_seconds_per_grain_t0
+            p.bath_mode,
+            p.knob(),
+            p.observable,
+            e,
+            se,
+            p.cost()
         );
     }
     let _ = writeln!(
         s,
-        "event engine: {:.3e} s per grain per t0 (one core)",
+        "reference: {:.3e} s per grain per t0 (event engine, one core)",
         sw.event_seconds_per_grain_t0
     );
-    let _ = writeln!(s, "fits of the relative error to c·dt^p:");
+    let _ = writeln!(s, "fits of the error to c·{knob}^p:");
     for f in &sw.fits {
         let order = match (f.order, f.order_stderr) {
             (Some(p), Some(e)) => format!("p = {p:.2} ± {e:.2}"),
@@ -270,21 +324,20 @@ pub fn accuracy_table(sw: &Sweep) -> String {
         );
     }
     for r in &sw.recommended {
-        let _ = match (r.dt, r.speedup) {
-            (Some(dt), Some(x)) => writeln!(
+        let what = format!(
+            "{} bath, {} within {}%",
+            r.bath_mode,
+            r.observable.replace('+', " and "),
+            100.0 * r.target
+        );
+        let _ = match (r.value, r.speedup) {
+            (Some(v), Some(x)) => writeln!(
                 s,
-                "{} bath, T within {}%: dt = {dt:.6} t0 ({}), GPU speed-up over the event engine {x:.3}×",
-                r.bath_mode,
-                100.0 * r.target,
-                r.basis
+                "{what}: {knob} = {v:.6} t0 ({}), {:.3e} s per grain per t0, {x:.3}× the reference's speed",
+                r.basis,
+                r.seconds_per_grain_t0.unwrap_or(f64::NAN)
             ),
-            _ => writeln!(
-                s,
-                "{} bath, T within {}%: {}",
-                r.bath_mode,
-                100.0 * r.target,
-                r.basis
-            ),
+            _ => writeln!(s, "{what}: {}", r.basis),
         };
     }
     s

@@ -8,10 +8,12 @@
 pub mod compare;
 pub mod extxyz;
 pub mod figure;
+pub mod progress;
 pub mod render;
 pub mod sampled;
 pub mod summary;
 
+pub use progress::Progress;
 pub use sampled::SAMPLED_OUTPUTS;
 pub use summary::Summary;
 

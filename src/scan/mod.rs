@@ -26,6 +26,7 @@ use crate::scene::{self, Override, Scene};
 use crate::simulation::{self, CHECKPOINT_FILE, Checkpoint, DONE_FILE, RunOptions};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 /// The scan file's schema version.
@@ -704,12 +705,29 @@ pub struct ScanOptions {
     pub dir: PathBuf,
     /// Which points.
     pub shard: Shard,
-    /// Run options for each point (progress, stop flag).
+    /// Run options for each point: its threads, the stop flag, and the
+    /// scan's progress display, which every point reports into.
     pub run: RunOptions,
+    /// Points run at once.
+    pub jobs: usize,
     /// Least wall time between two checkpoints of a point.
     pub checkpoint_every: Duration,
     /// Print a line per point.
     pub verbose: bool,
+}
+
+/// Points a scan runs at once by default on `threads` threads: one per
+/// thread, or fewer when a point's replicas can use several (the largest
+/// number of replicas of any point, up to `threads`, share one point).
+pub fn default_jobs(scan: &Scan, threads: usize) -> usize {
+    let widest = scan
+        .points
+        .iter()
+        .map(|p| p.scene.replicas as usize)
+        .max()
+        .unwrap_or(1)
+        .clamp(1, threads.max(1));
+    (threads / widest).max(1)
 }
 
 /// What a scan run did.
@@ -771,54 +789,78 @@ fn holds_only_scan_leftovers(dir: &Path) -> bool {
     })
 }
 
-/// Runs this shard's unfinished points of `scan` in order (see the module
-/// notes); stops at a stop request, leaving the current point resumable.
+/// Runs this shard's unfinished points of `scan`, `opts.jobs` at a time in
+/// scan order (see the module notes); stops at a stop request, leaving the
+/// points that were running resumable. A point that fails stops the
+/// others at their next interval boundary; its error is returned.
 pub fn run(scan: &Scan, opts: &ScanOptions) -> Result<ScanReport> {
     let states = prepare(scan, &opts.dir, opts.shard)?;
     output::io(&opts.dir, std::fs::create_dir_all(&opts.dir))?;
     let json = serde_json::to_string_pretty(&scan.manifest()).expect("a manifest serialises");
     output::write_atomic(&opts.dir.join(MANIFEST_FILE), (json + "\n").as_bytes())?;
     output::io(&opts.dir, std::fs::create_dir_all(opts.dir.join("points")))?;
-    let mut report = ScanReport {
-        owned: states.len(),
-        ..Default::default()
+    let stop = opts.run.stop.clone().unwrap_or_default();
+    let run = RunOptions {
+        stop: Some(stop.clone()),
+        ..opts.run.clone()
     };
-    let stopped = || {
-        opts.run
-            .stop
-            .as_ref()
-            .is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
-    };
+    let progress = run.progress.clone().unwrap_or_default();
+    let mut pending: Vec<(usize, usize, PointState)> = Vec::new();
     for (k, &(index, state)) in states.iter().enumerate() {
-        let point = &scan.points[index];
         if state == PointState::Done {
-            report.skipped += 1;
-            continue;
+            progress.add(scan.points[index].scene.planned_t0(), 0);
+        } else {
+            pending.push((k, index, state));
         }
-        if stopped() {
-            report.stopped = true;
-            break;
+    }
+    let skipped = states.len() - pending.len();
+    let finished = std::sync::atomic::AtomicUsize::new(0);
+    let note = |running: usize| {
+        progress.set_note(format!(
+            "  points: {} of {} done, {running} running",
+            skipped + finished.load(Ordering::Relaxed),
+            states.len()
+        ));
+    };
+    let running = std::sync::atomic::AtomicUsize::new(0);
+    note(0);
+    let mut outcomes: Vec<Option<bool>> = vec![None; pending.len()];
+    let result = crate::parallel::for_each(opts.jobs, &mut outcomes, |j, outcome| {
+        let (k, index, state) = pending[j];
+        if stop.load(Ordering::Relaxed) {
+            return Ok(());
         }
+        let point = &scan.points[index];
         let folder = point_dir(&opts.dir, &point.name);
         if opts.verbose {
-            eprintln!(
-                "[{}/{}] point {}: {} ({} grains, {} engine, {} t0)",
+            progress.println(&format!(
+                "[{}/{}] point {}: {} ({} grains × {} replicas, {} engine, {} t0)",
                 k + 1,
                 states.len(),
                 point.name,
                 state.word(),
                 point.scene.grains,
+                point.scene.replicas,
                 point.scene.engine.name(),
                 point.scene.duration / point.scene.units.time
-            );
+            ));
         }
-        let (out, summary) = simulation::run_in_folder(
-            &point.scene,
-            &folder,
-            &opts.run,
-            opts.checkpoint_every,
-            true,
-        )?;
+        note(running.fetch_add(1, Ordering::Relaxed) + 1);
+        let done =
+            simulation::run_in_folder(&point.scene, &folder, &run, opts.checkpoint_every, true);
+        let (out, summary) = match done {
+            Ok(d) => d,
+            Err(e) => {
+                // The others stop at their next boundary, resumable.
+                stop.store(true, Ordering::Relaxed);
+                return Err(e);
+            }
+        };
+        *outcome = Some(out.complete);
+        if out.complete {
+            finished.fetch_add(1, Ordering::Relaxed);
+        }
+        note(running.fetch_sub(1, Ordering::Relaxed) - 1);
         if opts.verbose {
             let force = summary
                 .force
@@ -830,21 +872,25 @@ pub fn run(scan: &Scan, opts: &ScanOptions) -> Result<ScanReport> {
                     )
                 })
                 .unwrap_or_default();
-            eprintln!(
-                "      T = {:.5} ± {:.5} e0{force}, {:.1} s wall{}",
+            progress.println(&format!(
+                "      point {}: T = {:.5} ± {:.5} e0{force}, {:.1} s wall{}",
+                point.name,
                 summary.temperature,
                 summary.temperature_stderr,
                 summary.wall_seconds,
                 if out.complete { "" } else { " (stopped)" }
-            );
+            ));
         }
-        if !out.complete {
-            report.stopped = true;
-            break;
-        }
-        report.finished += 1;
-    }
-    Ok(report)
+        Ok(())
+    });
+    result?;
+    let finished = outcomes.iter().filter(|o| **o == Some(true)).count();
+    Ok(ScanReport {
+        owned: states.len(),
+        skipped,
+        finished,
+        stopped: finished < pending.len(),
+    })
 }
 
 #[cfg(test)]

@@ -57,7 +57,10 @@ pub struct Scene {
     pub seed: u64,
     /// Which engine runs the scene.
     pub engine: EngineKind,
-    /// Independent replicas (GPU engine).
+    /// Independent replicas run together (`run.replicas`, default 1): on
+    /// the GPU in the same dispatches, on the event engine on worker
+    /// threads; their seeds derive from `seed` (replica r: initial state
+    /// stream r, its own kick streams).
     pub replicas: u32,
     /// GPU engine settings.
     pub gpu: GpuSettings,
@@ -193,6 +196,12 @@ impl Scene {
     /// Area not covered by intruders (d²): the grains' volume.
     pub fn free_area(&self) -> f64 {
         free_area(self.lx, self.ly, &self.intruders)
+    }
+
+    /// Simulated time of a whole run per replica, equilibration included
+    /// (t0).
+    pub fn planned_t0(&self) -> f64 {
+        (self.equilibration + self.duration) / self.units.time
     }
 
     /// The resolved scene as TOML text, every default written out.

@@ -789,12 +789,10 @@ fn resolve_run(
         }
     };
     let replicas = r.replicas.unwrap_or(1);
-    if replicas == 0 || (engine == EngineKind::Event && replicas != 1) {
+    if replicas == 0 {
         return Err(Error::input(
             "run.replicas",
-            format!(
-                "must be >= 1 (and 1 for the event engine: run seeds separately), got {replicas}"
-            ),
+            format!("must be >= 1, got {replicas}"),
         ));
     }
     Ok(Run {

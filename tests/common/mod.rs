@@ -24,11 +24,11 @@ pub fn scene_text(text: &str, sets: &[&str]) -> Scene {
 
 /// Runs a scene to completion on its engine.
 pub fn run(scene: &Scene) -> RunOutcome {
-    let mut e = engine::build(scene).unwrap();
+    let mut e = engine::build(scene, casimir::parallel::default_threads()).unwrap();
     simulation::run(scene, e.as_mut(), &RunOptions::default()).unwrap()
 }
 
 /// Builds the engine of a scene.
 pub fn engine(scene: &Scene) -> Box<dyn Engine> {
-    engine::build(scene).unwrap()
+    engine::build(scene, casimir::parallel::default_threads()).unwrap()
 }

@@ -178,9 +178,10 @@ const _: () = assert!(std::mem::size_of::<Sched>() == 32);
 struct KickStream {
     /// Kicks received so far (the stream's counter).
     count: u64,
-    /// Random-stream id: the grain's index in the initial state. Grains are
-    /// reordered in memory by cell (see `sort_by_cell`); the id keeps their
-    /// kicks the same.
+    /// Random-stream id: the grain's index in the initial state, offset by
+    /// the replica's first stream (see [`EventEngine::replica`]). Grains
+    /// are reordered in memory by cell (see `sort_by_cell`); the id keeps
+    /// their kicks the same.
     id: u32,
 }
 
@@ -217,8 +218,17 @@ pub struct EventEngine {
 }
 
 impl EventEngine {
-    /// The engine in the scene's initial state.
+    /// The engine in the scene's initial state (its replica 0).
     pub fn new(scene: &Scene) -> Result<Self> {
+        Self::replica(scene, 0)
+    }
+
+    /// Replica `replica` of the scene in its initial state: the initial
+    /// state of that replica's stream (as on the GPU engine) and kick
+    /// streams of its own, grain i's being stream `replica · N + i`, so
+    /// that replica 0 is the run of the scene's seed and no two replicas
+    /// share a kick.
+    pub fn replica(scene: &Scene, replica: u32) -> Result<Self> {
         if scene.lx < 3.0 * MIN_CELL || scene.ly < 3.0 * MIN_CELL {
             return Err(Error::input(
                 "box.lx",
@@ -228,8 +238,11 @@ impl EventEngine {
                 ),
             ));
         }
-        let st = init::initial_state(scene, 0)?;
+        let st = init::initial_state(scene, replica)?;
         let n = scene.grains;
+        // Stream ids fit 32 bits: `memory::check` refuses more grains in all
+        // replicas.
+        let first_stream = replica as u64 * n as u64;
         let mut e = EventEngine {
             lx: scene.lx,
             ly: scene.ly,
@@ -254,9 +267,9 @@ impl EventEngine {
                 kind: EventKind::CrossXPlus,
                 side: 0,
             }),
-            kick: pages::build(n, |id| KickStream {
+            kick: pages::build(n, |i| KickStream {
                 count: 0,
-                id: id as u32,
+                id: (first_stream + i as u64) as u32,
             }),
             // Sized below, once the engine knows whether it prefetches.
             queue: EventQueue::new(0, 1),
