@@ -67,10 +67,6 @@ pub struct RunOptions {
     pub threads: Option<usize>,
     /// Set to true to stop at the next interval boundary.
     pub stop: Option<Arc<AtomicBool>>,
-    /// Sample the grain velocities at the end of every measured interval
-    /// (for the velocity distribution's kurtosis; costs a copy of the
-    /// velocities per interval, so only runs that report it ask).
-    pub sample_velocities: bool,
 }
 
 /// Where a run keeps its progress on disk while it goes: each finished
@@ -103,6 +99,13 @@ pub struct RunOutcome {
     pub complete: bool,
     /// Checkpoints written to disk by this session.
     pub checkpoints_written: u64,
+    /// Simulated times since the run's start (t0, equilibration included)
+    /// at which it was continued from a checkpoint, oldest first; empty
+    /// for a run made in one go.
+    pub resumed_at: Vec<f64>,
+    /// What the engine did in this process (since the run started or was
+    /// resumed).
+    pub counts_this_process: EventCounts,
 }
 
 /// Where the run loop stands, saved with each checkpoint.
@@ -163,12 +166,19 @@ pub struct Checkpoint {
     pub snapshot: Snapshot,
     /// Wall-clock seconds spent up to this point.
     pub wall_seconds: f64,
+    /// Where the run was resumed before (see [`RunOutcome::resumed_at`]).
+    pub resumed_at: Vec<f64>,
 }
 
 /// First bytes of a checkpoint file.
 const CHECKPOINT_MAGIC: &[u8; 20] = b"casimir checkpoint\n\0";
-/// Format version of the checkpoint file.
-const CHECKPOINT_VERSION: u32 = 2;
+/// Format version of the checkpoint file. Format 3 names the program
+/// version that wrote it, and only that version reads it: the engines'
+/// state and rounding may change between versions, so a resumed run would
+/// no longer be the uninterrupted one.
+const CHECKPOINT_VERSION: u32 = 3;
+/// The program version written into checkpoints and required of them.
+pub const PROGRAM_VERSION: &str = env!("CARGO_PKG_VERSION");
 
 impl Checkpoint {
     /// Measured time reached (t0 of the scene).
@@ -182,9 +192,11 @@ impl Checkpoint {
     pub fn write(&self, path: &Path) -> Result<()> {
         let payload = binary::to_vec(self)
             .map_err(|e| Error::Runtime(format!("cannot encode a checkpoint: {e}")))?;
-        let mut bytes = Vec::with_capacity(payload.len() + 40);
+        let mut bytes = Vec::with_capacity(payload.len() + 64);
         bytes.extend_from_slice(CHECKPOINT_MAGIC);
         bytes.extend_from_slice(&CHECKPOINT_VERSION.to_le_bytes());
+        bytes.extend_from_slice(&(PROGRAM_VERSION.len() as u32).to_le_bytes());
+        bytes.extend_from_slice(PROGRAM_VERSION.as_bytes());
         bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
         bytes.extend_from_slice(&binary::fnv1a(&payload).to_le_bytes());
         bytes.extend_from_slice(&payload);
@@ -201,7 +213,7 @@ impl Checkpoint {
         };
         let bad = |why: &str| Error::input(path.display().to_string(), why.to_string());
         let head = CHECKPOINT_MAGIC.len();
-        if bytes.len() < head + 20 || &bytes[..head] != CHECKPOINT_MAGIC {
+        if bytes.len() < head + 8 || &bytes[..head] != CHECKPOINT_MAGIC {
             return Err(bad("not a casimir checkpoint"));
         }
         let word = |at: usize, n: usize| {
@@ -212,12 +224,26 @@ impl Checkpoint {
         let version = word(head, 4) as u32;
         if version != CHECKPOINT_VERSION {
             return Err(bad(&format!(
-                "checkpoint format {version}; this program reads {CHECKPOINT_VERSION}"
+                "checkpoint format {version} (an older casimir); this is casimir \
+                 {PROGRAM_VERSION}, which reads format {CHECKPOINT_VERSION}: rerun the point \
+                 with the version that wrote it, or start it again"
             )));
         }
-        let len = word(head + 4, 8) as usize;
-        let hash = word(head + 12, 8);
-        let payload = &bytes[head + 20..];
+        let vlen = word(head + 4, 4) as usize;
+        let at = head + 8 + vlen;
+        if bytes.len() < at + 16 {
+            return Err(bad("checkpoint is truncated or damaged"));
+        }
+        let writer = String::from_utf8_lossy(&bytes[head + 8..at]);
+        if writer != PROGRAM_VERSION {
+            return Err(bad(&format!(
+                "written by casimir {writer}; this is casimir {PROGRAM_VERSION}, which reads \
+                 only its own checkpoints: resume with casimir {writer}, or start the run again"
+            )));
+        }
+        let len = word(at, 8) as usize;
+        let hash = word(at + 8, 8);
+        let payload = &bytes[at + 16..];
         if payload.len() != len || binary::fnv1a(payload) != hash {
             return Err(bad("checkpoint is truncated or damaged"));
         }
@@ -311,16 +337,19 @@ pub fn run_with(
             .as_ref()
             .is_some_and(|s| s.load(Ordering::Relaxed))
     };
-    let (mut recorder, mut samplers, mut cur, prior_wall) = match resume {
+    let (mut recorder, mut samplers, mut cur, prior_wall, resumed_at) = match resume {
         Some(c) => {
             c.check_resumes(scene)?;
             let samplers = Samplers::restored(scene, c.samplers)?;
             engine.restore(&c.snapshot)?;
+            let mut resumed_at = c.resumed_at;
+            resumed_at.push((c.cursor.t - c.cursor.begin) / t0);
             (
                 Recorder::restored(scene, c.recorder),
                 samplers,
                 c.cursor,
                 c.wall_seconds,
+                resumed_at,
             )
         }
         None => (
@@ -328,11 +357,14 @@ pub fn run_with(
             Samplers::new(scene),
             Cursor::start(engine.time()),
             0.0,
+            Vec::new(),
         ),
     };
+    let counts_at_start = engine.counts();
     let begin = cur.begin;
     let mut bar = Meter::new(opts.progress.clone(), engine, (cur.t - begin) / t0);
     let mut saver = Saver::new(scene, persist, &recorder, &samplers, prior_wall, start)?;
+    saver.resumed_at = resumed_at.clone();
 
     // Equilibration: advanced in chunks, measured by nobody.
     let eq_end = begin + scene.equilibration;
@@ -410,24 +442,31 @@ pub fn run_with(
                 recorder.sample(r as u32, c);
                 w.merge(c);
             }
-            if opts.sample_velocities {
-                for (r, v) in engine.velocities().iter().enumerate() {
+            // The velocities are read once for whoever needs them: the
+            // velocity shape at every interval end, the samplers when due.
+            let mut due = samplers.due(from - eq_end, cur.t - eq_end);
+            due.snapshot &= saver.snapshots.is_some();
+            let sampling = samplers.active() && due.any();
+            let velocities = if scene.observe.velocity_shape || sampling {
+                engine.velocities()
+            } else {
+                Vec::new()
+            };
+            if scene.observe.velocity_shape {
+                for (r, v) in velocities.iter().enumerate() {
                     recorder.sample_velocities(r as u32, v);
                 }
             }
-            if samplers.active() {
-                let mut due = samplers.due(from - eq_end, cur.t - eq_end);
-                due.snapshot &= saver.snapshots.is_some();
-                if due.any() {
-                    sample_configuration(
-                        scene,
-                        engine,
-                        &mut samplers,
-                        &mut saver,
-                        &due,
-                        cur.t - eq_end,
-                    )?;
-                }
+            if sampling {
+                sample_configuration(
+                    scene,
+                    engine,
+                    &velocities,
+                    &mut samplers,
+                    &mut saver,
+                    &due,
+                    cur.t - eq_end,
+                )?;
             }
             cur.chunk = s;
             bar.update(engine, (cur.t - begin) / t0);
@@ -470,23 +509,25 @@ pub fn run_with(
         wall_seconds: prior_wall + start.elapsed().as_secs_f64(),
         complete,
         checkpoints_written: saver.written,
+        resumed_at,
+        counts_this_process: engine.counts().since(&counts_at_start),
     })
 }
 
-/// Reads the configuration once and gives it to the samplers that are due
-/// at this interval end (`time`: measured time, internal units): a snapshot
-/// frame of replica 0 appended to the run's file, the field maps, the
-/// structure factors.
+/// Reads the positions once and gives them, with the interval end's
+/// `velocities`, to the samplers that are due (`time`: measured time,
+/// internal units): a snapshot frame of replica 0 appended to the run's
+/// file, the field maps, the structure factors.
 fn sample_configuration(
     scene: &Scene,
     engine: &mut dyn Engine,
+    velocities: &[Vec<crate::physics::Vec2>],
     samplers: &mut Samplers,
     saver: &mut Saver,
     due: &Due,
     time: f64,
 ) -> Result<()> {
     let positions = engine.positions();
-    let velocities = engine.velocities();
     if due.snapshot {
         if let (Some(file), Some(p), Some(v)) =
             (&mut saver.snapshots, positions.first(), velocities.first())
@@ -501,7 +542,7 @@ fn sample_configuration(
             samplers.snapshot_frames += 1;
         }
     }
-    samplers.sample(due, &positions, &velocities);
+    samplers.sample(due, &positions, velocities);
     Ok(())
 }
 
@@ -527,6 +568,8 @@ struct Saver<'a> {
     prior_wall: f64,
     start: Instant,
     written: u64,
+    /// Where the run was resumed before, saved with each checkpoint.
+    resumed_at: Vec<f64>,
 }
 
 impl<'a> Saver<'a> {
@@ -565,6 +608,7 @@ impl<'a> Saver<'a> {
             prior_wall,
             start,
             written: 0,
+            resumed_at: Vec::new(),
         })
     }
 
@@ -594,6 +638,7 @@ impl<'a> Saver<'a> {
             samplers: samplers.state(),
             snapshot,
             wall_seconds: self.prior_wall + self.start.elapsed().as_secs_f64(),
+            resumed_at: self.resumed_at.clone(),
         });
         self.last_kept = Some(Instant::now());
         if due {

@@ -6,12 +6,7 @@ use casimir::observe::Tally;
 use std::process::Command;
 
 fn summary_without_wall_fields(dir: &std::path::Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    for k in ["wall_seconds", "collisions_per_second", "events_per_second"] {
-        v.as_object_mut().unwrap().remove(k).expect("field present");
-    }
-    v
+    common::folders::summary(dir)
 }
 
 /// Runs the shortened paper-l60 scene with `seed` into `dir`.

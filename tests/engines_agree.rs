@@ -35,7 +35,6 @@ fn both(
     seeds: u32,
 ) -> (Vec<Line>, EngineRun, EngineRun) {
     let opts = RunOptions {
-        sample_velocities: true,
         ..Default::default()
     };
     let (gs, gpu) = compare::run_gpu(scene, ctx, Some(dt), Some(mode), &[], &opts).unwrap();

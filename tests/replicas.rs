@@ -33,7 +33,6 @@ fn small(replicas: u32) -> Scene {
 fn run_on(scene: &Scene, threads: usize) -> RunOutcome {
     let mut e = engine::build(scene, threads).unwrap();
     let opts = RunOptions {
-        sample_velocities: true,
         ..Default::default()
     };
     simulation::run(scene, e.as_mut(), &opts).unwrap()

@@ -11,7 +11,7 @@ mod common;
 mod gpu_support;
 
 use casimir::simulation::{self, CHECKPOINT_FILE, Checkpoint, DONE_FILE, RunOptions};
-use common::folders::{assert_same, csv_rows, dirs, run_in};
+use common::folders::{assert_same, csv_rows, dirs, run_in, summary_json};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::sync::Arc;
@@ -56,60 +56,189 @@ fn resumed_run_is_bit_identical_to_uninterrupted() {
     assert_same_outputs(&a, &b);
 }
 
-/// The binary, killed with SIGKILL in the middle of a window: paper-l60
-/// with windows of 10 t0 (about 0.1 s each), killed once a checkpoint
-/// exists and force.csv holds at least two windows (appended while the
-/// run went); `casimir run --resume` then gives the uninterrupted run's
-/// outputs.
+/// Runs `casimir run` with `sets` into `dir`, killed with SIGKILL once a
+/// checkpoint exists and force.csv holds at least `rows` rows, `wait` into
+/// the next window; then `casimir run --resume` finishes it. Returns the
+/// checkpoint's simulated time (t0 since the start) that the resumed
+/// process continued from.
 #[cfg(unix)]
-#[test]
-fn killed_run_resumes_bit_identically() {
-    let (_tmp, a, b) = dirs();
-    let args = |dir: &Path| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_casimir"));
-        c.args(["run", "--preset", "paper-l60", "--quiet"])
-            .args(["--set", "run.equilibration=5", "--set", "run.window=10"])
-            .args(["--set", "run.duration=100", "--checkpoint-every", "0"])
-            .arg("--out")
-            .arg(dir)
-            .stdout(Stdio::null());
-        c
-    };
-    assert!(args(&a).status().unwrap().success());
-    let mut child = args(&b).spawn().unwrap();
+fn kill_and_resume(dir: &Path, sets: &[&str], rows: usize, wait: Duration) -> f64 {
+    let mut child = casimir_run(dir, sets).spawn().unwrap();
     let start = Instant::now();
     loop {
-        if b.join(CHECKPOINT_FILE).exists() && csv_rows(&b) >= 2 {
+        if dir.join(CHECKPOINT_FILE).exists() && csv_rows(dir) >= rows {
             break;
         }
         assert!(
             child.try_wait().unwrap().is_none(),
             "the run ended before it was killed"
         );
-        assert!(start.elapsed() < Duration::from_secs(60), "no checkpoint");
+        assert!(start.elapsed() < Duration::from_secs(120), "no checkpoint");
         std::thread::sleep(Duration::from_millis(2));
     }
-    // In the middle of the next window.
-    std::thread::sleep(Duration::from_millis(30));
+    std::thread::sleep(wait);
     child.kill().unwrap();
     let status = child.wait().unwrap();
     assert!(!status.success(), "{status:?}");
-    assert!(!b.join("summary.json").exists(), "killed after the end");
-    let rows = csv_rows(&b);
-    let ck = Checkpoint::read(&b.join(CHECKPOINT_FILE)).unwrap().unwrap();
+    assert!(!dir.join("summary.json").exists(), "killed after the end");
+    let ck = Checkpoint::read(&dir.join(CHECKPOINT_FILE))
+        .unwrap()
+        .unwrap();
+    assert!(csv_rows(dir) >= ck.recorder.windows.len());
+    let scene = casimir::cli::run::resumed_scene(dir, &[]).unwrap();
+    let at = (ck.cursor.t - ck.cursor.begin) / scene.units.time;
     eprintln!(
-        "killed with {rows} windows in force.csv, checkpoint after {}",
+        "killed with {} rows in force.csv, checkpoint at {at} t0 after {} rows",
+        csv_rows(dir),
         ck.recorder.windows.len()
     );
-    assert!(rows >= ck.recorder.windows.len());
     let status = Command::new(env!("CARGO_BIN_EXE_casimir"))
         .args(["run", "--quiet", "--resume"])
-        .arg(&b)
+        .arg(dir)
         .stdout(Stdio::null())
         .status()
         .unwrap();
     assert!(status.success());
-    assert_same_outputs(&a, &b);
+    at
+}
+
+/// `casimir run` with `sets` (after `--preset paper-l60 --quiet`) into
+/// `dir`, checkpointing at every candidate.
+fn casimir_run(dir: &Path, sets: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_casimir"));
+    c.args([
+        "run",
+        "--preset",
+        "paper-l60",
+        "--quiet",
+        "--checkpoint-every",
+        "0",
+    ]);
+    for s in sets {
+        c.args(["--set", s]);
+    }
+    c.arg("--out").arg(dir).stdout(Stdio::null());
+    c
+}
+
+/// Asserts that the run in `resumed` was continued, once, from `at` t0 (not
+/// started again), computing fewer events in its last process than the
+/// uninterrupted run in `whole` did in all, and that both hold the same
+/// results bit for bit.
+fn assert_resumed_from(whole: &Path, resumed: &Path, at: f64) {
+    let (w, r) = (summary_json(whole), summary_json(resumed));
+    assert_eq!(w["resumed_at"], serde_json::json!([]));
+    assert_eq!(w["events_this_process"], w["events"]["total"]);
+    let from = r["resumed_at"].as_array().unwrap();
+    assert_eq!(from.len(), 1, "{from:?}");
+    assert!(at > 0.0);
+    assert_eq!(from[0].as_f64().unwrap(), at, "resumed from elsewhere");
+    let (mine, all) = (
+        r["events_this_process"].as_u64().unwrap(),
+        w["events"]["total"].as_u64().unwrap(),
+    );
+    assert!(
+        mine < all,
+        "the resumed process computed {mine} of {all} events"
+    );
+    assert_eq!(r["events"]["total"].as_u64().unwrap(), all);
+    assert_same_outputs(whole, resumed);
+}
+
+/// The binary, killed with SIGKILL in the middle of a window: paper-l60
+/// with windows of 10 t0 (about 0.1 s each), killed once a checkpoint
+/// exists and force.csv holds at least two windows (appended while the
+/// run went); `casimir run --resume` continues from the checkpoint (where
+/// summary.json says it did, with fewer events than the whole run) to the
+/// uninterrupted run's outputs. A resume that started again from t = 0
+/// would write the same files but fail here.
+#[cfg(unix)]
+#[test]
+fn killed_run_resumes_bit_identically() {
+    let (_tmp, a, b) = dirs();
+    let sets = ["run.equilibration=5", "run.window=10", "run.duration=100"];
+    assert!(casimir_run(&a, &sets).status().unwrap().success());
+    let at = kill_and_resume(&b, &sets, 2, Duration::from_millis(30));
+    assert_resumed_from(&a, &b, at);
+}
+
+/// The same on the GPU engine: two replicas of a small driven box with
+/// intruders (L = 20, 40 windows of 0.5 t0, a few seconds on lavapipe),
+/// killed after four rows; and a finished GPU run extended with
+/// `--resume --set run.duration=` equals the longer run made at once.
+/// Skipped without an adapter.
+#[cfg(unix)]
+#[test]
+fn killed_gpu_run_resumes_and_an_extended_one_equals_the_longer_run() {
+    if gpu_support::device().is_none() {
+        return;
+    }
+    let sets = [
+        "box.size=20",
+        "intruders.diameter=4",
+        "intruders.separation=8",
+        "run.engine=gpu",
+        "run.replicas=2",
+        "run.equilibration=0.5",
+        "run.window=0.5",
+        "run.duration=20",
+    ];
+    let (_tmp, a, b) = dirs();
+    assert!(casimir_run(&a, &sets).status().unwrap().success());
+    let at = kill_and_resume(&b, &sets, 4, Duration::from_millis(20));
+    assert_resumed_from(&a, &b, at);
+
+    let (_tmp2, c, _) = dirs();
+    let mut short = sets.to_vec();
+    short[7] = "run.duration=10";
+    assert!(casimir_run(&c, &short).status().unwrap().success());
+    let status = Command::new(env!("CARGO_BIN_EXE_casimir"))
+        .args(["run", "--quiet", "--set", "run.duration=20", "--resume"])
+        .arg(&c)
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert_same_outputs(&a, &c);
+}
+
+/// A checkpoint written by another version of casimir is refused: exit 2
+/// and one line naming both versions (the file's version string is
+/// rewritten in place, so everything else about it is sound).
+#[test]
+fn checkpoint_of_another_version_is_refused_naming_both() {
+    let (_tmp, a, _) = dirs();
+    let scene = common::preset(
+        "paper-l60",
+        &["run.equilibration=1", "run.window=2", "run.duration=6"],
+    );
+    run_in(&scene, &a, false, None);
+    let p = a.join(CHECKPOINT_FILE);
+    let mut bytes = std::fs::read(&p).unwrap();
+    let ours = simulation::PROGRAM_VERSION.as_bytes();
+    let at = bytes
+        .windows(ours.len())
+        .position(|w| w == ours)
+        .expect("the version is in the header");
+    let other: Vec<u8> = ours
+        .iter()
+        .map(|&b| if b == b'.' { b'.' } else { b'9' })
+        .collect();
+    bytes[at..at + ours.len()].copy_from_slice(&other);
+    std::fs::write(&p, bytes).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_casimir"))
+        .args(["run", "--quiet", "--set", "run.duration=8", "--resume"])
+        .arg(&a)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    let other = String::from_utf8(other).unwrap();
+    assert!(
+        err.contains(&other) && err.contains(simulation::PROGRAM_VERSION),
+        "{err}"
+    );
 }
 
 /// A finished run extended with a longer run.duration equals the longer

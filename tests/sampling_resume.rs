@@ -191,10 +191,11 @@ fn resumed_gpu_run_samples_as_the_uninterrupted_one() {
     assert_same_outputs(&a, &b);
 }
 
-/// An engine that counts the configurations read from it.
+/// An engine that counts the configurations read from it: velocity and
+/// position reads.
 struct Counting {
     inner: Box<dyn Engine>,
-    reads: usize,
+    reads: [usize; 2],
 }
 
 impl Engine for Counting {
@@ -211,11 +212,11 @@ impl Engine for Counting {
         self.inner.kinetic_energy()
     }
     fn velocities(&mut self) -> Vec<Vec<Vec2>> {
-        self.reads += 1;
+        self.reads[0] += 1;
         self.inner.velocities()
     }
     fn positions(&mut self) -> Vec<Vec<Vec2>> {
-        self.reads += 1;
+        self.reads[1] += 1;
         self.inner.positions()
     }
     fn counts(&self) -> EventCounts {
@@ -229,34 +230,49 @@ impl Engine for Counting {
     }
 }
 
-/// Without sampling keys nothing is read from the engine, no sampled file
-/// is written and summary.json has no `sampled`; with them, the run's
-/// windows and observables are those of the run without (reading a
-/// configuration does not disturb the trajectory), bit for bit.
+/// Without sampling keys and with `observe.velocity_shape = false` nothing
+/// is read from the engine, no sampled file is written and summary.json
+/// has neither `sampled` nor the velocity shape; with the default velocity
+/// shape, the velocities are read once per measured interval (30 of 1 t0)
+/// and the positions never; with sampling keys, the run's windows and
+/// observables are those of the run without (reading a configuration does
+/// not disturb the trajectory), bit for bit.
 #[test]
 fn sampling_costs_nothing_when_absent_and_disturbs_nothing() {
     let base = ["run.equilibration=2", "run.window=3", "run.duration=30"];
-    let plain = preset(&base.map(String::from));
+    let bare = [&base[..], &["observe.velocity_shape=false"]].concat();
+    let plain = preset(&bare.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+    let shaped = preset(&base.map(String::from));
     let sampled = preset(&with_sampling(&base));
     let run = |scene: &casimir::scene::Scene| {
         let mut e = Counting {
             inner: common::engine(scene),
-            reads: 0,
+            reads: [0, 0],
         };
         let out = simulation::run(scene, &mut e, &RunOptions::default()).unwrap();
         (out, e.reads)
     };
     let (p, reads_plain) = run(&plain);
+    let (v, reads_shaped) = run(&shaped);
     let (s, reads_sampled) = run(&sampled);
     assert_eq!(
-        reads_plain, 0,
-        "a run without sampling keys read configurations"
+        reads_plain,
+        [0, 0],
+        "a run without sampling keys or velocity shape read configurations"
     );
-    assert!(reads_sampled > 0);
+    assert_eq!(
+        reads_shaped,
+        [30, 0],
+        "the velocity shape reads once an interval"
+    );
+    assert!(reads_sampled[1] > 0);
     assert!(!p.samplers.active());
-    assert_eq!(p.recorder.windows, s.recorder.windows);
-    assert_eq!(p.recorder.observables(), s.recorder.observables());
-    assert_eq!(p.counts, s.counts);
+    for other in [&v, &s] {
+        assert_eq!(p.recorder.windows, other.recorder.windows);
+        assert_eq!(p.counts, other.counts);
+    }
+    assert_eq!(v.recorder.observables(), s.recorder.observables());
+    assert!(p.recorder.observables().velocity_kurtosis.is_none());
 
     let tmp = tempfile::tempdir().unwrap();
     run_in(&plain, tmp.path(), false, None);
@@ -266,10 +282,12 @@ fn sampling_costs_nothing_when_absent_and_disturbs_nothing() {
             "{f} written without sampling keys"
         );
     }
-    assert!(summary(tmp.path()).get("sampled").is_none());
+    let written = summary(tmp.path());
+    assert!(written.get("sampled").is_none());
+    assert!(written["velocity_kurtosis"].is_null() && written["a2"].is_null());
     let toml = std::fs::read_to_string(tmp.path().join("scene.toml")).unwrap();
     assert!(
-        !toml.contains("observe") && !toml.contains("snapshots"),
+        !toml.contains("snapshots") && !toml.contains("grid") && !toml.contains("structure"),
         "{toml}"
     );
 }

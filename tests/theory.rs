@@ -716,7 +716,7 @@ mod command {
     #[test]
     fn json_summary_has_the_contract_fields() {
         let state = theory::state_from_flags(0.366, 0.8, 1.0).unwrap();
-        let v = theory::summary_json(&state).unwrap();
+        let v = theory::summary_json(&state, &[]).unwrap();
         for key in [
             "temperature_mean_field",
             "collision_frequency_mean_field",
@@ -731,7 +731,8 @@ mod command {
         // Printed-precision check as in the mean-field test.
         assert!((v["temperature_mean_field"].as_f64().unwrap() - 1.84).abs() < 0.005);
         // The elastic gas has no C sign change to report.
-        let eq = theory::summary_json(&theory::state_from_flags(0.366, 1.0, 1.0).unwrap()).unwrap();
+        let eq =
+            theory::summary_json(&theory::state_from_flags(0.366, 1.0, 1.0).unwrap(), &[]).unwrap();
         assert!(eq["c_sign_change_density"].is_null());
     }
 
@@ -827,4 +828,31 @@ mod command {
         assert_eq!(after.density, 0.3);
         assert_eq!(parse(&[]).density, 0.366);
     }
+}
+
+// ------------------------------------------------- temperature against L
+
+/// The temperature correction's slope in ln L from the k⁻² prefactors
+/// (the analytic (1/V)Σ 1/k² → ln(L)/(2π)) matches the full box sums of
+/// theory::temperature between L = 160 and 320 d, where the k⁻² part
+/// dominates the modes that change, within 3%; and the flow's share is
+/// the k-sum of S_ll + S_tt alone, m(S⁰_ll + S⁰_tt)/(4π T0).
+#[test]
+fn temperature_grows_like_ln_l_at_the_slope_of_the_prefactors() {
+    use casimir::theory::temperature;
+    let h = Hydrodynamics::new(reference_state());
+    let cut = Cutoff::for_state(&h);
+    let t0 = h.state.temperature;
+    let at = |l: f64| temperature::box_correction(&h, l, l, &cut).unwrap().total() / t0;
+    let slope = (at(320.0) - at(160.0)) / 2f64.ln();
+    let b = temperature::log_slope(&h);
+    assert_relative_eq!(slope, b.total() / t0, max_relative = 0.03);
+    let p = h.prefactors();
+    assert_relative_eq!(
+        b.flow,
+        (p.long + p.trans) / (4.0 * PI),
+        max_relative = 1e-12
+    );
+    // It is positive at the reference state: T grows with L.
+    assert!(b.total() > 0.0);
 }

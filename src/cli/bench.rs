@@ -50,6 +50,11 @@ pub struct BenchArgs {
     /// event engine, 4 for the GPU engine).
     #[arg(long)]
     duration: Option<f64>,
+    /// The event engine's replicas on threads: the wall time of R replicas
+    /// on R threads against one replica on one, the same simulated time
+    /// each (R = this, e.g. 2; `--duration` t0 of the scene, default 40).
+    #[arg(long, value_name = "R")]
+    replicas: Option<u32>,
 }
 
 /// One measurement.
@@ -132,10 +137,78 @@ fn print_gpu(label: &str, r: &GpuBenchResult, bandwidth: f64) {
     );
 }
 
+/// `casimir bench --replicas R`: the wall time of R replicas of the scene
+/// on R threads over that of one on one thread, each run the same
+/// simulated time from the same start (after a warm-up of 1 t0). Perfect
+/// scaling is 1; what exceeds it is what the threads share (memory
+/// bandwidth and the last-level cache at large N, and the machine's other
+/// work).
+fn replicas(a: &BenchArgs, scene: &Scene, name: &str, count: u32) -> Result<()> {
+    if count == 0 {
+        return Err(Error::input("--replicas", "must be at least 1"));
+    }
+    let t0 = scene.units.time;
+    let span = a.duration.unwrap_or(40.0);
+    if !(span.is_finite() && span > 0.0) {
+        return Err(Error::input(
+            "--duration",
+            format!("must be > 0 t0, got {span}"),
+        ));
+    }
+    let time = |r: u32| -> Result<(f64, u64)> {
+        let s = crate::compare::variant(scene, &[format!("run.replicas={r}")])?;
+        let mut e = engine::build(&s, r as usize)?;
+        let nint = s.intruders.len();
+        let mut tallies: Vec<Tally> = (0..r).map(|_| Tally::start(nint, 0.0)).collect();
+        e.advance(t0, &mut tallies)?;
+        let before = e.counts();
+        let start = Instant::now();
+        // Intervals of 1 t0, as a run advances.
+        for k in 1..=span.ceil() as u64 {
+            e.advance((1.0 + (k as f64).min(span)) * t0, &mut tallies)?;
+        }
+        Ok((
+            start.elapsed().as_secs_f64(),
+            e.counts().since(&before).collisions,
+        ))
+    };
+    println!(
+        "event engine replicas on threads; {name} ({} grains a replica, {span} t0 each)",
+        scene.grains
+    );
+    let (one, c1) = time(1)?;
+    let (many, cr) = time(count)?;
+    println!(
+        "1 replica on 1 thread: {one:.3} s ({:.3e} collisions/s); {count} replicas on {count} threads: {many:.3} s ({:.3e} collisions/s); wall-time ratio {:.3}",
+        c1 as f64 / one,
+        cr as f64 / many,
+        many / one
+    );
+    Ok(())
+}
+
 /// Runs the benchmark.
 pub fn run(a: &BenchArgs) -> Result<()> {
     if a.effects {
         return effects(a);
+    }
+    if let Some(r) = a.replicas {
+        let source = SceneSource {
+            preset: a
+                .scene
+                .preset
+                .clone()
+                .or_else(|| a.scene.file.is_none().then(|| "paper-l60".to_string())),
+            ..a.scene.clone()
+        };
+        let (scene, name) = source.load()?;
+        if scene.engine != scene::EngineKind::Event {
+            return Err(Error::input(
+                "--replicas",
+                "times the event engine's threads: the GPU engine runs its replicas in one dispatch",
+            ));
+        }
+        return replicas(a, &scene, &name, r);
     }
     let gpu = match a.engine.as_deref().unwrap_or("event") {
         "event" => false,

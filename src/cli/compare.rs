@@ -110,7 +110,6 @@ pub fn validate(a: &ValidateArgs) -> Result<()> {
         progress: (!a.quiet).then(|| Progress::new(planned)),
         threads: Some(parallel::threads_flag(a.threads, "--threads")?),
         stop: Some(stop_on_ctrl_c()),
-        sample_velocities: true,
     };
     let (gpu_scene, gpu) = compare::run_gpu(&scene, &ctx, a.dt, None, &a.gpu_set, &opts)?;
     let event = compare::run_event(&scene, seeds, &opts)?;
@@ -202,7 +201,6 @@ pub fn accuracy(a: &AccuracyArgs) -> Result<()> {
         progress: progress.clone(),
         threads: Some(parallel::threads_flag(a.threads, "--threads")?),
         stop: Some(stop_on_ctrl_c()),
-        sample_velocities: true,
     };
     let sw = accuracy::sweep(&scene, &ctx, &dts, &modes, seeds, &opts, |line| {
         progress.clone().unwrap_or_default().println(line);
@@ -255,7 +253,6 @@ fn accuracy_event(a: &AccuracyArgs, scene: &crate::scene::Scene, name: &str) -> 
         progress: progress.clone(),
         threads: Some(parallel::threads_flag(a.threads, "--threads")?),
         stop: Some(stop_on_ctrl_c()),
-        sample_velocities: true,
     };
     let sw = accuracy::sweep_tau(scene, &taus, seeds, &opts, |line| {
         progress.clone().unwrap_or_default().println(line);

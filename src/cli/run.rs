@@ -127,11 +127,15 @@ pub fn run(a: &RunArgs) -> Result<()> {
             (scene, dir, false)
         }
     };
+    if !a.quiet {
+        for line in &scene.advice {
+            eprintln!("note: {line}");
+        }
+    }
     let opts = RunOptions {
         progress: (!a.quiet).then(|| Progress::new(scene.planned_t0())),
         threads: Some(parallel::threads_flag(a.threads, "--threads")?),
         stop: Some(stop_on_ctrl_c()),
-        ..Default::default()
     };
     // The engine is built (and can refuse the scene), and a checkpoint is
     // checked against it, before anything is written.

@@ -140,7 +140,6 @@ pub fn run(a: &ScanArgs) -> Result<()> {
             progress: progress.clone(),
             threads: Some((threads / jobs).max(1)),
             stop: Some(super::run::stop_on_ctrl_c()),
-            ..Default::default()
         },
         jobs,
         checkpoint_every: every,

@@ -12,7 +12,7 @@ use crate::theory::force::{self, Geometry, Kernel, KernelModel};
 use crate::theory::hydro::{self, Hydrodynamics};
 use crate::theory::ksum::{Cutoff, Part, PressureModel, Regularisation};
 use crate::theory::meanfield::{self, HomogeneousState};
-use crate::theory::{eos, transport};
+use crate::theory::{eos, temperature, transport};
 
 /// Most rows one `force` or `structure` call may ask for.
 const MAX_ROWS: usize = 100_000;
@@ -48,6 +48,10 @@ pub struct TheoryArgs {
     /// Print one JSON object instead of a table (state summary only).
     #[arg(long)]
     pub json: bool,
+    /// Box side(s) L (d), comma separated: the summary adds the predicted
+    /// fluctuation correction of the temperature in each L × L box.
+    #[arg(long = "box", value_delimiter = ',', allow_negative_numbers = true)]
+    pub boxes: Vec<f64>,
     /// `force` or `structure`; without one, the state summary.
     #[command(subcommand)]
     pub command: Option<TheoryCommand>,
@@ -124,7 +128,7 @@ pub struct StructureArgs {
 pub fn run(args: &TheoryArgs) -> Result<()> {
     let state = state_from_flags(args.density, args.restitution, args.gamma)?;
     match &args.command {
-        None => summary(&state, args.json),
+        None => summary(&state, args.json, &args.boxes),
         Some(TheoryCommand::Force(f)) => force_command(&state, f),
         Some(TheoryCommand::Structure(s)) => structure_command(&state, s),
     }
@@ -176,18 +180,70 @@ struct Summary {
     c_prefactor_enskog: f64,
     c_sign_change_density_enskog: Option<f64>,
     cutoff_wavenumber: f64,
+    /// B of T/T0 = A + B ln L, from the k⁻² prefactors, by part (each over
+    /// T0).
+    temperature_log_slope: TemperatureParts,
+    /// ΔT/T0 in each box of `--box`.
+    temperature_correction: Vec<BoxCorrection>,
 }
 
-/// The state summary of `casimir theory --json` as a JSON value.
-pub fn summary_json(state: &HomogeneousState) -> Result<serde_json::Value> {
-    serde_json::to_value(build_summary(state))
+/// The parts of a temperature correction over T0 (theory::temperature).
+#[derive(Debug, Clone, serde::Serialize)]
+struct TemperatureParts {
+    flow: f64,
+    density_temperature: f64,
+    cooling: f64,
+    total: f64,
+}
+
+impl TemperatureParts {
+    fn of(p: &temperature::Parts, t0: f64) -> Self {
+        TemperatureParts {
+            flow: p.flow / t0,
+            density_temperature: p.density_temperature / t0,
+            cooling: p.cooling / t0,
+            total: p.total() / t0,
+        }
+    }
+}
+
+/// The predicted ΔT/T0 of one L × L box.
+#[derive(Debug, Clone, serde::Serialize)]
+struct BoxCorrection {
+    #[serde(rename = "box")]
+    side: f64,
+    relative: TemperatureParts,
+}
+
+/// The state summary of `casimir theory --json` as a JSON value (with the
+/// temperature corrections of the boxes of side `boxes`).
+pub fn summary_json(state: &HomogeneousState, boxes: &[f64]) -> Result<serde_json::Value> {
+    serde_json::to_value(build_summary(state, boxes)?)
         .map_err(|e| Error::Runtime(format!("cannot encode JSON: {e}")))
 }
 
-fn build_summary(state: &HomogeneousState) -> Summary {
+fn build_summary(state: &HomogeneousState, boxes: &[f64]) -> Result<Summary> {
     let hydro = Hydrodynamics::new(*state);
     let n = state.density;
-    Summary {
+    let t0 = state.temperature;
+    let cutoff = Cutoff::for_state(&hydro);
+    let temperature_correction = boxes
+        .iter()
+        .map(|&l| {
+            if !(l.is_finite() && l > 2.0) {
+                return Err(Error::input(
+                    "--box",
+                    format!("must be box sides > 2 d, got {l}"),
+                ));
+            }
+            let p = temperature::box_correction(&hydro, l, l, &cutoff)?;
+            Ok(BoxCorrection {
+                side: l,
+                relative: TemperatureParts::of(&p, t0),
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Summary {
         state: if state.is_driven() {
             "driven"
         } else {
@@ -221,11 +277,13 @@ fn build_summary(state: &HomogeneousState) -> Summary {
             None
         },
         cutoff_wavenumber: hydro::cutoff_wavenumber(state),
-    }
+        temperature_log_slope: TemperatureParts::of(&temperature::log_slope(&hydro), t0),
+        temperature_correction,
+    })
 }
 
-fn summary(state: &HomogeneousState, json: bool) -> Result<()> {
-    let s = build_summary(state);
+fn summary(state: &HomogeneousState, json: bool, boxes: &[f64]) -> Result<()> {
+    let s = build_summary(state, boxes)?;
     let mut out = std::io::stdout().lock();
     let io = |e| Error::io("<stdout>", e);
     if json {
@@ -301,7 +359,28 @@ fn summary(state: &HomogeneousState, json: bool) -> Result<()> {
             show(s.c_sign_change_density_enskog),
         ),
         ("cutoff k_c", format!("{:.4} d⁻¹", s.cutoff_wavenumber)),
+        (
+            "T/T0 = A + B ln L: B",
+            format!(
+                "{:.5} (flow {:.5}, δnδT {:.5}, cooling {:+.5})",
+                s.temperature_log_slope.total,
+                s.temperature_log_slope.flow,
+                s.temperature_log_slope.density_temperature,
+                s.temperature_log_slope.cooling
+            ),
+        ),
     ];
+    let mut rows = rows;
+    for c in &s.temperature_correction {
+        let r = &c.relative;
+        rows.push((
+            "ΔT/T0 in an L × L box",
+            format!(
+                "L = {} d: {:+.5} (flow {:+.5}, δnδT {:+.5}, cooling {:+.5})",
+                c.side, r.total, r.flow, r.density_temperature, r.cooling
+            ),
+        ));
+    }
     let width = rows.iter().map(|r| r.0.chars().count()).max().unwrap_or(0);
     for (name, value) in rows {
         let pad = width - name.chars().count();

@@ -300,9 +300,7 @@ pub fn sweep(
     opts: &RunOptions,
     mut report: impl FnMut(&str),
 ) -> Result<Sweep> {
-    let mut opts = opts.clone();
-    opts.sample_velocities = true;
-    let event = run_event(scene, seeds, &opts)?;
+    let event = run_event(scene, seeds, opts)?;
     let oe = event.recorder.observables();
     let ev_cost = event.seconds_per_grain_t0();
     report(&format!(
@@ -315,11 +313,11 @@ pub fn sweep(
     let mut replicas = scene.replicas;
     'modes: for &mode in modes {
         for &dt in dts {
-            if stopped(&opts) {
+            if stopped(opts) {
                 complete = false;
                 break 'modes;
             }
-            let (_, gpu) = run_gpu(scene, ctx, Some(dt), Some(mode), &[], &opts)?;
+            let (_, gpu) = run_gpu(scene, ctx, Some(dt), Some(mode), &[], opts)?;
             replicas = gpu.copies;
             complete &= gpu.complete;
             let og = gpu.recorder.observables();
@@ -389,8 +387,6 @@ pub fn sweep_tau(
             ),
         ));
     }
-    let mut opts = opts.clone();
-    opts.sample_velocities = true;
     // The reference first, so that every other τ is compared as it ends.
     let mut order: Vec<f64> = taus.to_vec();
     order.sort_by(f64::total_cmp);
@@ -398,12 +394,12 @@ pub fn sweep_tau(
     let mut runs: Vec<(f64, EngineRun)> = Vec::new();
     let mut complete = true;
     for &tau in &order {
-        if stopped(&opts) {
+        if stopped(opts) {
             complete = false;
             break;
         }
         let s = variant(scene, &[format!("bath.tau={tau}")])?;
-        let run = run_event(&s, seeds, &opts)?;
+        let run = run_event(&s, seeds, opts)?;
         let o = run.recorder.observables();
         complete &= run.complete;
         report(&format!(

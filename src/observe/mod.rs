@@ -60,8 +60,11 @@ pub struct Recorder {
     /// Every measured interval's sums, for the errors of the run averages.
     pub intervals: IntervalSeries,
     /// Per replica, the excess kurtosis of a velocity component at each
-    /// velocity sample (only where the run samples velocities).
+    /// interval end (the per-configuration estimate, finite-N bias included).
     pub velocity_kurtosis: Vec<Vec<f64>>,
+    /// Per replica, the Sonine coefficient a₂ at each interval end (the
+    /// same).
+    pub velocity_a2: Vec<Vec<f64>>,
 }
 
 /// Everything a [`Recorder`] has accumulated, as data: what a checkpoint
@@ -81,6 +84,8 @@ pub struct RecorderState {
     pub intervals: IntervalSeries,
     /// Per replica, the velocity kurtosis samples.
     pub velocity_kurtosis: Vec<Vec<f64>>,
+    /// Per replica, the a₂ samples.
+    pub velocity_a2: Vec<Vec<f64>>,
 }
 
 /// Standard errors of the run averages in [`Observables`] (same units), from
@@ -145,8 +150,13 @@ pub struct Observables {
     /// Standard errors of the run averages above.
     pub stderr: ObservableErrors,
     /// Excess kurtosis ⟨c⁴⟩/⟨c²⟩² − 3 of one velocity component in the
-    /// centre-of-mass frame (0 for a Maxwellian), if velocities were sampled.
+    /// centre-of-mass frame (0 for a Maxwellian), the mean of the
+    /// per-configuration estimates (their finite-N bias,
+    /// [`velocity::KURTOSIS_BIAS`]/N, included), if any were taken.
     pub velocity_kurtosis: Option<SeriesStats>,
+    /// The Sonine coefficient a₂ of the speeds in the same frame, likewise
+    /// (bias [`velocity::A2_BIAS`]/N).
+    pub velocity_a2: Option<SeriesStats>,
 }
 
 impl Recorder {
@@ -163,6 +173,7 @@ impl Recorder {
             window_counts: Vec::new(),
             intervals: IntervalSeries::new(scene.replicas),
             velocity_kurtosis: Vec::new(),
+            velocity_a2: Vec::new(),
         }
     }
 
@@ -175,6 +186,7 @@ impl Recorder {
             window_counts: self.window_counts.clone(),
             intervals: self.intervals.clone(),
             velocity_kurtosis: self.velocity_kurtosis.clone(),
+            velocity_a2: self.velocity_a2.clone(),
         }
     }
 
@@ -188,6 +200,7 @@ impl Recorder {
             window_counts: state.window_counts,
             intervals: state.intervals,
             velocity_kurtosis: state.velocity_kurtosis,
+            velocity_a2: state.velocity_a2,
             ..Recorder::new(scene)
         }
     }
@@ -213,6 +226,8 @@ impl Recorder {
             if !p.velocity_kurtosis.is_empty() {
                 out.velocity_kurtosis.resize(offset as usize, Vec::new());
                 out.velocity_kurtosis.extend(p.velocity_kurtosis);
+                out.velocity_a2.resize(offset as usize, Vec::new());
+                out.velocity_a2.extend(p.velocity_a2);
             }
             series.push(p.intervals);
             out.replicas += p.replicas;
@@ -232,8 +247,10 @@ impl Recorder {
         let r = replica as usize;
         if self.velocity_kurtosis.len() <= r {
             self.velocity_kurtosis.resize(r + 1, Vec::new());
+            self.velocity_a2.resize(r + 1, Vec::new());
         }
         self.velocity_kurtosis[r].push(velocity::excess_kurtosis(velocities));
+        self.velocity_a2[r].push(velocity::sonine_a2(velocities));
     }
 
     /// Adds an interval of replica `replica`; `is_window` says it is a whole
@@ -370,6 +387,7 @@ impl Recorder {
             stderr: self.errors(temp_int, scale / (ng * dur)),
             velocity_kurtosis: (!self.velocity_kurtosis.is_empty())
                 .then(|| pooled_stats(&self.velocity_kurtosis)),
+            velocity_a2: (!self.velocity_a2.is_empty()).then(|| pooled_stats(&self.velocity_a2)),
         }
     }
 

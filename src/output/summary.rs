@@ -2,7 +2,7 @@
 //! human summary. Field names are part of the interface other tools read.
 
 use crate::engine::EventCounts;
-use crate::observe::{Observables, SeriesStats};
+use crate::observe::{Observables, SeriesStats, velocity};
 use crate::scene::Scene;
 use crate::simulation::RunOutcome;
 use crate::theory::eos;
@@ -49,6 +49,10 @@ pub struct Summary {
     pub drift_energy_stderr: f64,
     /// Mean-field T0 (e0), null without a bath or with α = 1.
     pub temperature_mean_field: Option<f64>,
+    /// Relaxation time of the box's slowest shear mode, L²/(4π²ν) with the
+    /// Enskog kinematic viscosity (t0): the equilibration a driven box
+    /// needs is about twice this.
+    pub shear_relaxation_time: f64,
     /// Collisions per grain per unit time (1/t0).
     pub collision_frequency: f64,
     /// Its standard error (1/t0).
@@ -83,6 +87,19 @@ pub struct Summary {
     /// for none: no snapshots, no `[observe]`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sampled: Option<SampledSummary>,
+    /// Excess kurtosis of one velocity component in the centre-of-mass
+    /// frame (0 for a Maxwellian); null before the first measured interval.
+    pub velocity_kurtosis: Option<ShapeSummary>,
+    /// The Sonine coefficient a₂ of the speeds in the same frame.
+    pub a2: Option<ShapeSummary>,
+    /// Simulated times since the start (t0, equilibration included) at
+    /// which the run was continued from a checkpoint; empty for a run made
+    /// in one go.
+    pub resumed_at: Vec<f64>,
+    /// Events (event engine) or grain-steps (GPU engine) this process
+    /// computed: all of `events.total` for a run made in one go, the part
+    /// after the last resumption otherwise.
+    pub events_this_process: u64,
     /// Wall-clock seconds.
     pub wall_seconds: f64,
     /// Grain–grain collisions per wall-clock second.
@@ -152,6 +169,36 @@ pub struct ForceSummary {
     pub stderr_reduced: f64,
     /// σ_F·D/T.
     pub std_reduced: f64,
+}
+
+/// A shape parameter of the velocity distribution, averaged over the
+/// configurations at interval ends (docs/model.md).
+#[derive(Debug, Clone, Serialize)]
+pub struct ShapeSummary {
+    /// The average with the per-configuration estimator's finite-N bias
+    /// removed (`raw − finite_n_bias`).
+    pub value: f64,
+    /// Its block-averaged standard error (replicas pooled).
+    pub stderr: f64,
+    /// The average of the per-configuration estimates.
+    pub raw: f64,
+    /// Their mean for Maxwellian velocities of this N (−3/N for the
+    /// kurtosis, −1/N for a₂).
+    pub finite_n_bias: f64,
+    /// Configurations averaged (all replicas).
+    pub samples: usize,
+}
+
+impl ShapeSummary {
+    fn of(s: SeriesStats, bias: f64) -> Self {
+        ShapeSummary {
+            value: s.mean - bias,
+            stderr: s.stderr,
+            raw: s.mean,
+            finite_n_bias: bias,
+            samples: s.count,
+        }
+    }
 }
 
 /// Counts of the configuration samplers (`snapshots.extxyz`, `fields.csv`,
@@ -251,6 +298,7 @@ impl Summary {
             drift_energy: o.drift_energy,
             drift_energy_stderr: o.stderr.drift_energy,
             temperature_mean_field: t_mf,
+            shear_relaxation_time: scene.shear_relaxation / scene.units.time,
             collision_frequency: o.collision_frequency,
             collision_frequency_stderr: o.stderr.collision_frequency,
             collision_frequency_enskog: eos::collision_frequency(scene.density, o.temperature),
@@ -296,6 +344,14 @@ impl Summary {
                 structure_samples: out.samplers.structure.as_ref().map(|s| s.samples()),
                 structure_modes: out.samplers.structure.as_ref().map(|s| s.mode_count()),
             }),
+            velocity_kurtosis: o
+                .velocity_kurtosis
+                .map(|k| ShapeSummary::of(k, velocity::KURTOSIS_BIAS / scene.grains as f64)),
+            a2: o
+                .velocity_a2
+                .map(|a| ShapeSummary::of(a, velocity::A2_BIAS / scene.grains as f64)),
+            resumed_at: out.resumed_at.clone(),
+            events_this_process: out.counts_this_process.total,
             wall_seconds: out.wall_seconds,
             collisions_per_second: c.collisions as f64 / wall,
             events_per_second: c.total as f64 / wall,
@@ -420,6 +476,13 @@ impl Summary {
                 i.force_x_stderr,
                 i.force_y,
                 i.force_y_stderr
+            );
+        }
+        if let (Some(k), Some(a)) = (&self.velocity_kurtosis, &self.a2) {
+            let _ = writeln!(
+                s,
+                "velocity shape       kurtosis {:+.4} ± {:.4}, a2 {:+.4} ± {:.4}   (centre-of-mass frame, finite-N bias removed)",
+                k.value, k.stderr, a.value, a.stderr
             );
         }
         let _ = writeln!(

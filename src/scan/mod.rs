@@ -411,8 +411,11 @@ fn floats(x: &[f64]) -> Vec<toml::Value> {
 ///   preset's 300 windows of 33.4 t0 per point (lengthen with `--set
 ///   run.duration=...`);
 /// - `size-scan`: the driven bulk (no intruders) for L = 20 … 640 d in
-///   steps of √2 (rounded to whole d; 146 to 150 000 grains), 60 windows of
-///   33.4 t0 after 100 t0 of equilibration, for T against L;
+///   steps of √2 (rounded to whole d; 146 to 150 000 grains), for T
+///   against L: each box equilibrates for two relaxation times of its
+///   slowest shear mode (at least 100 t0) and measures for three (at
+///   least 60 windows of 33.4 t0; whole windows), as the scene resolver
+///   advises;
 /// - `density-scan`: paper-l60 (R = 20 d, L = 60 d) at n = 0.2 … 0.85 d⁻²,
 ///   densest around the theory's sign change of C (0.727 d⁻² with the
 ///   elastic kernel, 0.735 with the Enskog one at α = 0.8).
@@ -430,19 +433,27 @@ pub fn builtin(name: &str) -> Option<ScanSpec> {
                 ],
             })
             .collect(),
-        "size-scan" => vec![Part {
-            base: preset("driven-bulk"),
-            set: vec![
-                ("run.duration".into(), toml::Value::Float(2004.0)),
-                ("run.equilibration".into(), toml::Value::Float(100.0)),
-            ],
-            vary: vec![(
-                "box.size".into(),
-                floats(&[
-                    20.0, 28.0, 40.0, 57.0, 80.0, 113.0, 160.0, 226.0, 320.0, 453.0, 640.0,
-                ]),
-            )],
-        }],
+        "size-scan" => SIZES
+            .iter()
+            .map(|&l| {
+                // The slowest shear mode sets how long a box needs (the
+                // resolver's rule, crate::scene::EQUILIBRATION_SHEAR_TIMES).
+                let shear = size_scan_shear_time(l);
+                let eq = (scene::EQUILIBRATION_SHEAR_TIMES * shear).ceil().max(100.0);
+                let duration = (scene::DURATION_SHEAR_TIMES * shear / 33.4)
+                    .ceil()
+                    .max(60.0)
+                    * 33.4;
+                Part {
+                    base: preset("driven-bulk"),
+                    set: vec![
+                        ("run.duration".into(), toml::Value::Float(duration)),
+                        ("run.equilibration".into(), toml::Value::Float(eq)),
+                    ],
+                    vary: vec![("box.size".into(), floats(&[l]))],
+                }
+            })
+            .collect(),
         "density-scan" => vec![Part {
             base: preset("paper-l60"),
             set: Vec::new(),
@@ -459,6 +470,23 @@ pub fn builtin(name: &str) -> Option<ScanSpec> {
         name: name.into(),
         parts,
     })
+}
+
+/// The box sides (d) of the built-in size scan: steps of √2 from 20 d,
+/// rounded to whole d.
+pub const SIZES: [f64; 11] = [
+    20.0, 28.0, 40.0, 57.0, 80.0, 113.0, 160.0, 226.0, 320.0, 453.0, 640.0,
+];
+
+/// The slowest shear mode's relaxation time (t0) of driven-bulk at side
+/// `l` (d), as the scene resolver computes it.
+fn size_scan_shear_time(l: f64) -> f64 {
+    let s = scene::preset(
+        "driven-bulk",
+        &[format!("box.size={l}").parse().expect("an override")],
+    )
+    .expect("driven-bulk resolves at every size of the scan");
+    s.shear_relaxation / s.units.time
 }
 
 /// A folder-name-safe version of a value or key.
@@ -844,6 +872,11 @@ pub fn run(scan: &Scan, opts: &ScanOptions) -> Result<ScanReport> {
                 point.scene.engine.name(),
                 point.scene.duration / point.scene.units.time
             ));
+        }
+        if opts.verbose {
+            for line in &point.scene.advice {
+                progress.println(&format!("      note: {line}"));
+            }
         }
         note(running.fetch_add(1, Ordering::Relaxed) + 1);
         let done =

@@ -153,6 +153,11 @@ pub struct ObserveSection {
     pub grid: Option<Vec<i64>>,
     /// Structure factors of the grains' hydrodynamic fields.
     pub structure: Option<StructureSection>,
+    /// The velocity distribution's excess kurtosis and Sonine a₂ from the
+    /// velocities at every interval end (default true; false saves a read
+    /// of the velocities per interval, about a tenth of a GPU run on a
+    /// software adapter).
+    pub velocity_shape: Option<bool>,
 }
 
 /// `observe.structure = { every = T, kmax = K }`.

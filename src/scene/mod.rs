@@ -12,9 +12,9 @@ pub use file::*;
 pub use overrides::{Override, apply as apply_overrides};
 pub use presets::{PRESET_NAMES, preset_text};
 pub use resolve::{
-    CLOCK_RESOLUTION_T0, MAX_END_T0, MAX_GRAINS, MAX_GRID_CELLS, MAX_GRID_SIDE, MAX_SNAPSHOT_BYTES,
-    MAX_STRUCTURE_MODES, MAX_WINDOWS, MIN_WINDOW_COLLISION_TIMES, SNAPSHOT_LINE_BYTES, min_image_x,
-    resolve,
+    CLOCK_RESOLUTION_T0, DURATION_SHEAR_TIMES, EQUILIBRATION_SHEAR_TIMES, MAX_END_T0, MAX_GRAINS,
+    MAX_GRID_CELLS, MAX_GRID_SIDE, MAX_SNAPSHOT_BYTES, MAX_STRUCTURE_MODES, MAX_WINDOWS,
+    MIN_WINDOW_COLLISION_TIMES, SNAPSHOT_LINE_BYTES, min_image_x, resolve,
 };
 pub use units::Units;
 
@@ -71,6 +71,16 @@ pub struct Scene {
     pub observe: Observe,
     /// Reported units in internal units.
     pub units: Units,
+    /// Relaxation time of the box's slowest shear mode at the reference
+    /// temperature (internal time): L²/(4π²ν_s), L the longest side, ν_s
+    /// the Enskog kinematic viscosity at the mean-field T0 (or the initial
+    /// temperature without a bath).
+    pub shear_relaxation: f64,
+    /// Advice on the run lengths against [`Scene::shear_relaxation`]
+    /// (equilibration or duration short of what a driven box needs); the
+    /// command line prints it, the scene is run as given.
+    #[serde(skip)]
+    pub advice: Vec<String>,
     /// The key that set the grain count: `grains.count`, or with
     /// `grains.density` the box's (`box.size` or `box.lx`). Errors about
     /// the count (a scene too large for memory, say) name it.
@@ -158,6 +168,9 @@ pub struct Observe {
     pub grid: Option<[usize; 2]>,
     /// The structure-factor sampling, if any.
     pub structure: Option<StructureSampling>,
+    /// Whether the velocity distribution's shape (kurtosis, a₂) is measured
+    /// at every interval end (`observe.velocity_shape`).
+    pub velocity_shape: bool,
 }
 
 impl Observe {

@@ -96,7 +96,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         &collisions,
     )?;
     let (units, initial_temperature) = units(bath.as_ref(), &initial);
-    let collision_time = CollisionTime::of(&grains, &collisions, bath.as_ref(), &initial);
+    let collision_time = CollisionTime::of(&grains, &collisions, bath.as_ref(), &initial, &bx);
     let particles = grains.count + intruders.len();
     let run = resolve_run(
         &f.run.clone().unwrap_or_default(),
@@ -121,6 +121,12 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         observe: observe.section(),
     };
 
+    let advice = shear_advice(
+        bath.is_some(),
+        run.equilibration,
+        run.duration,
+        collision_time.shear,
+    );
     let mut scene = Scene {
         lx: bx.lx,
         ly: bx.ly,
@@ -148,6 +154,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         },
         snapshots: run.snapshots.map(|e| e * units.time),
         observe: Observe {
+            velocity_shape: observe.velocity_shape,
             grid: observe.grid,
             structure: observe.structure.map(|(every, kmax)| StructureSampling {
                 every: every * units.time,
@@ -155,6 +162,8 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
             }),
         },
         units,
+        shear_relaxation: collision_time.shear * units.time,
+        advice,
         grains_key: grains.key,
         resolved_file,
     };
@@ -721,12 +730,16 @@ fn units(bath: Option<&BathE0>, initial: &Initial) -> (Units, f64) {
 /// The mean time between a grain's collisions (t0), Enskog's 1/ν with
 /// ν = 2 n d χ √(πT/m), at the reference temperature: the initial one, or
 /// the mean-field T0 if the bath keeps the gas hotter (as the GPU engine's
-/// dt limit; the hotter, the shorter).
+/// dt limit; the hotter, the shorter); and at the same temperature the
+/// relaxation time of the box's slowest shear mode.
 struct CollisionTime {
     /// The reference temperature (e0).
     temperature: f64,
     /// 1/ν (t0).
     time: f64,
+    /// The slowest shear mode's relaxation time L²/(4π²ν_s) (t0), L the
+    /// box's longest side (`theory::hydro::shear_relaxation_time`).
+    shear: f64,
 }
 
 impl CollisionTime {
@@ -735,6 +748,7 @@ impl CollisionTime {
         collisions: &Collisions,
         bath: Option<&BathE0>,
         initial: &Initial,
+        bx: &BoxDims,
     ) -> Self {
         let mut temperature = initial.temperature;
         if bath.is_some() && collisions.restitution < 1.0 {
@@ -742,11 +756,61 @@ impl CollisionTime {
                 HomogeneousState::driven(grains.density, collisions.restitution, 1.0).temperature;
             temperature = temperature.max(t0);
         }
+        let state = HomogeneousState {
+            temperature,
+            restitution: collisions.restitution,
+            ..HomogeneousState::equilibrium(grains.density, temperature)
+        };
         CollisionTime {
             temperature,
             time: 1.0 / eos::collision_frequency(grains.density, temperature),
+            shear: crate::theory::hydro::shear_relaxation_time(&state, bx.lx.max(bx.ly)),
         }
     }
+}
+
+/// Equilibration, in shear relaxation times, after which the slowest
+/// mode's fluctuations have grown to 1 − e⁻⁴ = 98% of their stationary
+/// size (a mode's variance relaxes at twice its amplitude's rate).
+pub const EQUILIBRATION_SHEAR_TIMES: f64 = 2.0;
+
+/// Measured time, in shear relaxation times, below which the temperature's
+/// error reaches no plateau in a driven box (its slowest part decorrelates
+/// over about one).
+pub const DURATION_SHEAR_TIMES: f64 = 3.0;
+
+/// What a driven scene's run lengths mean against its slowest shear mode:
+/// a line of advice where the equilibration is shorter than one relaxation
+/// time (its fluctuations then lack more than e⁻² of their size),
+/// recommending [`EQUILIBRATION_SHEAR_TIMES`], and where the duration is
+/// short of [`DURATION_SHEAR_TIMES`] (t0 throughout).
+fn shear_advice(bath: bool, equilibration: f64, duration: f64, shear: f64) -> Vec<String> {
+    let mut advice = Vec::new();
+    if !bath {
+        return advice;
+    }
+    let eq = EQUILIBRATION_SHEAR_TIMES * shear;
+    if equilibration < shear {
+        advice.push(format!(
+            "run.equilibration = {} t0 is shorter than the relaxation time of the box's slowest \
+             shear mode ({} t0, L²/(4π²ν) with the Enskog viscosity): the long-wavelength \
+             fluctuations, and T with them, are still growing when measurement starts; {} t0 \
+             is enough",
+            Num(equilibration),
+            Num(round_down(shear, 3)),
+            Num(round_down(eq, 3)),
+        ));
+    }
+    let least = DURATION_SHEAR_TIMES * shear;
+    if duration < least {
+        advice.push(format!(
+            "run.duration = {} t0 is shorter than {DURATION_SHEAR_TIMES} shear relaxation times \
+             ({} t0): the temperature's error may reach no plateau",
+            Num(duration),
+            Num(round_down(least, 3)),
+        ));
+    }
+    advice
 }
 
 // ---------------------------------------------------------------- [run]
@@ -1055,6 +1119,7 @@ fn round_down(x: f64, digits: i32) -> f64 {
 struct ObserveE0 {
     grid: Option<[usize; 2]>,
     structure: Option<(f64, f64)>,
+    velocity_shape: bool,
 }
 
 fn resolve_observe(o: Option<&ObserveSection>, bx: &BoxDims, run: &Run) -> Result<ObserveE0> {
@@ -1062,6 +1127,7 @@ fn resolve_observe(o: Option<&ObserveSection>, bx: &BoxDims, run: &Run) -> Resul
         return Ok(ObserveE0 {
             grid: None,
             structure: None,
+            velocity_shape: true,
         });
     };
     let grid = o.grid.as_ref().map(|g| observe_grid(g)).transpose()?;
@@ -1070,7 +1136,11 @@ fn resolve_observe(o: Option<&ObserveSection>, bx: &BoxDims, run: &Run) -> Resul
         .as_ref()
         .map(|s| observe_structure(s, bx, run.duration))
         .transpose()?;
-    Ok(ObserveE0 { grid, structure })
+    Ok(ObserveE0 {
+        grid,
+        structure,
+        velocity_shape: o.velocity_shape.unwrap_or(true),
+    })
 }
 
 /// `observe.grid = [nx, ny]`.
@@ -1153,12 +1223,13 @@ fn observe_structure(s: &StructureSection, bx: &BoxDims, duration: f64) -> Resul
 
 impl ObserveE0 {
     fn section(&self) -> Option<ObserveSection> {
-        (self.grid.is_some() || self.structure.is_some()).then(|| ObserveSection {
+        Some(ObserveSection {
             grid: self.grid.map(|[nx, ny]| vec![nx as i64, ny as i64]),
             structure: self.structure.map(|(every, kmax)| StructureSection {
                 every: Some(every),
                 kmax: Some(kmax),
             }),
+            velocity_shape: Some(self.velocity_shape),
         })
     }
 }

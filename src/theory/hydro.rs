@@ -279,6 +279,17 @@ impl Hydrodynamics {
     }
 }
 
+/// The relaxation time (t0) of the slowest transverse (shear) mode of a
+/// periodic box whose longest side is `side` (d): 1/(ν_s k²) at
+/// k = 2π/side, ν_s = η/(m n0) the Enskog kinematic viscosity of `state`.
+/// The long-wavelength fluctuations, and the temperature with them, take
+/// about this long to build up from a homogeneous start (docs/model.md).
+pub fn shear_relaxation_time(state: &HomogeneousState, side: f64) -> f64 {
+    let nu = Transport::enskog(state, Reference::Driven).shear_viscosity / state.density;
+    let k = 2.0 * std::f64::consts::PI / side;
+    1.0 / (nu * k * k)
+}
+
 /// The k-space cutoff k_c = 2π/max(d, l0) of docs/model.md (d⁻¹).
 pub fn cutoff_wavenumber(state: &HomogeneousState) -> f64 {
     2.0 * std::f64::consts::PI / state.mean_free_path.max(1.0)

@@ -9,4 +9,5 @@ pub mod hydro;
 pub mod ksum;
 pub mod lyapunov;
 pub mod meanfield;
+pub mod temperature;
 pub mod transport;

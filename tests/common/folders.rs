@@ -9,11 +9,27 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-/// `summary.json` without the wall-clock fields.
-pub fn summary(dir: &Path) -> serde_json::Value {
+/// The fields of `summary.json` that may differ between a run made in one
+/// go and the same run interrupted and resumed: the wall-clock fields and
+/// the record of this process's part.
+pub const PROCESS_FIELDS: [&str; 5] = [
+    "wall_seconds",
+    "collisions_per_second",
+    "events_per_second",
+    "resumed_at",
+    "events_this_process",
+];
+
+/// `summary.json` as written.
+pub fn summary_json(dir: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    for k in ["wall_seconds", "collisions_per_second", "events_per_second"] {
+    serde_json::from_str(&text).unwrap()
+}
+
+/// `summary.json` without the [`PROCESS_FIELDS`].
+pub fn summary(dir: &Path) -> serde_json::Value {
+    let mut v = summary_json(dir);
+    for k in PROCESS_FIELDS {
         v.as_object_mut().unwrap().remove(k).expect("field present");
     }
     v
