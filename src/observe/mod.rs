@@ -8,6 +8,7 @@ pub mod blocks;
 pub mod fields;
 pub mod histogram;
 pub mod ks;
+pub mod local_shape;
 pub mod sampling;
 pub mod series;
 pub mod structure;

@@ -16,6 +16,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::fields::{FieldMaps, FieldSums};
+use super::local_shape::{LocalShape, LocalShapeState};
 use super::structure::{StructureSampler, StructureState};
 use crate::error::{Error, Result};
 use crate::physics::Vec2;
@@ -30,12 +31,14 @@ pub struct Due {
     pub fields: bool,
     /// The structure factors.
     pub structure: bool,
+    /// The velocity shape in local frames.
+    pub local_shape: bool,
 }
 
 impl Due {
     /// Whether anything is due (a configuration must be read).
     pub fn any(&self) -> bool {
-        self.snapshot || self.fields || self.structure
+        self.snapshot || self.fields || self.structure || self.local_shape
     }
 }
 
@@ -46,6 +49,9 @@ pub struct SamplersState {
     pub fields: Option<FieldSums>,
     /// The structure factors' series.
     pub structure: Option<StructureState>,
+    /// The local velocity shape's series.
+    #[serde(default)]
+    pub local_shape: Option<LocalShapeState>,
     /// Snapshot frames written to `snapshots.extxyz`.
     pub snapshot_frames: u64,
     /// Bytes of `snapshots.extxyz` holding them (a resumed run cuts the
@@ -63,6 +69,8 @@ pub struct Samplers {
     pub fields: Option<FieldMaps>,
     /// The structure factors, if the scene asks for them.
     pub structure: Option<StructureSampler>,
+    /// The velocity shape in local frames, if the scene asks for it.
+    pub local_shape: Option<LocalShape>,
     /// Snapshot frames written so far.
     pub snapshot_frames: u64,
     /// Bytes of the snapshot file holding them.
@@ -85,6 +93,10 @@ impl Samplers {
             structure_every: o.structure.map(|s| s.every),
             fields: o.grid.map(|g| FieldMaps::new(scene, g)),
             structure: o.structure.map(|s| StructureSampler::new(scene, s.kmax)),
+            local_shape: o
+                .local_shape
+                .as_ref()
+                .map(|l| LocalShape::new(scene.lx, scene.ly, l, scene.seed)),
             snapshot_frames: 0,
             snapshot_bytes: 0,
         }
@@ -115,6 +127,14 @@ impl Samplers {
             (None, None) => None,
             _ => return Err(bad("structure factors")),
         };
+        s.local_shape = match (&scene.observe.local_shape, state.local_shape) {
+            (Some(l), Some(st)) => Some(
+                LocalShape::restored(scene.lx, scene.ly, l, scene.seed, st)
+                    .ok_or_else(|| bad("local velocity shape"))?,
+            ),
+            (None, None) => None,
+            _ => return Err(bad("local velocity shape")),
+        };
         s.snapshot_frames = state.snapshot_frames;
         s.snapshot_bytes = state.snapshot_bytes;
         Ok(s)
@@ -125,6 +145,7 @@ impl Samplers {
         SamplersState {
             fields: self.fields.as_ref().map(|f| f.sums().clone()),
             structure: self.structure.as_ref().map(|s| s.state().clone()),
+            local_shape: self.local_shape.as_ref().map(|s| s.state().clone()),
             snapshot_frames: self.snapshot_frames,
             snapshot_bytes: self.snapshot_bytes,
         }
@@ -132,7 +153,10 @@ impl Samplers {
 
     /// Whether the scene asks for any sampling.
     pub fn active(&self) -> bool {
-        self.snapshot_every.is_some() || self.fields.is_some() || self.structure.is_some()
+        self.snapshot_every.is_some()
+            || self.fields.is_some()
+            || self.structure.is_some()
+            || self.local_shape.is_some()
     }
 
     /// What is due at the end of the interval (`from`, `to`] of measured
@@ -144,6 +168,7 @@ impl Samplers {
             snapshot: crosses(self.snapshot_every),
             fields: self.fields.is_some(),
             structure: crosses(self.structure_every),
+            local_shape: self.local_shape.is_some(),
         }
     }
 
@@ -158,6 +183,11 @@ impl Samplers {
         }
         if due.structure {
             if let Some(s) = &mut self.structure {
+                s.sample(positions, velocities);
+            }
+        }
+        if due.local_shape {
+            if let Some(s) = &mut self.local_shape {
                 s.sample(positions, velocities);
             }
         }

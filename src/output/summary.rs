@@ -92,6 +92,10 @@ pub struct Summary {
     pub velocity_kurtosis: Option<ShapeSummary>,
     /// The Sonine coefficient a₂ of the speeds in the same frame.
     pub a2: Option<ShapeSummary>,
+    /// a₂ in the local frames of `observe.local_shape` (absent when not
+    /// asked for), the small-cell bias calibrated away.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub a2_local: Option<Vec<crate::observe::local_shape::LocalA2>>,
     /// Simulated times since the start (t0, equilibration included) at
     /// which the run was continued from a checkpoint; empty for a run made
     /// in one go.
@@ -350,6 +354,11 @@ impl Summary {
             a2: o
                 .velocity_a2
                 .map(|a| ShapeSummary::of(a, velocity::A2_BIAS / scene.grains as f64)),
+            a2_local: out
+                .samplers
+                .local_shape
+                .as_ref()
+                .map(|l| l.results(scene.grains)),
             resumed_at: out.resumed_at.clone(),
             events_this_process: out.counts_this_process.total,
             wall_seconds: out.wall_seconds,

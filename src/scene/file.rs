@@ -158,6 +158,9 @@ pub struct ObserveSection {
     /// of the velocities per interval, about a tenth of a GPU run on a
     /// software adapter).
     pub velocity_shape: Option<bool>,
+    /// Cell sides (d) of the local frames in which the velocity shape is
+    /// also measured at every interval end (`observe::local_shape`).
+    pub local_shape: Option<Vec<f64>>,
 }
 
 /// `observe.structure = { every = T, kmax = K }`.

@@ -161,8 +161,9 @@ impl BathMode {
 }
 
 /// What a run samples at interval ends besides its tallies (`[observe]`).
-/// Nothing by default: a run without these keys does no sampling work.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+/// The velocity shape by default; the rest only where asked: a run
+/// without those keys reads no positions.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Observe {
     /// Cells `[nx, ny]` of the field maps, if maps are made.
     pub grid: Option<[usize; 2]>,
@@ -171,12 +172,15 @@ pub struct Observe {
     /// Whether the velocity distribution's shape (kurtosis, a₂) is measured
     /// at every interval end (`observe.velocity_shape`).
     pub velocity_shape: bool,
+    /// Cell sides (d) of the local frames of `observe.local_shape`, if
+    /// asked for.
+    pub local_shape: Option<Vec<f64>>,
 }
 
 impl Observe {
     /// Whether anything is sampled.
     pub fn any(&self) -> bool {
-        self.grid.is_some() || self.structure.is_some()
+        self.grid.is_some() || self.structure.is_some() || self.local_shape.is_some()
     }
 }
 

@@ -155,6 +155,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         snapshots: run.snapshots.map(|e| e * units.time),
         observe: Observe {
             velocity_shape: observe.velocity_shape,
+            local_shape: observe.local_shape.clone(),
             grid: observe.grid,
             structure: observe.structure.map(|(every, kmax)| StructureSampling {
                 every: every * units.time,
@@ -1120,6 +1121,40 @@ struct ObserveE0 {
     grid: Option<[usize; 2]>,
     structure: Option<(f64, f64)>,
     velocity_shape: bool,
+    local_shape: Option<Vec<f64>>,
+}
+
+/// Most cell sizes `observe.local_shape` may list.
+pub const MAX_LOCAL_SHAPE_CELLS: usize = 16;
+
+/// `observe.local_shape = [ℓ, …]`: cell sides in (0, the box's shorter
+/// side] d, at most [`MAX_LOCAL_SHAPE_CELLS`] of them.
+fn observe_local_shape(sides: &[f64], bx: &BoxDims) -> Result<Vec<f64>> {
+    let key = "observe.local_shape";
+    let short = bx.lx.min(bx.ly);
+    if sides.is_empty() || sides.len() > MAX_LOCAL_SHAPE_CELLS {
+        return Err(Error::input(
+            key,
+            format!(
+                "must list 1 to {MAX_LOCAL_SHAPE_CELLS} cell sides (d), got {}",
+                sides.len()
+            ),
+        ));
+    }
+    for &l in sides {
+        finite(key, l, &format!("in (0, {}] d", Num(short)))?;
+        if !(l > 0.0 && l <= short) {
+            return Err(Error::input(
+                key,
+                format!(
+                    "cell sides must be in (0, {}] d (the box's shorter side), got {}",
+                    Num(short),
+                    Num(l)
+                ),
+            ));
+        }
+    }
+    Ok(sides.to_vec())
 }
 
 fn resolve_observe(o: Option<&ObserveSection>, bx: &BoxDims, run: &Run) -> Result<ObserveE0> {
@@ -1128,6 +1163,7 @@ fn resolve_observe(o: Option<&ObserveSection>, bx: &BoxDims, run: &Run) -> Resul
             grid: None,
             structure: None,
             velocity_shape: true,
+            local_shape: None,
         });
     };
     let grid = o.grid.as_ref().map(|g| observe_grid(g)).transpose()?;
@@ -1136,10 +1172,16 @@ fn resolve_observe(o: Option<&ObserveSection>, bx: &BoxDims, run: &Run) -> Resul
         .as_ref()
         .map(|s| observe_structure(s, bx, run.duration))
         .transpose()?;
+    let local_shape = o
+        .local_shape
+        .as_ref()
+        .map(|l| observe_local_shape(l, bx))
+        .transpose()?;
     Ok(ObserveE0 {
         grid,
         structure,
         velocity_shape: o.velocity_shape.unwrap_or(true),
+        local_shape,
     })
 }
 
@@ -1230,6 +1272,7 @@ impl ObserveE0 {
                 kmax: Some(kmax),
             }),
             velocity_shape: Some(self.velocity_shape),
+            local_shape: self.local_shape.clone(),
         })
     }
 }
