@@ -26,11 +26,13 @@ const Q_PY: u32 = 11u;
 // Σ g_n² over grain–grain contacts, g_n the relative normal speed before
 // the contact (fixed point).
 const Q_NORMAL_SPEED2: u32 = 12u;
-const Q_MOMENTUM: u32 = 13u;
+// The part of Q_NORMAL_SPEED2 from contacts the collapse guard made elastic.
+const Q_GUARDED_SPEED2: u32 = 13u;
+const Q_MOMENTUM: u32 = 14u;
 const Q_MAX: u32 = Q_MOMENTUM + 2u * MAX_INTRUDERS;
 
-// Quantities of this scene: 13 + 2 × intruders.
-override QUANTITIES: u32 = 13u;
+// Quantities of this scene: 14 + 2 × intruders.
+override QUANTITIES: u32 = 14u;
 
 @group(0) @binding(12) var<storage, read_write> acc: array<atomic<u32>>;
 var<workgroup> wacc: array<atomic<u32>, 3u * Q_MAX>;

@@ -146,6 +146,7 @@ fn collide(g: u32, me: vec4<f32>, e: vec2<u32>, other: vec4<f32>) -> Collision {
                     acc_fixed(Q_DISSIPATED, lost);
                     acc_fixed(Q_KE_INTEGRAL, lost * tc);
                     acc_count(Q_GUARDED, u32(f.y));
+                    acc_fixed(Q_GUARDED_SPEED2, f.y * vn * vn);
                 }
             }
         }

@@ -28,18 +28,14 @@ use crate::observe::{Recorder, RecorderState, Tally};
 use crate::output::extxyz::{self, SnapshotFile};
 use crate::output::{self, ForceCsv, Progress, Summary};
 use crate::parallel;
-use crate::scene::Scene;
+use crate::scene::{Scene, schedule};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-/// Longest interval (t0) between two checks for a stop request and two
-/// progress updates.
-const CHUNK_T0: f64 = 1.0;
-
-/// Intervals (of at most [`CHUNK_T0`]) between two checkpoint candidates
+/// Intervals (of at most [`schedule::INTERVAL_T0`]) between two checkpoint candidates
 /// inside a long segment: a run without windows, or with windows longer
 /// than 64 t0, or a long equilibration, is checkpointed at least every
 /// 64 t0 of simulated time. Each candidate costs one engine snapshot (the
@@ -372,7 +368,7 @@ pub fn run_with(
         cur.measuring = true;
     }
     while !cur.measuring && !stopped() {
-        cur.t = (cur.t + CHUNK_T0 * t0).min(eq_end);
+        cur.t = (cur.t + schedule::INTERVAL_T0 * t0).min(eq_end);
         let mut scratch: Vec<Tally> = (0..engine.replicas())
             .map(|_| Tally::start(nint, 0.0))
             .collect();
@@ -391,7 +387,7 @@ pub fn run_with(
     // Measurement: windows of τ (or the whole run), each in chunks.
     let end = eq_end + scene.duration;
     let window = scene.window.unwrap_or(scene.duration);
-    let windows = (scene.duration / window * (1.0 + 1e-12)).floor() as u64;
+    let windows = schedule::window_count(scene.duration, Some(window));
     while cur.measuring && !stopped() && cur.t < end {
         let k = cur.segment;
         let w_end = if k < windows {
@@ -404,7 +400,7 @@ pub fn run_with(
         // module notes).
         let candidates = scene.window.is_none() || is_window;
         let plan = |cur: &mut Cursor| {
-            cur.segment_chunks = ((w_end - cur.t) / (CHUNK_T0 * t0)).ceil().max(1.0) as u64;
+            cur.segment_chunks = schedule::intervals_in(w_end - cur.t, t0);
             cur.segment_start = cur.t;
             cur.segment_end = w_end;
             cur.chunk = 0;
@@ -695,6 +691,16 @@ pub fn run_in_folder(
     if let Some(c) = &checkpoint {
         c.check_resumes(scene)?;
     }
+    // What a resumed run's folder holds already is not written again.
+    let written: f64 = match (&checkpoint, std::fs::read_dir(dir)) {
+        (Some(_), Ok(files)) => files
+            .flatten()
+            .filter_map(|f| f.metadata().ok())
+            .map(|m| m.len() as f64)
+            .sum(),
+        _ => 0.0,
+    };
+    output::disk::check(scene, dir, written)?;
     output::io(dir, std::fs::create_dir_all(dir))?;
     // A fresh run leaves nothing of an older one that could be taken for
     // its own (a summary, a checkpoint); any run removes the done marker
@@ -1252,8 +1258,10 @@ pub mod binary {
             let back: Every = from_slice(&bytes).unwrap();
             let bits = |e: &Every| e.f.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&back), bits(&v));
+            assert_eq!(back.g.to_bits(), v.g.to_bits());
             assert_eq!(back.k, v.k);
-            assert_eq!((back.s, back.n, back.m, back.g), (v.s, v.n, v.m, v.g));
+            assert_eq!((back.b, back.o), (v.b, v.o));
+            assert_eq!((back.s, back.n, back.m), (v.s, v.n, v.m));
             assert!(from_slice::<Every>(&bytes[..bytes.len() - 1]).is_err());
             let mut longer = bytes.clone();
             longer.push(0);

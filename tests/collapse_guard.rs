@@ -31,20 +31,30 @@ seed = 4
 
 /// A guarded contact is elastic, so it adds its g_n² to Σ g_n² but nothing
 /// to the dissipation: the contact rule over all collisions,
-/// (1 − α²)/4 Σ g_n², exceeds the dissipation by (1 − α²)/4 Σ_guarded g_n²,
-/// which lies between 0 and (1 − α²)/4 · guarded · u² (u the guard speed).
+/// (1 − α²)/4 Σ g_n², exceeds the dissipation by exactly (1 − α²)/4 times
+/// the guarded contacts' own Σ g_n² (tallied apart, to `rel` of the
+/// dissipation: rounding), which is positive and below guarded · u² (each
+/// guarded g_n is below the guard speed u). A guard that counted its
+/// contacts but left them inelastic would leave no excess and fail here.
 fn assert_guard_bound(t: &Tally, alpha: f64, u: f64, rel: f64, what: &str) {
     let c = 0.25 * (1.0 - alpha * alpha);
     let excess = c * t.normal_speed2 - t.energy_dissipated;
-    let bound = c * t.guarded_contacts as f64 * u * u;
+    let guarded = c * t.guarded_normal_speed2;
+    let bound = t.guarded_contacts as f64 * u * u;
     let slack = rel * t.energy_dissipated;
     eprintln!(
-        "{what}: {} of {} contacts guarded; rule − dissipated = {excess:.4e}, bound {bound:.4e}",
-        t.guarded_contacts, t.collisions
+        "{what}: {} of {} contacts guarded; rule − dissipated = {excess:.4e}, \
+         (1 − α²)/4 Σ_guarded g_n² = {guarded:.4e}, Σ_guarded g_n² {:.4e} < {bound:.4e}",
+        t.guarded_contacts, t.collisions, t.guarded_normal_speed2
     );
     assert!(
-        excess > -slack && excess < bound + slack,
-        "{what}: excess {excess} outside [0, {bound}]"
+        (excess - guarded).abs() < slack,
+        "{what}: the rule exceeds the dissipation by {excess}, the guarded contacts' share is {guarded}"
+    );
+    assert!(
+        t.guarded_normal_speed2 > 0.0 && t.guarded_normal_speed2 < bound,
+        "{what}: Σ_guarded g_n² = {} outside (0, {bound})",
+        t.guarded_normal_speed2
     );
 }
 
@@ -111,6 +121,7 @@ fn collapse_guard_takes_the_kinetic_theory_share_in_a_nearly_elastic_gas() {
         t.collisions
     );
     assert!((share / maxwell - 1.0).abs() < 0.08, "{share} vs {maxwell}");
+    assert_guard_bound(&t, s.restitution, 1.6 * s.units.speed(), 1e-9, "α = 0.99");
 }
 
 /// GPU engine (shaders/common.wgsl `restitution`): the same scene, 2

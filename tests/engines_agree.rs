@@ -57,9 +57,12 @@ fn assert_agree(name: &str, lines: &[Line]) {
         );
     }
     for (obs, tol) in ALLOWANCES {
-        let Some(l) = lines.iter().find(|l| l.name == obs) else {
-            continue;
-        };
+        // Every observable the allowances name must be compared: one left
+        // out of the comparison fails here instead of passing unseen.
+        let l = lines
+            .iter()
+            .find(|l| l.name == obs)
+            .unwrap_or_else(|| panic!("{name}: {obs} is missing from the comparison"));
         let (e, g) = (l.event.unwrap(), l.gpu.unwrap());
         let se = l.event_stderr.unwrap().hypot(l.gpu_stderr.unwrap());
         assert!(

@@ -134,6 +134,14 @@ fn model_matches_what_the_engine_binds_and_dispatches() {
                 + fixed,
             "{what}"
         );
+        // The memory estimate that refuses scenes too large for the machine
+        // counts exactly these growing buffers (the fixed ones are in its
+        // allowance for the program).
+        assert_eq!(
+            casimir::engine::memory::gpu_device_bytes(&s),
+            (e.device_bytes() - fixed) as f64,
+            "{what}"
+        );
         // 7.5 steps: a submission of 7 steps in command buffers of 3, 3 and
         // 1, and one of the final half step.
         e.reset_record();

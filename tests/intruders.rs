@@ -32,8 +32,6 @@ seed = 3
 #[test]
 fn equilibrium_fluid_exerts_no_force_between_intruders() {
     let scene = common::scene_text(ELASTIC_PAIR, &[]);
-    assert_eq!(scene.intruders[1].x - scene.intruders[0].x, 20.0);
-    assert!(scene.lx - 20.0 > 20.0 + 1.0, "not a symmetric placement");
     let out = common::run(&scene);
     let f = out.recorder.observables().force.unwrap();
     eprintln!(

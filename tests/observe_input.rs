@@ -70,6 +70,23 @@ fn bad_sampling_keys_are_refused_naming_the_key() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains(every) && err.contains("at least"), "{err}");
     set("run.snapshots.colour=3", "run.snapshots");
+    // A period shorter than the run's intervals (paper-l60's windows of
+    // 33.4 t0 are 34 intervals of 0.98235 t0, at whose ends samples are
+    // taken) is refused with the shortest allowed value, for snapshots and
+    // structure factors alike, instead of being taken as every interval.
+    for key in [every, "observe.structure.every"] {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("out");
+        let mut args = vec!["run", "--preset", "paper-l60", "--quiet"];
+        let kv = format!("{key}=1e-9");
+        args.extend(["--set", &kv, "--out", out.to_str().unwrap()]);
+        if key.starts_with("observe") {
+            args.extend(["--set", "observe.structure.kmax=1"]);
+        }
+        assert_refused(&args, key, &out);
+        let (_, err) = casimir(&args);
+        assert!(err.contains("at least 0.98235"), "{err}");
+    }
     set("run.snapshots=3", "run.snapshots");
 
     for v in [
@@ -229,4 +246,32 @@ fn bad_render_flags_are_refused_naming_the_flag() {
     let (code, err) = casimir(&["render", s, "--frame", "-1", "--out", o]);
     assert_eq!(code, 0, "{err}");
     assert!(out.exists());
+}
+
+/// A run whose outputs would not fit the free space of its folder is
+/// refused before it starts, naming the bytes it needs and those free:
+/// paper-l60 with a snapshot at every interval writes about 2.2·10⁹ bytes
+/// (10 200 frames of 1 283 particles, 170 bytes each), more than the 10⁹
+/// that CASIMIR_MAX_DISK allows here.
+#[test]
+fn a_run_that_would_fill_the_disk_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_casimir"))
+        .args(["run", "--preset", "paper-l60", "--quiet"])
+        .args(["--set", "run.snapshots.every=0.98236"])
+        .arg("--out")
+        .arg(&out)
+        .env("CASIMIR_MAX_DISK", "1000000000")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with("error: --out: the run would write about 2.2"),
+        "{err}"
+    );
+    assert!(err.contains("1.000e9 bytes free"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!out.exists(), "output written");
 }

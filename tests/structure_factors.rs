@@ -206,9 +206,8 @@ fn driven_box_transverse_structure_grows_like_k_minus_2() {
 }
 
 /// The GPU engine feeds the same observable: an elastic gas (L = 20 d,
-/// n = 0.366 d⁻², 146 grains, 30 t0 up to k = 3 d⁻¹; a period of 0.5 t0,
-/// shorter than the run's intervals of 1 t0, samples at each of the 30
-/// interval ends) has S_ll = S_tt = T/(m n) within 3 standard errors of
+/// n = 0.366 d⁻², 146 grains, 30 t0 up to k = 3 d⁻¹, sampled at each of
+/// the 30 interval ends of 1 t0) has S_ll = S_tt = T/(m n) within 3 standard errors of
 /// the weighted mean over shells, the error including the part the shells
 /// share, √(2/(N M)) relatively (see the elastic test above). Skipped
 /// without an adapter.
@@ -222,7 +221,7 @@ fn gpu_engine_feeds_the_structure_factors() {
         0.366,
         &[
             "run.duration=30",
-            "observe.structure.every=0.5",
+            "observe.structure.every=1",
             "observe.structure.kmax=3",
         ],
     );

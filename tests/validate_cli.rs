@@ -2,6 +2,7 @@
 //! agree, 3 when they do not, 2 for bad input; `validate.json` carries the
 //! fields other tools read.
 
+mod common;
 mod gpu_support;
 
 use std::path::Path;
@@ -135,4 +136,22 @@ fn validate_refuses_bad_flags_naming_them() {
         assert!(err.contains(key), "{args:?}: {err}");
         assert!(!out.exists());
     }
+}
+
+/// `--gpu-set` (and every variant of a scene) applies its overrides to the
+/// scene as given, so the defaults derived from a changed key follow it:
+/// paper-l60 with grains.density = 0.2 gets the GPU time step and the
+/// initial temperature (its mean-field T0) of a scene written with that
+/// density, not paper-l60's (0.00326 t0 and 1.84 e0, which at n = 0.2 would
+/// be a step above the hotter gas's limit).
+#[test]
+fn a_variant_derives_its_defaults_from_the_changed_keys() {
+    let base = common::preset("paper-l60", &[]);
+    let v = casimir::compare::variant(&base, &["grains.density=0.2".into()]).unwrap();
+    let direct = common::preset("paper-l60", &["grains.density=0.2"]);
+    assert_eq!(v.to_toml(), direct.to_toml());
+    assert_eq!(v.gpu.dt, direct.gpu.dt);
+    assert_eq!(v.initial_temperature, direct.initial_temperature);
+    assert!(v.gpu.dt < base.gpu.dt, "{} vs {}", v.gpu.dt, base.gpu.dt);
+    assert!(v.initial_temperature > base.initial_temperature);
 }

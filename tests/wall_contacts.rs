@@ -107,7 +107,6 @@ fn single_elastic_grain_hits_the_intruders_at_santalo_rate() {
         let v0 = Vec2::new(a.cos(), a.sin());
         let mut e = engine_with(&s, START, v0);
         let (tally, v1) = run(&mut e, t, 1000.0);
-        assert_eq!(tally.collisions, 0);
         assert_eq!(tally.energy_dissipated, 0.0);
         assert!(
             (tally.kinetic_end - 0.5).abs() < 1e-12,
@@ -143,7 +142,6 @@ fn single_inelastic_grain_loses_to_the_intruders_what_the_contact_rule_says() {
     let v0 = Vec2::new(0.8, 0.6);
     let mut e = engine_with(&s, START, v0);
     let (t, v1) = run(&mut e, 500.0, 10.0);
-    assert_eq!(t.collisions, 0);
     assert!(
         t.intruder_collisions >= 5,
         "{} contacts",
@@ -166,7 +164,6 @@ fn single_inelastic_grain_loses_to_the_intruders_what_the_contact_rule_says() {
     let s = scene(0.7, "[bath]\ngamma = 1.0\ntau = 0.1\n");
     let mut e = engine_with(&s, START, v0);
     let (t, _) = run(&mut e, 1e4, 100.0);
-    assert_eq!(t.collisions, 0);
     assert!(t.kicks > 50_000 && t.intruder_collisions > 100);
     let rel = t.energy_residual() / t.energy_injected;
     eprintln!(

@@ -12,7 +12,7 @@ use crate::engine::gpu::{GpuContext, GpuEngine};
 use crate::error::{Error, Result};
 use crate::observe::{Recorder, ks, pooled_stats};
 use crate::parallel;
-use crate::scene::{self, BathMode, EngineKind, Override, Scene};
+use crate::scene::{BathMode, EngineKind, Override, Scene};
 use crate::simulation::{self, RunOptions};
 use serde::Serialize;
 
@@ -25,13 +25,15 @@ pub const AGREE_SIGMAS: f64 = 3.0;
 /// the same.
 pub const KS_MIN_P: f64 = 1e-3;
 
-/// The scene with overrides applied (re-resolved, so every check runs).
+/// The scene as given with overrides applied, resolved again (so every
+/// check runs, and defaults derived from a changed key follow it:
+/// [`Scene::with`]).
 pub fn variant(scene: &Scene, sets: &[String]) -> Result<Scene> {
     let overrides = sets
         .iter()
         .map(|s| s.parse::<Override>())
         .collect::<Result<Vec<_>>>()?;
-    scene::parse(&scene.to_toml(), "scene", &overrides)
+    scene.with(&overrides)
 }
 
 /// One engine's runs of a scene, pooled.

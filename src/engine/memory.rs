@@ -61,12 +61,10 @@ const PREFETCH_ABOVE: f64 = (8 << 20) as f64;
 /// while all grains are filed (16 B, grown by doubling).
 const EVENT_REBUILD: f64 = 56.0;
 
-/// The GPU engine's buffers per grain and replica (state, two trajectory
-/// buffers, tloc, earliest, sorted) and per cell (counts, local starts,
-/// lengths), and the host's copies per grain (initial grains, their
-/// upload, a readback and its decoded copy).
-const GPU_GRAIN: f64 = 16.0 + 16.0 + 16.0 + 4.0 + 8.0 + 4.0;
-const GPU_CELL: f64 = 3.0 * 4.0;
+/// The host's copies per grain of the GPU engine (initial grains, their
+/// upload, a readback and its decoded copy); its device buffers per grain
+/// and per cell are `gpu::layout`'s, the one place `GpuEngine::build`
+/// sizes them from.
 const GPU_HOST_GRAIN: f64 = 16.0 + 16.0 + 32.0;
 
 /// Most cells a 32-bit cell index reaches (event engine).
@@ -109,9 +107,7 @@ struct Shape {
 
 impl Shape {
     fn of(scene: &Scene) -> Self {
-        let windows = scene
-            .window
-            .map_or(0.0, |w| (scene.duration / w * (1.0 + 1e-12)).floor());
+        let windows = crate::scene::schedule::window_count(scene.duration, scene.window) as f64;
         // A record and its intruder forces (with the allocator's header),
         // twice for the vector's doubling, and the series the summary draws
         // from them (F12 in x and y and each intruder's force, 8 B each,
@@ -183,12 +179,21 @@ impl Shape {
         building.max(held + records + cells + queue + EVENT_REBUILD * n)
     }
 
+    /// The GPU engine's device buffers of one replica that grow with the
+    /// scene: per grain and per cell of its grid (as `GpuEngine::build`).
+    fn gpu_device_replica(&self) -> f64 {
+        use crate::engine::gpu::{cell_grid, layout};
+        let (nx, ny) = cell_grid(self.lx, self.ly);
+        let cap = layout::cell_capacity(self.lx / nx as f64, self.ly / ny as f64);
+        layout::DEVICE_BYTES_PER_GRAIN as f64 * self.grains
+            + layout::device_bytes_per_cell(cap) as f64 * (nx as f64 * ny as f64)
+    }
+
     /// The GPU engine's peak, all replicas, one initial state at a time.
     fn gpu(&self) -> f64 {
         let n = self.grains;
         let (building, _) = self.initial_state();
-        let cells = self.cells(1.0 + 2.0 * crate::engine::gpu::SKIN);
-        let per_replica = (GPU_GRAIN + GPU_HOST_GRAIN) * n + GPU_CELL * cells;
+        let per_replica = self.gpu_device_replica() + GPU_HOST_GRAIN * n;
         self.replicas * per_replica + building + 16.0 * n
     }
 
@@ -242,6 +247,14 @@ fn bucket_count(n: f64, per: f64) -> f64 {
 /// The memory a scene needs at its peak (bytes).
 pub fn estimate(scene: &Scene) -> Estimate {
     Shape::of(scene).estimate()
+}
+
+/// The device memory the GPU engine's buffers that grow with the scene take
+/// for all of `scene`'s replicas (bytes): what the estimate counts of the
+/// device (tests/gpu_cost_model.rs holds it against `GpuEngine::device_bytes`).
+pub fn gpu_device_bytes(scene: &Scene) -> f64 {
+    let s = Shape::of(scene);
+    s.replicas * s.gpu_device_replica()
 }
 
 /// The memory this machine can give a scene (bytes): `MemAvailable`

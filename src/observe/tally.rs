@@ -40,6 +40,10 @@ pub struct Tally {
     /// collision-weighted ⟨g_n²⟩ is 4T/m.
     #[serde(default)]
     pub normal_speed2: f64,
+    /// The part of [`Tally::normal_speed2`] from the grain–grain contacts
+    /// the collapse guard made elastic (each g_n below the guard speed).
+    #[serde(default)]
+    pub guarded_normal_speed2: f64,
     /// Energy the bath injected.
     pub energy_injected: f64,
     /// Energy dissipated in contacts.
@@ -73,6 +77,7 @@ impl Tally {
         self.guarded_contacts += o.guarded_contacts;
         self.virial += o.virial;
         self.normal_speed2 += o.normal_speed2;
+        self.guarded_normal_speed2 += o.guarded_normal_speed2;
         self.energy_injected += o.energy_injected;
         self.energy_dissipated += o.energy_dissipated;
         self.energy_drift_removed += o.energy_drift_removed;

@@ -6,6 +6,7 @@
 //! the snapshots are written while the run goes, [`extxyz`]).
 
 pub mod compare;
+pub mod disk;
 pub mod extxyz;
 pub mod figure;
 pub mod progress;

@@ -113,17 +113,65 @@ mod tests {
         assert!((c.impulse.x - 2.0).abs() < 1e-15 && c.dissipated == 0.0);
     }
 
+    /// The rule of docs/model.md on an oblique pair: the relative normal
+    /// velocity reverses and shrinks by α, the tangential one is kept, the
+    /// impulse is along n (so the pair's momentum, which i gains and j
+    /// loses, is conserved by construction), and the kinetic energy the
+    /// velocities lose is the reported dissipation (1 − α²)/4 g_n².
     #[test]
-    fn inelastic_contact_conserves_momentum_and_scales_normal_speed() {
+    fn inelastic_contact_scales_the_normal_speed_keeps_the_tangential_and_books_its_loss() {
         let (vi, vj) = (Vec2::new(0.3, -1.2), Vec2::new(-0.7, 0.4));
         let n = Vec2::new(-0.6, 0.8);
+        let t = Vec2::new(0.8, 0.6);
         let c = grain_grain(vi, vj, n, 0.8, 0.0).unwrap();
         let (vi2, vj2) = (vi + c.impulse, vj - c.impulse);
         let before = (vi - vj).dot(n);
         let after = (vi2 - vj2).dot(n);
         assert!((after + 0.8 * before).abs() < 1e-14);
+        assert!(((vi2 - vj2).dot(t) - (vi - vj).dot(t)).abs() < 1e-14);
+        assert!(c.impulse.dot(t).abs() < 1e-15);
         let de = 0.5 * (vi.norm2() + vj.norm2() - vi2.norm2() - vj2.norm2());
         assert!((de - c.dissipated).abs() < 1e-14);
+        assert!((c.dissipated - 0.25 * (1.0 - 0.64) * before * before).abs() < 1e-15);
+    }
+
+    /// The collapse guard: a head-on pair approaching below the guard speed
+    /// keeps its kinetic energy exactly (the velocities swap) and is marked
+    /// guarded; one above it loses (1 − α²)/4 m g_n², both measured from
+    /// the velocities before and after; a wall contact likewise, with
+    /// (1 − α²)/2 m v_n².
+    #[test]
+    fn guard_keeps_slow_contacts_elastic_and_fast_ones_lose_the_rule() {
+        let (alpha, u) = (0.5, 0.2);
+        let n = Vec2::new(1.0, 0.0);
+        let energy = |a: Vec2, b: Vec2| 0.5 * (a.norm2() + b.norm2());
+        for (g, guarded) in [(0.19, true), (0.21, false), (3.0, false)] {
+            let (vi, vj) = (Vec2::new(-0.5 * g, 0.1), Vec2::new(0.5 * g, 0.1));
+            let c = grain_grain(vi, vj, n, alpha, u).unwrap();
+            let (vi2, vj2) = (vi + c.impulse, vj - c.impulse);
+            let lost = energy(vi, vj) - energy(vi2, vj2);
+            assert_eq!(c.guarded, guarded, "g = {g}");
+            if guarded {
+                assert_eq!(lost, 0.0, "g = {g}");
+                assert_eq!((vi2, vj2), (vj, vi));
+            } else {
+                let rule = 0.25 * (1.0 - alpha * alpha) * g * g;
+                assert!(
+                    (lost - rule).abs() < 1e-15 * (1.0 + rule),
+                    "g = {g}: {lost} vs {rule}"
+                );
+            }
+            let w = grain_wall(Vec2::new(-g, 0.3), n, alpha, u).unwrap();
+            let v2 = Vec2::new(-g, 0.3) + w.impulse;
+            let lost = 0.5 * (g * g + 0.09 - v2.norm2());
+            assert_eq!(w.guarded, guarded);
+            let rule = if guarded {
+                0.0
+            } else {
+                0.5 * (1.0 - alpha * alpha) * g * g
+            };
+            assert!((lost - rule).abs() < 1e-15 * (1.0 + rule), "wall, g = {g}");
+        }
     }
 
     #[test]

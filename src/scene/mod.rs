@@ -6,6 +6,7 @@ mod file;
 mod overrides;
 mod presets;
 mod resolve;
+pub mod schedule;
 mod units;
 
 pub use file::*;
@@ -89,6 +90,11 @@ pub struct Scene {
     /// The scene as a file with every default written out.
     #[serde(skip)]
     pub resolved_file: SceneFile,
+    /// The scene as it was given (the file with its overrides, before
+    /// defaults were filled): what [`Scene::with`] applies more overrides
+    /// to, so that the defaults derived from a changed key follow it.
+    #[serde(skip)]
+    pub given: toml::Table,
 }
 
 /// Poisson bath (internal units).
@@ -221,6 +227,17 @@ impl Scene {
         (self.equilibration + self.duration) / self.units.time
     }
 
+    /// The scene as given with more `overrides`, resolved again: defaults
+    /// that depend on a changed key (the GPU time step and the initial
+    /// temperature on the density, say) are derived afresh.
+    pub fn with(&self, overrides: &[Override]) -> Result<Scene> {
+        let mut table = self.given.clone();
+        apply_overrides(&mut table, overrides)?;
+        let mut scene = resolve(&from_table(table.clone())?)?;
+        scene.given = table;
+        Ok(scene)
+    }
+
     /// The resolved scene as TOML text, every default written out.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(&self.resolved_file).expect("a resolved scene always serialises")
@@ -251,8 +268,10 @@ pub fn parse(text: &str, origin: &str, overrides: &[Override]) -> Result<Scene> 
         Error::input(origin, format!("not valid TOML{at}: {msg}"))
     })?;
     apply_overrides(&mut table, overrides)?;
-    let file = from_table(table)?;
-    resolve(&file)
+    let file = from_table(table.clone())?;
+    let mut scene = resolve(&file)?;
+    scene.given = table;
+    Ok(scene)
 }
 
 /// Deserialises a table into the schema; an error names the dotted key.

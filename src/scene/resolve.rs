@@ -13,6 +13,7 @@
 //! section's function and struct. Every number is checked to be finite
 //! (TOML reads `nan` and `inf`), with an error naming its key.
 
+use super::schedule;
 use super::*;
 use crate::theory::eos;
 use crate::theory::meanfield::HomogeneousState;
@@ -167,6 +168,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         advice,
         grains_key: grains.key,
         resolved_file,
+        given: toml::Table::try_from(f).unwrap_or_default(),
     };
     if gpu.dt.is_none() {
         // The default depends on the rest of the scene; it is written out
@@ -871,21 +873,37 @@ fn resolve_run(
     })
 }
 
-/// Measured intervals of a run (each at most 1 t0; windows are cut into
-/// equal intervals, as the run loop does): at most one sample each.
-fn interval_count(duration: f64, window: Option<f64>) -> f64 {
-    match window {
-        None => duration.ceil().max(1.0),
-        Some(w) => {
-            let windows = (duration / w * (1.0 + 1e-12)).floor();
-            let rest = duration - windows * w;
-            windows * w.ceil().max(1.0) + if rest > 1e-9 { rest.ceil() } else { 0.0 }
-        }
+/// A sampling period `every` (t0) under `key`: within the run, and no
+/// shorter than the run's intervals, at whose ends samples are taken (a
+/// shorter period would be taken as one sample an interval, silently).
+fn sampling_period(key: &str, every: f64, duration: f64, window: Option<f64>) -> Result<f64> {
+    if every > duration {
+        return Err(Error::input(
+            key,
+            format!(
+                "must be in (0, run.duration = {duration}] t0 (a sample at each multiple of it), got {}",
+                Num(every)
+            ),
+        ));
     }
+    let shortest = schedule::interval_length(duration, window, 1.0);
+    if every < shortest * (1.0 - 1e-12) {
+        return Err(Error::input(
+            key,
+            format!(
+                "must be at least {} t0, the length of the run's intervals (samples are taken at \
+                 their ends), got {}",
+                Num(shortest),
+                Num(every)
+            ),
+        ));
+    }
+    Ok(every)
 }
 
-/// `run.snapshots.every` (t0): within the run, and the expected file
-/// within [`MAX_SNAPSHOT_BYTES`].
+/// `run.snapshots.every` (t0): a sampling period of the run
+/// ([`sampling_period`]), and the expected file within
+/// [`MAX_SNAPSHOT_BYTES`].
 fn run_snapshots(
     s: &SnapshotsSection,
     duration: f64,
@@ -894,25 +912,18 @@ fn run_snapshots(
 ) -> Result<f64> {
     let key = "run.snapshots.every";
     let every = positive(key, s.every, "t0")?;
-    if every > duration {
-        return Err(Error::input(
-            key,
-            format!(
-                "must be in (0, run.duration = {duration}] t0 (a snapshot at each multiple of it), got {}",
-                Num(every)
-            ),
-        ));
-    }
+    sampling_period(key, every, duration, window)?;
     let frame = particles as f64 * SNAPSHOT_LINE_BYTES + 400.0;
     let frames = (duration / every)
         .floor()
-        .min(interval_count(duration, window));
+        .min(schedule::interval_count(duration, window, 1.0) as f64);
     if frames * frame > MAX_SNAPSHOT_BYTES {
         let most = (MAX_SNAPSHOT_BYTES / frame).floor().max(1.0);
         return Err(Error::input(
             key,
             format!(
-                "must be at least {:.4e} t0: {frames:.4e} snapshots of {particles} particles would                  take about {:.4e} bytes, more than the {MAX_SNAPSHOT_BYTES:e} a run may write",
+                "must be at least {:.4e} t0: {frames:.4e} snapshots of {particles} particles would \
+                 take about {:.4e} bytes, more than the {MAX_SNAPSHOT_BYTES:e} a run may write",
                 duration / most,
                 frames * frame
             ),
@@ -1170,7 +1181,7 @@ fn resolve_observe(o: Option<&ObserveSection>, bx: &BoxDims, run: &Run) -> Resul
     let structure = o
         .structure
         .as_ref()
-        .map(|s| observe_structure(s, bx, run.duration))
+        .map(|s| observe_structure(s, bx, run))
         .transpose()?;
     let local_shape = o
         .local_shape
@@ -1214,17 +1225,10 @@ fn observe_grid(g: &[i64]) -> Result<[usize; 2]> {
 
 /// `observe.structure = { every, kmax }` (t0, d⁻¹): `kmax` must reach the
 /// box's smallest |k| and keep the modes within [`MAX_STRUCTURE_MODES`].
-fn observe_structure(s: &StructureSection, bx: &BoxDims, duration: f64) -> Result<(f64, f64)> {
-    let every = positive("observe.structure.every", s.every, "t0")?;
-    if every > duration {
-        return Err(Error::input(
-            "observe.structure.every",
-            format!(
-                "must be in (0, run.duration = {duration}] t0, got {}",
-                Num(every)
-            ),
-        ));
-    }
+fn observe_structure(s: &StructureSection, bx: &BoxDims, run: &Run) -> Result<(f64, f64)> {
+    let key = "observe.structure.every";
+    let every = positive(key, s.every, "t0")?;
+    sampling_period(key, every, run.duration, run.window)?;
     let key = "observe.structure.kmax";
     let kmax = positive(key, s.kmax, "d⁻¹")?;
     let kmin = std::f64::consts::TAU / bx.lx.max(bx.ly);
@@ -1252,7 +1256,8 @@ fn observe_structure(s: &StructureSection, bx: &BoxDims, duration: f64) -> Resul
         return Err(Error::input(
             key,
             format!(
-                "must keep the sampled wavevectors within {MAX_STRUCTURE_MODES} (one of each ±k                  pair; about kmax² Lx Ly/(8π)), i.e. kmax ≲ {} d⁻¹ in this {} × {} d box, got {}",
+                "must keep the sampled wavevectors within {MAX_STRUCTURE_MODES} (one of each ±k \
+                 pair; about kmax² Lx Ly/(8π)), i.e. kmax ≲ {} d⁻¹ in this {} × {} d box, got {}",
                 short(most),
                 bx.lx,
                 bx.ly,
@@ -1316,6 +1321,7 @@ mod tests {
                 assert_eq!(
                     Scene {
                         grains_key: s.grains_key,
+                        given: s.given.clone(),
                         ..again.clone()
                     },
                     s,

@@ -572,6 +572,9 @@ impl EventEngine {
                     self.kinetic -= c.dissipated;
                     tally.collisions += 1;
                     tally.normal_speed2 += gn * gn;
+                    if c.guarded {
+                        tally.guarded_normal_speed2 += gn * gn;
+                    }
                     tally.energy_dissipated += c.dissipated;
                     tally.virial += dist * c.impulse.dot(n);
                     tally.guarded_contacts += c.guarded as u64;

@@ -100,13 +100,16 @@ mod tests {
         assert!((c / (3.03 * 0.002) - 1.0).abs() < 0.01, "{c}");
     }
 
-    /// The default dt: on paper-l60 half the largest accepted, whose rms
-    /// step √(2 T0) dt is SKIN/20 with T0 = 1.8355 e0 (docs/model.md), to
-    /// the three digits it is written with. At the densest scene accepted,
-    /// n = 0.9 d⁻², and at a temperature 100 times higher, its contacts per
-    /// grain and step, ν_E·dt, stay within those the engine was measured at.
+    /// A regression guard, not a measurement: it pins the coded default dt
+    /// rule (half the largest accepted, whose rms step √(2 T0) dt is
+    /// SKIN/20 with T0 = 1.8355 e0, docs/model.md) on paper-l60, to the
+    /// three digits it is written with, so that a change to the rule is
+    /// seen; and checks that at the densest scene accepted, n = 0.9 d⁻², and
+    /// at a temperature 100 times higher, its contacts per grain and step,
+    /// ν_E·dt, stay within those the engine was measured at (the sweeps of
+    /// docs/gpu-engine.md are the measurement).
     #[test]
-    fn default_dt_is_half_the_largest_within_the_measured_contacts() {
+    fn regression_guard_default_dt_is_half_the_largest_within_the_measured_contacts() {
         let s = scene::preset("paper-l60", &["run.engine=\"gpu\"".parse().unwrap()]).unwrap();
         let half = 0.5 * super::super::SKIN / 20.0 / (2.0 * 1.8355f64).sqrt();
         assert!(
@@ -133,11 +136,13 @@ mod tests {
         }
     }
 
-    /// The allowance is linear in the step fraction: at paper-l60's
-    /// default, half the largest dt, T's is 0.7% (the 1.4% bound of the
-    /// sweeps at the largest dt, halved).
+    /// A regression guard, not a measurement: the allowance formula is
+    /// linear in the step fraction, so at paper-l60's default, half the
+    /// largest dt, T's is half the 1.4% coefficient, 0.7%. What the
+    /// allowance is checked against is measured in tests/engines_agree.rs
+    /// (`bias_allowance_holds_on_fresh_seeds_and_an_unfitted_scene`).
     #[test]
-    fn allowance_of_paper_l60_at_its_default_dt() {
+    fn regression_guard_allowance_of_paper_l60_at_its_default_dt() {
         let s = scene::preset("paper-l60", &["run.engine=\"gpu\"".parse().unwrap()]).unwrap();
         let a = allowance(&s, Observable::Temperature);
         assert!((a - 0.007).abs() < 0.0001, "{a}");

@@ -87,9 +87,12 @@ pub const Q_PY: usize = 11;
 /// normal speed before the contact (fixed point; a term stays inside the
 /// fixed-point range, below 2³¹, while |g_n| < 46 000 in internal units).
 pub const Q_NORMAL_SPEED2: usize = 12;
+/// Accumulated quantity: the part of [`Q_NORMAL_SPEED2`] from contacts the
+/// collapse guard made elastic (fixed point).
+pub const Q_GUARDED_SPEED2: usize = 13;
 /// First slot of the intruder momenta: slot `Q_MOMENTUM + 2k + c` holds
 /// component c of the momentum received by intruder k (fixed point).
-pub const Q_MOMENTUM: usize = 13;
+pub const Q_MOMENTUM: usize = 14;
 /// Words per accumulator: a 96-bit two's-complement integer, least
 /// significant word first.
 pub const ACC_WORDS: usize = 3;

@@ -1110,6 +1110,7 @@ impl GpuEngine {
             tally.guarded_contacts += a[Q_GUARDED] as u64;
             tally.virial += fixed(a[Q_VIRIAL]);
             tally.normal_speed2 += fixed(a[Q_NORMAL_SPEED2]);
+            tally.guarded_normal_speed2 += fixed(a[Q_GUARDED_SPEED2]);
             tally.energy_injected += fixed(a[Q_INJECTED]);
             tally.energy_dissipated += fixed(a[Q_DISSIPATED]);
             if tally.intruder_momentum.len() < self.intruders {

@@ -192,7 +192,7 @@ impl Kernel {
 /// What the override constants are set from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Specialisation {
-    /// Accumulated quantities (13 + 2 × intruders, see layout::quantities).
+    /// Accumulated quantities (14 + 2 × intruders, see layout::quantities).
     pub quantities: u32,
     /// Intruders.
     pub intruders: u32,

@@ -362,6 +362,7 @@ pub fn resolve(
                         acc.fixed(r, Q_DISSIPATED, lost);
                         acc.fixed(r, Q_KE_INTEGRAL, lost * tc);
                         acc.count(r, Q_GUARDED, guarded);
+                        acc.fixed(r, Q_GUARDED_SPEED2, guarded as f32 * vn * vn);
                     }
                 }
             }
