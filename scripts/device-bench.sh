@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
-# GPU benchmark on a lent device machine, prepared to fit one short lease
-# (about 8 minutes of device time in all; every part has its own timeout).
-# The device has no Rust toolchain and no network: build here, strip, and
-# carry the binary (and the Vulkan loader packages, see the device notes):
+# GPU benchmark for a machine with a GPU and a Vulkan driver: about 8
+# minutes in all, every part with its own timeout, so it fits a short
+# booking of a shared GPU node.
+#
+# The machine needs no Rust toolchain and no network. Build the binary on
+# a machine that has them, strip it, and copy it with this script:
 #   cargo build --release && strip -o target/casimir-stripped target/release/casimir
-#   run: bash scripts/device-bench.sh   carry: ["target/casimir-stripped", ".gl"]
-#   timeout_s: 600
-# Results go to $OUT/gpu-bench.txt (and stdout), the accuracy sweep's files
-# to $OUT/accuracy-paper-l60.*.
+#   scp target/casimir-stripped scripts/device-bench.sh gpu-node:casimir/
+#   ssh gpu-node 'cd casimir && CASIMIR_BIN=./casimir-stripped bash device-bench.sh'
+# Where the machine lacks the Vulkan loader (libvulkan1), put its Debian
+# packages in .gl/ beside the script: they are unpacked first. Results go to
+# $OUT/gpu-bench.txt (OUT defaults to the current folder) and stdout, the
+# accuracy sweep's files to $OUT/accuracy-paper-l60.*.
 #
 # What it measures (docs/gpu-engine.md, "Cost model and throughput"):
 # 1. grain-steps/s against N = 10⁴ … 10⁷ grains (one replica, elastic gas at

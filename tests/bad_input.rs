@@ -288,7 +288,8 @@ fn printed_preset_runs_as_a_scene_file() {
     let text = String::from_utf8(o.stdout).unwrap();
     let s = casimir::scene::parse(&text, "printed", &[]).unwrap();
     assert_eq!((s.lx, s.ly, s.intruders.len()), (80.0, 80.0, 2));
-    // N = round(n (L² − 2 π D²/4)) (the definition).
+    // N = round(n (L² − 2 π D²/4)): the density is over the area outside
+    // the intruders (docs/model.md).
     let free = 80.0f64 * 80.0 - 2.0 * std::f64::consts::PI * 16.0;
     assert_eq!(s.grains, (0.366 * free).round() as usize);
 }

@@ -30,9 +30,11 @@ fn driven_bulk() -> &'static (Scene, RunOutcome) {
 
 /// driven-bulk (n = 0.366, α = 0.8, Γ = 1): the mean-field balance
 /// Γ = ζ(T0) T0 gives T0 = 1.84 e0 (Cattuto et al. 2006); fluctuations and
-/// velocity correlations move the measured value, so the issue allows 40%
-/// either side (the measured value, 2.00 e0, is pinned by the tests below:
-/// the collision frequency and the dissipation per collision). The
+/// velocity correlations move the measured value (theory::temperature puts
+/// the fluctuation correction alone at +25% in this box), so the bound is
+/// loose, 40% either side (the measured value, 2.00 e0, is pinned by the
+/// tests below: the collision frequency and the dissipation per
+/// collision). The
 /// temperature must also be steady: the second half of the run within 5%
 /// of the first (window-to-window scatter is ~3%).
 #[test]
@@ -68,10 +70,11 @@ fn driven_bulk_reaches_a_steady_temperature_near_mean_field() {
 }
 
 /// Enskog's collision frequency 2nχ√(πT/m) (docs/model.md, section 4; χ
-/// from Henderson) at the measured temperature, within 3%: the issue's
-/// tolerance. Measured on driven-bulk: ν/ν_Enskog = 0.980 (the velocity
-/// correlations of the driven state lower it; at α = 0.5 it is 1.13, at
-/// α = 0.99 0.997); the statistical error is 0.2%.
+/// from Henderson) at the measured temperature, within 3%: the size of the
+/// velocity correlations of a driven gas at α = 0.8 (kinetic theory beyond
+/// molecular chaos puts them at a few per cent; measured on driven-bulk:
+/// ν/ν_Enskog = 0.980, at α = 0.5 1.13, at α = 0.99 0.997); the
+/// statistical error is 0.2%.
 #[test]
 fn driven_collision_frequency_matches_enskog_at_the_measured_temperature() {
     let (scene, out) = driven_bulk();

@@ -8,9 +8,9 @@ use casimir::observe::Tally;
 use casimir::theory::eos;
 
 /// Henderson, Mol. Phys. 30, 971 (1975): p/(nT) = 1 + 2φχ(φ) = 1.990 at
-/// n = 0.366. Tolerance 1% (the issue's): the equation of state itself is
-/// accurate to better than 0.5% at this density, and 200 t0 of 2342 grains
-/// give a statistical error near 0.1%.
+/// n = 0.366. Tolerance 1%: the equation of state itself is within 0.5% of
+/// simulated hard disks at this density (Henderson's comparison), and
+/// 200 t0 of 2342 grains give a statistical error near 0.1%.
 #[test]
 fn elastic_gas_matches_henderson_pressure() {
     let scene = common::preset("elastic-disks", &[]);
@@ -27,7 +27,9 @@ fn elastic_gas_matches_henderson_pressure() {
 }
 
 /// Enskog collision frequency ν = 2 n d χ √(πT/m) (docs/model.md) at the
-/// measured temperature, within 2% (the tolerance; χ from Henderson).
+/// measured temperature, within 2%: Enskog's molecular chaos with
+/// Henderson's χ is within about 1% of simulated equilibrium hard disks at
+/// φ = 0.29 (measured here: +0.6%), and the statistical error is 0.1%.
 #[test]
 fn elastic_gas_collision_frequency_matches_enskog() {
     let scene = common::preset("elastic-disks", &[]);

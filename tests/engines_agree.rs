@@ -1,10 +1,11 @@
-//! The GPU engine judged by the exact event engine: at a small dt the two
-//! agree on the temperature within 1%, the collision frequency and pressure
-//! within 2% and σ_F within 5% (these allowances plus three combined
-//! standard errors), on driven-bulk and on paper-l60; and the GPU's error
-//! shrinks with dt. The CI versions are short (a software adapter runs
-//! them); the `#[ignore]` versions are the measurements behind the README's
-//! accuracy table.
+//! The GPU engine judged by the exact event engine: the two agree on the
+//! temperature, collision frequency, pressure and σ_F within the GPU
+//! engine's stated allowance (src/engine/gpu/bias.rs) plus three combined
+//! standard errors, the rule of `casimir validate`; the comparison that runs
+//! in CI has the power to see a 1.5% bias in T and 10% in σ_F; the
+//! allowance holds on fresh seeds and a scene it was not fitted on; and the
+//! GPU's error does not grow as dt shrinks. The `#[ignore]` versions are the
+//! long measurements behind the README's accuracy table.
 
 mod common;
 mod gpu_support;
@@ -16,14 +17,10 @@ use casimir::observe::Tally;
 use casimir::scene::{BathMode, Scene};
 use casimir::simulation::RunOptions;
 
-/// The issue's allowances beyond the statistical error: (observable,
-/// relative allowance).
-const ALLOWANCES: [(&str, f64); 4] = [
-    ("temperature", 0.01),
-    ("collision_frequency", 0.02),
-    ("pressure", 0.02),
-    ("force_std", 0.05),
-];
+/// The observables every comparison must hold: within the GPU engine's
+/// stated allowance (src/engine/gpu/bias.rs) plus three combined standard
+/// errors, the rule of `casimir validate`. σ_F only with force windows.
+const COMPARED: [&str; 3] = ["temperature", "collision_frequency", "pressure"];
 
 /// Both engines on `scene`: the GPU at `dt` (t0) in `mode`, the event engine
 /// with `seeds` seeds; returns the comparison lines.
@@ -43,59 +40,131 @@ fn both(
     (c.observables, event, gpu)
 }
 
-/// Asserts the allowances on `lines`, printing every line.
-fn assert_agree(name: &str, lines: &[Line]) {
+/// Asserts that every observable of [`COMPARED`] (and σ_F with `windows`)
+/// is compared on `lines` and agrees, printing every line. One left out of
+/// the comparison fails here instead of passing unseen.
+fn assert_agree(name: &str, lines: &[Line], windows: bool) {
     for l in lines {
         eprintln!(
-            "{name}: {:<20} event {:>10.5} ± {:.5}  gpu {:>10.5} ± {:.5}  z {:+.2}",
+            "{name}: {:<20} event {:>10.5} ± {:.5}  gpu {:>10.5} ± {:.5}  z {:+.2}  {:?}",
             l.name,
             l.event.unwrap_or(f64::NAN),
             l.event_stderr.unwrap_or(f64::NAN),
             l.gpu.unwrap_or(f64::NAN),
             l.gpu_stderr.unwrap_or(f64::NAN),
-            l.z()
+            l.z(),
+            l.verdict
         );
     }
-    for (obs, tol) in ALLOWANCES {
-        // Every observable the allowances name must be compared: one left
-        // out of the comparison fails here instead of passing unseen.
+    let force: &[&str] = if windows { &["force_std"] } else { &[] };
+    for obs in COMPARED.iter().chain(force) {
         let l = lines
             .iter()
-            .find(|l| l.name == obs)
+            .find(|l| l.name == *obs)
             .unwrap_or_else(|| panic!("{name}: {obs} is missing from the comparison"));
-        let (e, g) = (l.event.unwrap(), l.gpu.unwrap());
-        let se = l.event_stderr.unwrap().hypot(l.gpu_stderr.unwrap());
-        assert!(
-            (g - e).abs() <= 3.0 * se + tol * e.abs(),
-            "{name}: {obs}: gpu {g} vs event {e} (± {se}, allowance {tol})"
-        );
+        assert!(l.agree, "{name}: {obs}: {l:?}");
     }
 }
 
-/// paper-l60 (L = 60, 1 281 grains, two intruders) at the default dt
-/// (0.00326 t0, half the largest accepted), 10 t0
-/// in windows of 0.5 t0 after 10 t0 of equilibration (the temperature
-/// relaxes from T0 = 1.84 to 1.94 e0 in a few t0), against 8 event seeds.
-/// Statistical errors are ~0.6% for T and ~15% for σ_F over 20 windows, so
-/// this catches gross disagreement; the ignored version below, with
-/// driven-bulk too, is the real check.
+/// The dense box with two intruders (L = 14 d, n = 0.8 d⁻², α = 0.8,
+/// D = 3 d at R = 6 d; 140 grains): where the GPU makes the most contacts
+/// per step and T and σ_F decorrelate fastest, so that a software adapter
+/// reaches small errors in little time. 24 replicas × 120 t0 in windows of
+/// 1 t0 against 64 event seeds (the event engine is cheap here: 4 s).
+fn dense_pair(sets: &[&str]) -> Scene {
+    let mut all = vec![
+        "intruders.diameter=3",
+        "intruders.separation=6",
+        "run.window=1",
+        "run.duration=120",
+        "run.replicas=24",
+    ];
+    all.extend_from_slice(sets);
+    dense(&all)
+}
+
+/// The largest difference (relative to the event engine's value) that the
+/// comparison `line` accepts: the GPU engine's allowance plus three
+/// standard errors of the difference, the rule `casimir validate` applies.
+fn accepted(l: &Line) -> f64 {
+    let se = l.event_stderr.unwrap().hypot(l.gpu_stderr.unwrap());
+    (l.allowance + compare::AGREE_SIGMAS * se) / l.event.unwrap().abs()
+}
+
+/// The comparison that runs in CI, strong enough to catch a real bias: in
+/// the dense box with intruders at the default dt, the engines agree on T,
+/// ν, p and σ_F within the GPU's stated allowance plus three standard
+/// errors (`casimir validate`'s verdict), and that test has the power to
+/// see a GPU temperature 1.5% off and a σ_F 10% off: the difference it
+/// accepts is below both (measured: 1.39% and 6.8% on a software adapter).
+/// `comparison_catches_a_hotter_gpu_run_and_a_wider_force` (ignored)
+/// shows it failing on such a bias. About 1.5 min on a 2-core software
+/// adapter.
 #[test]
-fn gpu_agrees_with_event_engine_on_paper_l60_short() {
+fn gpu_agrees_with_event_engine_and_would_see_a_small_bias() {
     let Some(ctx) = gpu_support::device() else {
         return;
     };
-    let s = common::preset(
-        "paper-l60",
-        &[
-            "run.duration=10",
-            "run.equilibration=10",
-            "run.window=0.5",
-            "run.engine=\"gpu\"",
-        ],
+    let s = dense_pair(&[]);
+    let (lines, _, _) = both(&ctx, &s, s.gpu.dt / s.units.time, BathMode::Poisson, 64);
+    assert_agree("dense pair", &lines, true);
+    let line = |n: &str| lines.iter().find(|l| l.name == n).unwrap();
+    let (t, f) = (accepted(line("temperature")), accepted(line("force_std")));
+    eprintln!(
+        "accepted differences: T {:.2}%, σ_F {:.2}%",
+        100.0 * t,
+        100.0 * f
     );
-    let (lines, _, _) = both(&ctx, &s, s.gpu.dt / s.units.time, BathMode::Poisson, 8);
-    assert!(lines.iter().any(|l| l.name == "force_std"));
-    assert_agree("paper-l60", &lines);
+    assert!(
+        t < 0.015,
+        "the test cannot see a 1.5% bias in T: it accepts {t}"
+    );
+    assert!(
+        f < 0.10,
+        "the test cannot see a 10% bias in σ_F: it accepts {f}"
+    );
+}
+
+/// The same comparison with the GPU run shifted on purpose: at α = 0.79325
+/// (mean field: T0 ∝ (1 − α²)^(−2/3) falls by 2%; measured: by 1.45%) the
+/// temperature line disagrees; with force windows of 0.8264 t0 instead of
+/// 1 (σ_F ∝ τ^(−1/2) rises by 10%; measured: 9.6%) the σ_F line does. What
+/// the CI test above would report on a GPU engine biased by as much.
+#[test]
+#[ignore = "a demonstration of the CI comparison's power, ~4 min on a software adapter"]
+fn comparison_catches_a_hotter_gpu_run_and_a_wider_force() {
+    let Some(ctx) = gpu_support::device() else {
+        return;
+    };
+    let s = dense_pair(&[]);
+    let dt = s.gpu.dt / s.units.time;
+    let opts = RunOptions::default();
+    let event = compare::run_event(&s, 64, &opts).unwrap();
+    for (set, name) in [
+        ("collisions.restitution=0.79325", "temperature"),
+        ("run.window=0.8264", "force_std"),
+    ] {
+        let (gs, gpu) = compare::run_gpu(
+            &s,
+            &ctx,
+            Some(dt),
+            Some(BathMode::Poisson),
+            &[set.into()],
+            &opts,
+        )
+        .unwrap();
+        let c = compare::compare(&gs, &event, &gpu);
+        let l = c.observables.iter().find(|l| l.name == name).unwrap();
+        eprintln!(
+            "{set}: {name} event {:.5} ± {:.5}, gpu {:.5} ± {:.5}: {:?}",
+            l.event.unwrap(),
+            l.event_stderr.unwrap(),
+            l.gpu.unwrap(),
+            l.gpu_stderr.unwrap(),
+            l.verdict
+        );
+        assert!(!l.agree, "{set}: the {name} line still agrees");
+    }
 }
 
 /// The long versions: 400 t0 of driven-bulk and of paper-l60 (windows of
@@ -119,12 +188,38 @@ fn gpu_agrees_with_event_engine_at_small_dt_long() {
         for dt in [0.002, s.gpu.dt / s.units.time] {
             eprintln!("{preset} at dt = {dt} t0");
             let (lines, _, _) = both(&ctx, &s, dt, BathMode::Poisson, 16);
-            assert_agree(preset, &lines);
+            assert_agree(preset, &lines, preset == "paper-l60");
             if preset == "paper-l60" {
                 let fy = lines.iter().find(|l| l.name == "force_y_mean").unwrap();
                 assert!(fy.gpu.unwrap().abs() < 3.0 * fy.gpu_stderr.unwrap());
             }
         }
+    }
+}
+
+/// The allowance checked where it was not fitted: the coefficients of
+/// src/engine/gpu/bias.rs come from sweeps at n = 0.366 and 0.8 d⁻², α = 0.8
+/// (`bias::MEASURED_ON`); here a box of L = 30 d at n = 0.55 d⁻² and
+/// α = 0.7, with seeds from 2026 that no sweep used, at the largest dt
+/// (where the allowance is the fitted coefficient itself) and at the
+/// default: 8 replicas × 300 t0 against 32 event seeds, T, ν and p within
+/// the allowance plus three standard errors.
+#[test]
+#[ignore = "long: ~15 min on a software adapter"]
+fn bias_allowance_holds_on_fresh_seeds_and_an_unfitted_scene() {
+    let Some(ctx) = gpu_support::device() else {
+        return;
+    };
+    let s = common::scene_text(
+        "version = 1\n[box]\nsize = 30.0\n[grains]\ndensity = 0.55\n[collisions]\n\
+         restitution = 0.7\n[bath]\ngamma = 1.0\ntau = 0.1\n[run]\nduration = 300.0\n\
+         equilibration = 40.0\nseed = 2026\nreplicas = 8\nengine = \"gpu\"\n",
+        &[],
+    );
+    let top = max_dt(&s) / s.units.time;
+    for dt in [top, s.gpu.dt / s.units.time] {
+        let (lines, _, _) = both(&ctx, &s, dt, BathMode::Poisson, 32);
+        assert_agree(&format!("n = 0.55, α = 0.7, dt = {dt:.5}"), &lines, false);
     }
 }
 

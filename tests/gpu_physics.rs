@@ -38,8 +38,10 @@ fn elastic_gas_matches_henderson_pressure_and_conserves_energy() {
     let Some(ctx) = device() else { return };
     // 4 replicas of 329 grains at n = 0.366, dt = 0.002: about 6·10⁴
     // collisions in the measurement, so the statistical error of p/(nT) is
-    // well under 1%; the 3% tolerance is the issue's. Henderson's formula is
-    // within 0.5% of simulated hard disks at φ = 0.29.
+    // well under 1%. Henderson's formula is within 0.5% of simulated hard
+    // disks at φ = 0.29; the tolerance of 3% adds the GPU engine's
+    // time-step allowance for p at dt = 0.002 (docs/gpu-engine.md, under 1%)
+    // and a margin for the short run's unconverged errors.
     let s = elastic(30.0, 0.366, &["run.replicas=4", "gpu.dt=0.002"]);
     let mut e = GpuEngine::with_context(&s, ctx).unwrap();
     let start = Instant::now();

@@ -7,8 +7,9 @@ use casimir::theory::eos;
 use std::process::Command;
 
 /// elastic-disks (L = 80, N = 2342, α = 1), 10 t0 at dt = 0.002 t0 on the
-/// GPU: p/(nT) within 3% of Henderson's 1 + 2φχ = 1.990 (the issue's
-/// tolerance; the statistical error of 10 t0 is ~0.5%), the kinetic energy
+/// GPU: p/(nT) within 3% of Henderson's 1 + 2φχ = 1.990 (Henderson's own
+/// accuracy, 0.5%, the GPU's time-step allowance for p at this dt, under
+/// 1%, and the statistical error of 10 t0, ~0.5%, twice), the kinetic energy
 /// conserved to 10⁻⁴ relative (f32 state: the engine's measured drift is
 /// ~10⁻⁶), and every output file of the event engine written.
 #[test]

@@ -7,8 +7,9 @@ use casimir::engine::Engine;
 use casimir::engine::event::{EventEngine, check};
 
 /// From dilute (random insertion) to n = 0.9 d⁻² (lattice), with two
-/// intruders: no contact at all (strictly positive gaps), N as defined by
-/// the issue, Σ p = 0 and E_kin = N T_init to rounding.
+/// intruders: no contact at all (strictly positive gaps), N from the density
+/// over the area outside the intruders (docs/model.md), Σ p = 0 and
+/// E_kin = N T_init to rounding.
 #[test]
 fn initial_state_is_overlap_free_at_rest_and_at_temperature_up_to_n_0_9() {
     for n in [0.05, 0.366, 0.5, 0.7, 0.8, 0.9] {

@@ -31,8 +31,17 @@ fn scene(
     common::scene_text(&text, &[])
 }
 
+/// Cases per run: 48, or `PROPTEST_CASES` (.ci/run takes fewer in its
+/// build with debug assertions, where each case costs six times as much).
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(48)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(ProptestConfig::with_cases(cases()))]
 
     /// Every event the scheduler executes is the earliest physical event of
     /// the whole system, as found by checking all pairs, intruders and kicks.

@@ -112,6 +112,40 @@ fn validate_exits_zero_on_agreement_and_three_on_a_scene_changed_for_one_engine(
     assert!(t["gpu"].as_f64().unwrap() < 0.8 * t["event"].as_f64().unwrap());
 }
 
+/// Where the errors are lower bounds the verdict is undecided, exit 4: two
+/// GPU replicas against two event seeds of 8 intervals each (too few for a
+/// block plateau, and too few copies for the spread of their means), the
+/// GPU run at α = 0.5, so T differs by a third: the lines say `undecided`
+/// rather than `disagree`, and validate.json says why.
+#[test]
+fn validate_exits_four_when_the_errors_cannot_decide() {
+    if gpu_support::device().is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let (code, v) = validate(
+        tmp.path(),
+        &[
+            "--set",
+            "run.replicas=2",
+            "--event-seeds",
+            "2",
+            "--gpu-set",
+            "collisions.restitution=0.5",
+        ],
+    );
+    assert_eq!(code, 4, "{v:#}");
+    assert_eq!(v["verdict"], "undecided");
+    let t = v["observables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["name"] == "temperature")
+        .unwrap();
+    assert_eq!(t["verdict"], "undecided", "{t:#}");
+    assert_eq!(t["errors_reliable"], false);
+}
+
 /// Bad input to validate: exit 2 naming the flag, nothing written.
 #[test]
 fn validate_refuses_bad_flags_naming_them() {

@@ -48,7 +48,7 @@ pub struct BenchArgs {
     effects: bool,
     /// Measured time per effect scene (t0 of the bath; default 40 for the
     /// event engine, 4 for the GPU engine).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
     /// The event engine's replicas on threads: the wall time of R replicas
     /// on R threads against one replica on one, the same simulated time

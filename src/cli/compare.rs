@@ -18,7 +18,7 @@ pub struct ValidateArgs {
     #[command(flatten)]
     scene: SceneSource,
     /// GPU time step (t0); default: the scene's gpu.dt.
-    #[arg(long, value_name = "DT")]
+    #[arg(long, value_name = "DT", allow_negative_numbers = true)]
     dt: Option<f64>,
     /// Event engine seeds (default: as many as GPU replicas, so both have
     /// the same simulated grain-time and comparable errors).
@@ -52,11 +52,21 @@ pub struct AccuracyArgs {
     engine: String,
     /// Time steps (t0), comma-separated; default: the largest accepted and
     /// its halves down to 1/16 of it.
-    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
     dt: Option<Vec<f64>>,
     /// Bath kick intervals τ_bath (t0) for --engine event, comma-separated,
     /// at the scene's Γ; default: 0.3, 0.1, 0.03, 0.01.
-    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
     tau: Option<Vec<f64>>,
     /// Bath modes, comma-separated (poisson, white); default: both.
     #[arg(long, value_name = "LIST", value_delimiter = ',')]

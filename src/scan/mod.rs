@@ -934,7 +934,7 @@ mod tests {
         parse_scan(text, Path::new("test.toml"))
     }
 
-    /// The example: 3 separations × 2 seeds, the seed fastest, in
+    /// The README's example: 3 separations × 2 seeds, the seed fastest, in
     /// the file's key order (which is not alphabetical here).
     #[test]
     fn cartesian_product_follows_the_file_order() {
