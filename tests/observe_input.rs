@@ -275,3 +275,37 @@ fn a_run_that_would_fill_the_disk_is_refused() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(!out.exists(), "output written");
 }
+
+/// The disk estimate against the files of a real run: paper-l60 shortened
+/// to 20 windows with a snapshot every window writes its snapshot file,
+/// force.csv and checkpoint within the estimate, and the estimate is not
+/// more than a few MB of summary and figures above 2.5 times what was
+/// written (a bound that is not wildly loose).
+#[test]
+fn disk_estimate_bounds_what_a_run_writes() {
+    let sets: Vec<casimir::scene::Override> = [
+        "run.duration=40",
+        "run.equilibration=0",
+        "run.window=2",
+        "run.snapshots.every=2",
+    ]
+    .iter()
+    .map(|s| s.parse().unwrap())
+    .collect();
+    let scene = casimir::scene::preset("paper-l60", &sets).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let opts = casimir::simulation::RunOptions::default();
+    casimir::simulation::run_in_folder(
+        &scene,
+        tmp.path(),
+        &opts,
+        std::time::Duration::ZERO,
+        false,
+    )
+    .unwrap();
+    let size = |f: &str| std::fs::metadata(tmp.path().join(f)).unwrap().len() as f64;
+    let written = size("snapshots.extxyz") + size("force.csv") + size("checkpoint.bin");
+    let need = casimir::output::disk::needed(&scene);
+    assert!(written < need, "{written} written, {need} estimated");
+    assert!(need < 4.0e6 + 2.5 * written, "{need} against {written}");
+}

@@ -9,11 +9,13 @@ pub mod compare;
 pub mod disk;
 pub mod extxyz;
 pub mod figure;
+pub mod outcome;
 pub mod progress;
 pub mod render;
 pub mod sampled;
 pub mod summary;
 
+pub use outcome::RunOutcome;
 pub use progress::Progress;
 pub use sampled::SAMPLED_OUTPUTS;
 pub use summary::Summary;
@@ -21,7 +23,6 @@ pub use summary::Summary;
 use crate::error::{Error, Result};
 use crate::observe::{Recorder, WindowRecord, histogram};
 use crate::scene::Scene;
-use crate::simulation::RunOutcome;
 use std::path::{Path, PathBuf};
 
 /// A fresh output folder under `runs/` named after the scene and seed.

@@ -4,7 +4,7 @@
 use crate::engine::EventCounts;
 use crate::observe::{Observables, SeriesStats, velocity};
 use crate::scene::Scene;
-use crate::simulation::RunOutcome;
+use super::RunOutcome;
 use crate::theory::eos;
 use crate::theory::meanfield::HomogeneousState;
 use serde::Serialize;

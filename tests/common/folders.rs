@@ -3,7 +3,8 @@
 //! folders' outputs bit for bit.
 
 use casimir::scene::Scene;
-use casimir::simulation::{self, CHECKPOINT_FILE, RunOptions, RunOutcome};
+use casimir::output::RunOutcome;
+use casimir::simulation::{self, CHECKPOINT_FILE, RunOptions};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -5,7 +5,8 @@ pub mod folders;
 
 use casimir::engine::{self, Engine};
 use casimir::scene::{self, Override, Scene};
-use casimir::simulation::{self, RunOptions, RunOutcome};
+use casimir::output::RunOutcome;
+use casimir::simulation::{self, RunOptions};
 
 /// Parses `key=value` overrides.
 pub fn overrides(sets: &[&str]) -> Vec<Override> {
