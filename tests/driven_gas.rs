@@ -8,8 +8,8 @@ mod gpu_support;
 
 use casimir::engine::gpu::GpuEngine;
 use casimir::observe::{Observables, Tally};
-use casimir::scene::Scene;
 use casimir::output::RunOutcome;
+use casimir::scene::Scene;
 use casimir::theory::eos;
 use casimir::theory::meanfield::HomogeneousState;
 use std::sync::OnceLock;

@@ -339,8 +339,8 @@ fn overlap_depth(s: &Scene, g: &[Grain]) -> (f64, f64) {
     for rep in g.chunks(s.grains) {
         for (i, a) in rep.iter().enumerate() {
             for b in &rep[i + 1..] {
-                let dx = casimir::scene::min_image_x((a[0] - b[0]) as f64, s.lx);
-                let dy = casimir::scene::min_image_x((a[1] - b[1]) as f64, s.ly);
+                let dx = casimir::physics::lattice::min_image_x((a[0] - b[0]) as f64, s.lx);
+                let dy = casimir::physics::lattice::min_image_x((a[1] - b[1]) as f64, s.ly);
                 let depth = 1.0 - (dx * dx + dy * dy).sqrt();
                 if depth > 1e-5 {
                     sum += depth;

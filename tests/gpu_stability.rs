@@ -27,13 +27,13 @@ fn overlaps(s: &Scene, g: &[Grain]) -> f64 {
     for rep in g.chunks(n) {
         for (i, a) in rep.iter().enumerate() {
             for b in &rep[i + 1..] {
-                let dx = casimir::scene::min_image_x((a[0] - b[0]) as f64, s.lx);
-                let dy = casimir::scene::min_image_x((a[1] - b[1]) as f64, s.ly);
+                let dx = casimir::physics::lattice::min_image_x((a[0] - b[0]) as f64, s.lx);
+                let dy = casimir::physics::lattice::min_image_x((a[1] - b[1]) as f64, s.ly);
                 worst = worst.max(1.0 - (dx * dx + dy * dy).sqrt());
             }
             for w in &s.intruders {
-                let dx = casimir::scene::min_image_x(a[0] as f64 - w.x, s.lx);
-                let dy = casimir::scene::min_image_x(a[1] as f64 - w.y, s.ly);
+                let dx = casimir::physics::lattice::min_image_x(a[0] as f64 - w.x, s.lx);
+                let dy = casimir::physics::lattice::min_image_x(a[1] as f64 - w.y, s.ly);
                 worst = worst.max(0.5 * (w.diameter + 1.0) - (dx * dx + dy * dy).sqrt());
             }
         }

@@ -295,14 +295,8 @@ fn disk_estimate_bounds_what_a_run_writes() {
     let scene = casimir::scene::preset("paper-l60", &sets).unwrap();
     let tmp = tempfile::tempdir().unwrap();
     let opts = casimir::simulation::RunOptions::default();
-    casimir::simulation::run_in_folder(
-        &scene,
-        tmp.path(),
-        &opts,
-        std::time::Duration::ZERO,
-        false,
-    )
-    .unwrap();
+    casimir::simulation::run_in_folder(&scene, tmp.path(), &opts, std::time::Duration::ZERO, false)
+        .unwrap();
     let size = |f: &str| std::fs::metadata(tmp.path().join(f)).unwrap().len() as f64;
     let written = size("snapshots.extxyz") + size("force.csv") + size("checkpoint.bin");
     let need = casimir::output::disk::needed(&scene);

@@ -8,8 +8,8 @@
 mod common;
 
 use casimir::engine;
-use casimir::scene::Scene;
 use casimir::output::RunOutcome;
+use casimir::scene::Scene;
 use casimir::simulation::{self, RunOptions};
 use common::folders::{assert_same, dirs, run_in};
 use std::path::Path;

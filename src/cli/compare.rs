@@ -2,10 +2,11 @@
 //! scene, once or over a sweep of the GPU time step.
 
 use super::run::{SceneSource, stop_on_ctrl_c};
+use crate::compare::report as out;
 use crate::compare::{self, Verdict, accuracy};
 use crate::engine::gpu::GpuContext;
 use crate::error::{Error, Result};
-use crate::output::{Progress, compare as out};
+use crate::output::Progress;
 use crate::parallel;
 use crate::scene::BathMode;
 use crate::simulation::RunOptions;

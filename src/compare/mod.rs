@@ -5,6 +5,7 @@
 //! time step that measures what accuracy costs ([`accuracy`]).
 
 pub mod accuracy;
+pub mod report;
 
 use crate::engine;
 use crate::engine::gpu::bias::{self, Observable};
@@ -472,8 +473,7 @@ pub fn compare(scene: &Scene, event: &EngineRun, gpu: &EngineRun) -> Comparison 
 /// only), which is returned.
 pub fn check(scene: &Scene, dt: Option<f64>, extra: &[String]) -> Result<Scene> {
     let s = variant(scene, &gpu_sets(dt, None, extra))?;
-    GpuEngine::check(&s)?;
-    engine::memory::check(&s)?;
+    engine::check(&s)?;
     if s.duration <= 0.0 {
         return Err(Error::input(
             "run.duration",

@@ -72,8 +72,6 @@ const MAX_EVENT_CELLS: f64 = u32::MAX as f64;
 /// Most grains, all replicas together, the event engine's 32-bit kick
 /// stream ids number.
 const MAX_EVENT_STREAMS: f64 = u32::MAX as f64 + 1.0;
-/// Most cells, all replicas together, the GPU engine accepts.
-const MAX_GPU_CELLS: f64 = (u32::MAX / 2) as f64;
 
 /// The estimate for a scene (bytes).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -328,25 +326,11 @@ fn check_indices(scene: &Scene) -> Result<()> {
                 "event",
             )
         }
-        EngineKind::Gpu => {
-            let side = 1.0 + 2.0 * crate::engine::gpu::SKIN;
-            let cells = shape.cells(side);
-            if cells <= MAX_GPU_CELLS && cells * shape.replicas > MAX_GPU_CELLS {
-                return Err(Error::input(
-                    "run.replicas",
-                    format!(
-                        "the GPU engine indexes cells with 32 bits: at most {MAX_GPU_CELLS} cells \
-                         in all, so at most {} replicas of {cells} cells, got {}",
-                        (MAX_GPU_CELLS / cells).floor(),
-                        scene.replicas
-                    ),
-                ));
-            }
-            (cells, side, MAX_GPU_CELLS, "GPU")
-        }
+        // The GPU engine's indices are its own check (GpuEngine::check).
+        EngineKind::Gpu => return Ok(()),
     };
     if cells > max {
-        let key = box_key(scene);
+        let key = scene.box_key();
         return Err(Error::input(
             key,
             format!(
@@ -354,29 +338,11 @@ fn check_indices(scene: &Scene) -> Result<()> {
                  the {} × {} d box has {cells:.4e}: {}",
                 scene.lx,
                 scene.ly,
-                box_bound(key, max * side * side)
+                crate::scene::box_bound(key, max * side * side)
             ),
         ));
     }
     Ok(())
-}
-
-/// The box key a scene was given by (`box.size` if square).
-fn box_key(scene: &Scene) -> &'static str {
-    match scene.grains_key {
-        "box.size" | "box.lx" => scene.grains_key,
-        _ if scene.lx == scene.ly => "box.size",
-        _ => "box.lx",
-    }
-}
-
-/// "must be at most …" for a box of at most `area` d².
-fn box_bound(key: &str, area: f64) -> String {
-    if key == "box.size" {
-        format!("box.size must be at most {:.0} d", area.sqrt().floor())
-    } else {
-        format!("box.lx × box.ly must be at most {area:.4e} d²")
-    }
 }
 
 /// Refuses a scene that needs more than `available` bytes, naming what
@@ -434,7 +400,10 @@ fn check_fits(scene: &Scene, available: f64) -> Result<()> {
         } else if box_follows {
             let covered = scene.area() - scene.free_area();
             let area = max / scene.density + covered;
-            format!("at most about {max} grains fit: {}", box_bound(key, area))
+            format!(
+                "at most about {max} grains fit: {}",
+                crate::scene::box_bound(key, area)
+            )
         } else {
             format!("at most about {max} grains fit in this box")
         };

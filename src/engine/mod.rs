@@ -4,6 +4,7 @@
 
 pub mod event;
 pub mod gpu;
+pub mod init;
 pub mod memory;
 pub mod replicas;
 
@@ -123,16 +124,27 @@ pub trait Engine {
     fn restore(&mut self, snapshot: &Snapshot) -> Result<()>;
 }
 
-/// Builds the engine the scene asks for, in its initial state. A scene
-/// that would not fit the machine's memory, or whose cells overflow the
-/// engines' 32-bit indices, is refused first (bad input, naming the key),
-/// before anything large is allocated. The event engine runs its
-/// `run.replicas` on up to `threads` threads (the GPU engine runs its own
-/// in the same dispatches); the trajectories do not depend on `threads`.
-pub fn build(scene: &Scene, threads: usize) -> Result<Box<dyn Engine>> {
-    memory::check(scene)?;
+/// Refuses a scene the engine it names cannot run, naming the key: the
+/// engine's own limits, then the machine's memory (before anything large is
+/// allocated).
+pub fn check(scene: &Scene) -> Result<()> {
     match scene.engine {
-        EngineKind::Event if scene.replicas == 1 => Ok(Box::new(event::EventEngine::new(scene)?)),
+        EngineKind::Event => event::EventEngine::check(scene)?,
+        EngineKind::Gpu => gpu::GpuEngine::check(scene)?,
+    }
+    memory::check(scene)
+}
+
+/// Builds the engine the scene asks for, in its initial state, after
+/// [`check`]. The event engine runs its `run.replicas` on up to `threads`
+/// threads (the GPU engine runs its own in the same dispatches); the
+/// trajectories do not depend on `threads`.
+pub fn build(scene: &Scene, threads: usize) -> Result<Box<dyn Engine>> {
+    check(scene)?;
+    match scene.engine {
+        EngineKind::Event if scene.replicas == 1 => {
+            Ok(Box::new(event::EventEngine::replica(scene, 0)?))
+        }
         EngineKind::Event => {
             let scene = std::sync::Arc::new(scene.clone());
             Ok(Box::new(replicas::Replicas::new(
@@ -141,6 +153,9 @@ pub fn build(scene: &Scene, threads: usize) -> Result<Box<dyn Engine>> {
                 move |r| event::EventEngine::replica(&scene, r),
             )?))
         }
-        EngineKind::Gpu => Ok(Box::new(gpu::GpuEngine::new(scene)?)),
+        EngineKind::Gpu => Ok(Box::new(gpu::GpuEngine::open_checked(
+            scene,
+            gpu::GpuContext::new()?,
+        )?)),
     }
 }

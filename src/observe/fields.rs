@@ -19,7 +19,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::physics::Vec2;
-use crate::scene::{Intruder, Scene, min_image_x};
+use crate::physics::lattice::min_image_x;
+use crate::scene::{Intruder, Scene};
 
 /// What a checkpoint keeps of the field maps: the sums per cell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

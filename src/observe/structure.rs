@@ -28,31 +28,8 @@ use serde::{Deserialize, Serialize};
 
 use super::blocks::{SeriesStats, series_stats};
 use crate::physics::Vec2;
+use crate::physics::lattice::modes;
 use crate::scene::Scene;
-
-/// The wavevectors (i, j), k = 2π(i/Lx, j/Ly), with |k| ≤ `kmax` (d⁻¹), one
-/// of each ±k pair (j > 0, or j = 0 and i > 0), in order of |k| and then
-/// of (j, i).
-pub fn modes(lx: f64, ly: f64, kmax: f64) -> Vec<(i32, i32)> {
-    let tau = std::f64::consts::TAU;
-    let imax = (kmax * lx / tau * (1.0 + 1e-12)).floor() as i32;
-    let jmax = (kmax * ly / tau * (1.0 + 1e-12)).floor() as i32;
-    let limit = (kmax / tau).powi(2) * (1.0 + 1e-12);
-    let mut out: Vec<(f64, i32, i32)> = Vec::new();
-    for j in 0..=jmax {
-        for i in -imax..=imax {
-            if j == 0 && i <= 0 {
-                continue;
-            }
-            let q = (i as f64 / lx).powi(2) + (j as f64 / ly).powi(2);
-            if q <= limit {
-                out.push((q, j, i));
-            }
-        }
-    }
-    out.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
-    out.into_iter().map(|(_, j, i)| (i, j)).collect()
-}
 
 /// Most complete blocks a [`BlockedSeries`] keeps before it merges them in
 /// pairs.

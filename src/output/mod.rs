@@ -5,7 +5,6 @@
 //! measured ([`sampled`]: `fields.csv`, `structure.csv`, their figures;
 //! the snapshots are written while the run goes, [`extxyz`]).
 
-pub mod compare;
 pub mod disk;
 pub mod extxyz;
 pub mod figure;

@@ -31,4 +31,3 @@ pub struct RunOutcome {
     /// resumed).
     pub counts_this_process: EventCounts,
 }
-

@@ -1,10 +1,10 @@
 //! `summary.json`: the run's results with their units, and the one-screen
 //! human summary. Field names are part of the interface other tools read.
 
+use super::RunOutcome;
 use crate::engine::EventCounts;
 use crate::observe::{Observables, SeriesStats, velocity};
 use crate::scene::Scene;
-use super::RunOutcome;
 use crate::theory::eos;
 use crate::theory::meanfield::HomogeneousState;
 use serde::Serialize;

@@ -1,9 +1,11 @@
-//! Physics both engines share: the contact rule, the bath kicks, the
-//! counter-based random streams and the initial state.
+//! Physics both engines share, below the scene: the contact rule, the bath
+//! kicks, the counter-based random streams, two-vectors and the periodic
+//! box's lattices. (The initial state, which reads the scene, is the
+//! engines': `engine::init`.)
 
 pub mod bath;
 pub mod contact;
-pub mod init;
+pub mod lattice;
 pub mod rng;
 pub mod vec2;
 

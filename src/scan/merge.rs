@@ -234,8 +234,12 @@ fn pair(scene: &Scene) -> Option<(f64, f64)> {
     let [a, b] = scene.intruders.as_slice() else {
         return None;
     };
-    (a.y == b.y && a.diameter == b.diameter)
-        .then(|| (scene::min_image_x(b.x - a.x, scene.lx).abs(), a.diameter))
+    (a.y == b.y && a.diameter == b.diameter).then(|| {
+        (
+            crate::physics::lattice::min_image_x(b.x - a.x, scene.lx).abs(),
+            a.diameter,
+        )
+    })
 }
 
 /// Reads a finished point's folder.

@@ -7,6 +7,7 @@ mod overrides;
 mod presets;
 mod resolve;
 pub mod schedule;
+pub mod timestep;
 mod units;
 
 pub use file::*;
@@ -15,7 +16,7 @@ pub use presets::{PRESET_NAMES, preset_text};
 pub use resolve::{
     CLOCK_RESOLUTION_T0, DURATION_SHEAR_TIMES, EQUILIBRATION_SHEAR_TIMES, MAX_END_T0, MAX_GRAINS,
     MAX_GRID_CELLS, MAX_GRID_SIDE, MAX_SNAPSHOT_BYTES, MAX_STRUCTURE_MODES, MAX_WINDOWS,
-    MIN_WINDOW_COLLISION_TIMES, SNAPSHOT_LINE_BYTES, min_image_x, resolve,
+    MIN_WINDOW_COLLISION_TIMES, SNAPSHOT_LINE_BYTES, resolve,
 };
 pub use units::Units;
 
@@ -221,6 +222,16 @@ impl Scene {
         free_area(self.lx, self.ly, &self.intruders)
     }
 
+    /// The box key the scene was given by (`box.size` if square), which an
+    /// error about the box's size names.
+    pub fn box_key(&self) -> &'static str {
+        match self.grains_key {
+            "box.size" | "box.lx" => self.grains_key,
+            _ if self.lx == self.ly => "box.size",
+            _ => "box.lx",
+        }
+    }
+
     /// Simulated time of a whole run per replica, equilibration included
     /// (t0).
     pub fn planned_t0(&self) -> f64 {
@@ -241,6 +252,15 @@ impl Scene {
     /// The resolved scene as TOML text, every default written out.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(&self.resolved_file).expect("a resolved scene always serialises")
+    }
+}
+
+/// "must be at most …" for a box (given by `key`) of at most `area` d².
+pub fn box_bound(key: &str, area: f64) -> String {
+    if key == "box.size" {
+        format!("box.size must be at most {:.0} d", area.sqrt().floor())
+    } else {
+        format!("box.lx × box.ly must be at most {area:.4e} d²")
     }
 }
 

@@ -14,8 +14,9 @@
 //! (TOML reads `nan` and `inf`), with an error naming its key.
 
 use super::schedule;
+use super::timestep::{Timescales, round_down};
 use super::*;
-use crate::theory::eos;
+use crate::physics::lattice::min_image_x;
 use crate::theory::meanfield::HomogeneousState;
 
 /// Default collapse guard, in √(e0/m): contacts slower than this are elastic.
@@ -97,11 +98,22 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         &collisions,
     )?;
     let (units, initial_temperature) = units(bath.as_ref(), &initial);
-    let collision_time = CollisionTime::of(&grains, &collisions, bath.as_ref(), &initial, &bx);
+    // In e0: without a bath the initial temperature is the energy unit.
+    let scales = Timescales::of(
+        grains.density,
+        collisions.restitution,
+        bath.is_some(),
+        if bath.is_some() {
+            initial.temperature
+        } else {
+            1.0
+        },
+        bx.lx.max(bx.ly),
+    );
     let particles = grains.count + intruders.len();
     let run = resolve_run(
         &f.run.clone().unwrap_or_default(),
-        &collision_time,
+        &scales,
         units,
         particles,
     )?;
@@ -126,7 +138,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         bath.is_some(),
         run.equilibration,
         run.duration,
-        collision_time.shear,
+        scales.shear,
     );
     let mut scene = Scene {
         lx: bx.lx,
@@ -164,7 +176,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
             }),
         },
         units,
-        shear_relaxation: collision_time.shear * units.time,
+        shear_relaxation: scales.shear * units.time,
         advice,
         grains_key: grains.key,
         resolved_file,
@@ -174,7 +186,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
         // The default depends on the rest of the scene; it is written out
         // rounded down to three significant digits, so that the resolved
         // file gives the same dt when read again.
-        let dt = round_down(crate::engine::gpu::default_dt(&scene) / units.time, 3);
+        let dt = scales.default_dt();
         scene.gpu.dt = dt * units.time;
         if let Some(g) = scene.resolved_file.gpu.as_mut() {
             g.dt = Some(dt);
@@ -473,11 +485,6 @@ fn intruders_section(intruders: &[Intruder]) -> Option<IntrudersSection> {
     })
 }
 
-/// Minimum-image separation along a periodic axis of length `l`.
-pub fn min_image_x(dx: f64, l: f64) -> f64 {
-    dx - l * (dx / l).round()
-}
-
 // ---------------------------------------------------------------- [grains]
 
 /// The grains: their count and number density over the free area (d⁻²).
@@ -730,48 +737,6 @@ fn units(bath: Option<&BathE0>, initial: &Initial) -> (Units, f64) {
     }
 }
 
-/// The mean time between a grain's collisions (t0), Enskog's 1/ν with
-/// ν = 2 n d χ √(πT/m), at the reference temperature: the initial one, or
-/// the mean-field T0 if the bath keeps the gas hotter (as the GPU engine's
-/// dt limit; the hotter, the shorter); and at the same temperature the
-/// relaxation time of the box's slowest shear mode.
-struct CollisionTime {
-    /// The reference temperature (e0).
-    temperature: f64,
-    /// 1/ν (t0).
-    time: f64,
-    /// The slowest shear mode's relaxation time L²/(4π²ν_s) (t0), L the
-    /// box's longest side (`theory::hydro::shear_relaxation_time`).
-    shear: f64,
-}
-
-impl CollisionTime {
-    fn of(
-        grains: &Grains,
-        collisions: &Collisions,
-        bath: Option<&BathE0>,
-        initial: &Initial,
-        bx: &BoxDims,
-    ) -> Self {
-        let mut temperature = initial.temperature;
-        if bath.is_some() && collisions.restitution < 1.0 {
-            let t0 =
-                HomogeneousState::driven(grains.density, collisions.restitution, 1.0).temperature;
-            temperature = temperature.max(t0);
-        }
-        let state = HomogeneousState {
-            temperature,
-            restitution: collisions.restitution,
-            ..HomogeneousState::equilibrium(grains.density, temperature)
-        };
-        CollisionTime {
-            temperature,
-            time: 1.0 / eos::collision_frequency(grains.density, temperature),
-            shear: crate::theory::hydro::shear_relaxation_time(&state, bx.lx.max(bx.ly)),
-        }
-    }
-}
-
 /// Equilibration, in shear relaxation times, after which the slowest
 /// mode's fluctuations have grown to 1 − e⁻⁴ = 98% of their stationary
 /// size (a mode's variance relaxes at twice its amplitude's rate).
@@ -830,16 +795,11 @@ struct Run {
     snapshots: Option<f64>,
 }
 
-fn resolve_run(
-    r: &RunSection,
-    collision_time: &CollisionTime,
-    units: Units,
-    particles: usize,
-) -> Result<Run> {
+fn resolve_run(r: &RunSection, scales: &Timescales, units: Units, particles: usize) -> Result<Run> {
     let (duration, equilibration) = run_length(r.duration, r.equilibration, units.time)?;
     let window = match r.window {
         None => None,
-        Some(w) => Some(run_window(w, duration, collision_time)?),
+        Some(w) => Some(run_window(w, duration, scales)?),
     };
     let snapshots = match &r.snapshots {
         None => None,
@@ -969,7 +929,7 @@ fn run_length(duration: Option<f64>, equilibration: Option<f64>, t0: f64) -> Res
 
 /// `run.window` (t0): within the run, at most [`MAX_WINDOWS`] of them, and
 /// not shorter than [`MIN_WINDOW_COLLISION_TIMES`] mean collision times.
-fn run_window(w: f64, duration: f64, collision_time: &CollisionTime) -> Result<f64> {
+fn run_window(w: f64, duration: f64, scales: &Timescales) -> Result<f64> {
     let allowed = format!("in (0, run.duration = {duration}] t0");
     finite("run.window", w, &allowed)?;
     if !(w > 0.0 && w <= duration) {
@@ -979,15 +939,15 @@ fn run_window(w: f64, duration: f64, collision_time: &CollisionTime) -> Result<f
         ));
     }
     let by_count = duration / MAX_WINDOWS;
-    let by_collisions = MIN_WINDOW_COLLISION_TIMES * collision_time.time;
+    let by_collisions = MIN_WINDOW_COLLISION_TIMES * scales.collision;
     let min = by_count.max(by_collisions);
     if w < min {
         let why = format!(
             "at most {MAX_WINDOWS:e} windows in run.duration = {duration} t0, and at least \
              {MIN_WINDOW_COLLISION_TIMES:e} of the mean collision time 1/ν = {:.4e} t0 (Enskog, at \
              T = {} e0)",
-            collision_time.time,
-            short(collision_time.temperature)
+            scales.collision,
+            short(scales.temperature)
         );
         let msg = if min <= duration {
             format!(
@@ -1110,18 +1070,6 @@ impl Gpu {
             steps_per_submit: Some(self.steps_per_submit),
         }
     }
-}
-
-/// `x` rounded toward zero to `digits` significant decimal digits.
-fn round_down(x: f64, digits: i32) -> f64 {
-    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
-    let r = (x * scale).floor() / scale;
-    // The quotient may land a rounding error below a representable
-    // decimal: keep the shortest decimal that does not exceed x.
-    let s: f64 = format!("{r:.*e}", (digits - 1) as usize)
-        .parse()
-        .unwrap_or(r);
-    if s <= x { s } else { r }
 }
 
 // ---------------------------------------------------------------- [observe]
@@ -1248,7 +1196,7 @@ fn observe_structure(s: &StructureSection, bx: &BoxDims, run: &Run) -> Result<(f
     let modes = if estimate > 4.0 * MAX_STRUCTURE_MODES as f64 {
         usize::MAX
     } else {
-        crate::observe::structure::modes(bx.lx, bx.ly, kmax).len()
+        crate::physics::lattice::modes(bx.lx, bx.ly, kmax).len()
     };
     if modes > MAX_STRUCTURE_MODES {
         let most =

@@ -2,10 +2,10 @@
 //! up to date while the run goes, every output written at the end, and the
 //! `done` marker of a finished run.
 
+use super::RunOptions;
 use super::checkpoint::{CHECKPOINT_FILE, Checkpoint};
 use super::run::run_with;
 use super::saver::Persistence;
-use super::RunOptions;
 use crate::engine;
 use crate::error::{Error, Result};
 use crate::output::{self, RunOutcome, Summary};
@@ -43,7 +43,11 @@ pub fn run_in_folder(
         c.check_resumes(scene)?;
     }
     // What a resumed run's folder holds already is not written again.
-    let written = if checkpoint.is_some() { bytes_in(dir) } else { 0.0 };
+    let written = if checkpoint.is_some() {
+        bytes_in(dir)
+    } else {
+        0.0
+    };
     output::disk::check(scene, dir, written)?;
     clear(dir, resume)?;
     output::write_atomic(&dir.join("scene.toml"), scene.to_toml().as_bytes())?;

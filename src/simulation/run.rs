@@ -223,8 +223,7 @@ impl<'a> Loop<'a> {
         self.cur.tallies.clear();
         if candidates {
             // The last candidate of the run is always kept for the end.
-            let last =
-                self.cur.t >= end || (scene.window.is_some() && self.cur.segment == windows);
+            let last = self.cur.t >= end || (scene.window.is_some() && self.cur.segment == windows);
             self.candidate(last)?;
         }
         Ok(true)

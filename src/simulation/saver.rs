@@ -152,4 +152,3 @@ impl<'a> Saver<'a> {
         self.write()
     }
 }
-

@@ -2,8 +2,8 @@
 //! `casimir run` does (optionally stopped part-way), and comparing two
 //! folders' outputs bit for bit.
 
-use casimir::scene::Scene;
 use casimir::output::RunOutcome;
+use casimir::scene::Scene;
 use casimir::simulation::{self, CHECKPOINT_FILE, RunOptions};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

@@ -4,8 +4,8 @@
 pub mod folders;
 
 use casimir::engine::{self, Engine};
-use casimir::scene::{self, Override, Scene};
 use casimir::output::RunOutcome;
+use casimir::scene::{self, Override, Scene};
 use casimir::simulation::{self, RunOptions};
 
 /// Parses `key=value` overrides.

@@ -17,10 +17,11 @@ mod predict;
 mod prefetch;
 mod queue;
 
+use crate::engine::init;
 use crate::engine::{Engine, EventCounts, ReplicaState, Snapshot};
 use crate::error::{Error, Result};
 use crate::observe::Tally;
-use crate::physics::{Vec2, bath, contact, init, rng::Streams};
+use crate::physics::{Vec2, bath, contact, rng::Streams};
 use crate::scene::{Bath, Intruder, Scene};
 use cells::Cells;
 use queue::EventQueue;
@@ -218,17 +219,16 @@ pub struct EventEngine {
 }
 
 impl EventEngine {
-    /// The engine in the scene's initial state (its replica 0).
+    /// The engine in the scene's initial state (its replica 0), after
+    /// [`EventEngine::check`].
     pub fn new(scene: &Scene) -> Result<Self> {
+        Self::check(scene)?;
         Self::replica(scene, 0)
     }
 
-    /// Replica `replica` of the scene in its initial state: the initial
-    /// state of that replica's stream (as on the GPU engine) and kick
-    /// streams of its own, grain i's being stream `replica · N + i`, so
-    /// that replica 0 is the run of the scene's seed and no two replicas
-    /// share a kick.
-    pub fn replica(scene: &Scene, replica: u32) -> Result<Self> {
+    /// Checks what the event engine cannot run, naming the key (its 32-bit
+    /// indices are checked with the memory, `engine::memory`).
+    pub fn check(scene: &Scene) -> Result<()> {
         if scene.lx < 3.0 * MIN_CELL || scene.ly < 3.0 * MIN_CELL {
             return Err(Error::input(
                 "box.lx",
@@ -238,6 +238,15 @@ impl EventEngine {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// Replica `replica` of a scene that passed [`EventEngine::check`], in
+    /// its initial state: the initial state of that replica's stream (as on
+    /// the GPU engine) and kick streams of its own, grain i's being stream
+    /// `replica · N + i`, so that replica 0 is the run of the scene's seed
+    /// and no two replicas share a kick.
+    pub fn replica(scene: &Scene, replica: u32) -> Result<Self> {
         let st = init::initial_state(scene, replica)?;
         let n = scene.grains;
         // Stream ids fit 32 bits: `memory::check` refuses more grains in all

@@ -22,8 +22,9 @@
 //! L = 20 d (−0.06 ± 0.42%); for larger boxes the allowance is an
 //! extrapolation.
 
-use super::{max_dt, reference_temperature};
+use super::max_dt;
 use crate::scene::Scene;
+use crate::scene::timestep::reference_temperature_of as reference_temperature;
 use crate::theory::eos;
 
 /// The sweeps the coefficients come from.
@@ -111,14 +112,14 @@ mod tests {
     #[test]
     fn regression_guard_default_dt_is_half_the_largest_within_the_measured_contacts() {
         let s = scene::preset("paper-l60", &["run.engine=\"gpu\"".parse().unwrap()]).unwrap();
-        let half = 0.5 * super::super::SKIN / 20.0 / (2.0 * 1.8355f64).sqrt();
+        let half = 0.5 * crate::scene::timestep::SKIN / 20.0 / (2.0 * 1.8355f64).sqrt();
         assert!(
             s.gpu.dt <= half && s.gpu.dt > half * 0.998,
             "{} {half}",
             s.gpu.dt
         );
         assert!((step_fraction(&s) - 0.5).abs() < 0.005);
-        let bound = super::super::MAX_MEASURED_CONTACTS_PER_STEP;
+        let bound = crate::scene::timestep::MAX_MEASURED_CONTACTS_PER_STEP;
         for t in ["1.0", "100.0"] {
             let sets = [
                 "run.engine=\"gpu\"".to_string(),

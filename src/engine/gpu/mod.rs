@@ -97,75 +97,29 @@ pub mod layout;
 pub mod pipelines;
 pub mod twin;
 
+/// The time-step rule the engine is held to (scene::timestep).
+pub use crate::scene::timestep::{SKIN, max_dt};
 pub use bench::{GpuBenchResult, bench};
 pub use context::{GpuContext, test_device};
 
+use crate::engine::init;
 use crate::engine::{Engine, EventCounts, ReplicaState, Snapshot};
 use crate::error::{Error, Result};
 use crate::observe::Tally;
-use crate::physics::{Vec2, init, rng::Streams};
+use crate::physics::{Vec2, rng::Streams};
 use crate::scene::{BathMode, Scene};
-use crate::theory::meanfield::HomogeneousState;
 use layout::*;
 use pipelines::{Kernel, Specialisation, binding};
 use std::cell::RefCell;
 use std::collections::{BTreeMap, HashMap};
 use wgpu::util::DeviceExt;
 
-/// Largest distance a grain may move in one step (d): cells are
-/// 1 + 2·SKIN wide, so every contact within a step is found.
-pub const SKIN: f64 = 0.25;
-/// Largest rms displacement per step at the reference temperature (d): a
-/// grain 20 times faster than the rms speed still moves at most [`SKIN`].
-pub const RMS_STEP: f64 = SKIN / 20.0;
 /// Rounds of contact search and resolution per step: a grain can take part
 /// in up to this many contacts, in time order, within one step. The kernels
 /// are written for two (round 1, and round 2 fused with the finish).
 pub const CONTACT_ROUNDS: usize = 2;
 /// Fraction of dt below which a remaining time counts as reached.
 const TIME_EPS: f64 = 1e-9;
-
-/// The reference temperature that limits dt: the initial temperature, or
-/// the mean-field driven temperature T0 if the bath keeps it higher.
-pub fn reference_temperature(scene: &Scene) -> f64 {
-    let mut t = scene.initial_temperature;
-    if let Some(b) = scene.bath {
-        if scene.restitution < 1.0 {
-            let t0 =
-                HomogeneousState::driven(scene.density, scene.restitution, b.gamma).temperature;
-            t = t.max(t0);
-        }
-    }
-    t
-}
-
-/// Largest accepted `gpu.dt` (internal time): the rms speed √(2T) at the
-/// [`reference_temperature`] times dt is at most [`RMS_STEP`].
-pub fn max_dt(scene: &Scene) -> f64 {
-    RMS_STEP / (2.0 * reference_temperature(scene)).sqrt()
-}
-
-/// Most contacts per grain and step at which the engine's accuracy was
-/// measured against the event engine (n = 0.8 d⁻² at the largest accepted
-/// dt, docs/gpu-engine.md).
-pub const MAX_MEASURED_CONTACTS_PER_STEP: f64 = 0.135;
-
-/// The default dt as a fraction of the largest accepted ([`max_dt`]). At
-/// the largest, three of five comparisons in boxes of L = 60 d found T
-/// 0.9–2.3% high at about three of their standard errors, which in runs of
-/// 200–400 t0 reach no plateau (their mean is +0.5%); at half of it none
-/// found an error (+0.24 ± 0.24%, −0.11 ± 0.21% and −0.16 ± 0.22%;
-/// docs/gpu-engine.md), at twice the speed of a quarter. The contacts per
-/// grain and step at this fraction depend on the density only (ν_E ∝ √T,
-/// dt_max ∝ 1/√T) and stay below [`MAX_MEASURED_CONTACTS_PER_STEP`] up to
-/// the densest scene accepted (0.11 at n = 0.9 d⁻²).
-pub const DEFAULT_DT_FRACTION: f64 = 0.5;
-
-/// The default `gpu.dt` (internal time): [`DEFAULT_DT_FRACTION`] of the
-/// largest accepted.
-pub fn default_dt(scene: &Scene) -> f64 {
-    DEFAULT_DT_FRACTION * max_dt(scene)
-}
 
 /// Cells along x and y for a box (each at least 1 + 2·[`SKIN`] wide).
 pub fn cell_grid(lx: f64, ly: f64) -> (u32, u32) {
@@ -337,13 +291,37 @@ fn decode96(w: &[u32]) -> i128 {
 }
 
 impl GpuEngine {
-    /// The engine in the scene's initial state on the preferred adapter.
+    /// The engine in the scene's initial state on the preferred adapter
+    /// (the scene is checked first, before an adapter is opened).
     pub fn new(scene: &Scene) -> Result<Self> {
         Self::check(scene)?;
-        Self::with_context(scene, GpuContext::new()?)
+        Self::open(scene, GpuContext::new()?)
     }
 
-    /// Checks what the GPU engine can run, with errors naming the key.
+    /// The engine in the scene's initial state on an open device.
+    pub fn with_context(scene: &Scene, ctx: GpuContext) -> Result<Self> {
+        Self::check(scene)?;
+        Self::open(scene, ctx)
+    }
+
+    /// Builds the engine for a scene that passed [`GpuEngine::check`] (as
+    /// `engine::build` does, through `engine::check`).
+    pub(crate) fn open_checked(scene: &Scene, ctx: GpuContext) -> Result<Self> {
+        Self::open(scene, ctx)
+    }
+
+    /// Builds the engine for a scene that passed [`GpuEngine::check`].
+    fn open(scene: &Scene, ctx: GpuContext) -> Result<Self> {
+        let device = ctx.device.clone();
+        guarded(&device, "setting up the GPU engine", || {
+            Self::build(scene, ctx)
+        })
+    }
+
+    /// Checks everything the GPU engine cannot run, with errors naming the
+    /// key: the one place its limits live (the time step against
+    /// scene::timestep, the kicks per step, the intruders, the box, the
+    /// grains and replicas, and its 32-bit cell and slot indices).
     pub fn check(scene: &Scene) -> Result<()> {
         let dt = scene.gpu.dt;
         let max = max_dt(scene);
@@ -353,11 +331,12 @@ impl GpuEngine {
                 "gpu.dt",
                 format!(
                     "{} t0 is outside the allowed range (0, {:.6}] t0: the rms displacement per step \
-                     √(2T)·dt at T = {:.4} e0 must be at most {RMS_STEP} d so that grains up to 20× \
+                     √(2T)·dt at T = {:.4} e0 must be at most {} d so that grains up to 20× \
                      the rms speed move at most {SKIN} d per step",
+                    crate::scene::timestep::RMS_STEP,
                     dt / t0,
                     max / t0,
-                    reference_temperature(scene) / scene.units.energy
+                    crate::scene::timestep::reference_temperature_of(scene) / scene.units.energy
                 ),
             ));
         }
@@ -415,16 +394,37 @@ impl GpuEngine {
                 ),
             ));
         }
+        // Slot indices c·cap + k are 32-bit (and info words keep the cell in
+        // 31 bits): too large a box, or too many replicas of it.
+        let (nx, ny) = cell_grid(scene.lx, scene.ly);
+        let cells = nx as u64 * ny as u64;
+        let cap = cell_capacity(scene.lx / nx as f64, scene.ly / ny as f64) as u64;
+        let most = u32::MAX as u64 / cap;
+        if cells > most {
+            let key = scene.box_key();
+            return Err(Error::input(
+                key,
+                format!(
+                    "the GPU engine indexes cell slots with 32 bits: at most {most} cells of {side} d, \
+                     the {} × {} d box has {cells}: {}",
+                    scene.lx,
+                    scene.ly,
+                    crate::scene::box_bound(key, most as f64 * side * side)
+                ),
+            ));
+        }
+        if cells * scene.replicas as u64 > most {
+            return Err(Error::input(
+                "run.replicas",
+                format!(
+                    "the GPU engine indexes cell slots with 32 bits: at most {most} cells in all, \
+                     so at most {} replicas of {cells} cells, got {}",
+                    most / cells,
+                    scene.replicas
+                ),
+            ));
+        }
         Ok(())
-    }
-
-    /// The engine in the scene's initial state on an open device.
-    pub fn with_context(scene: &Scene, ctx: GpuContext) -> Result<Self> {
-        Self::check(scene)?;
-        let device = ctx.device.clone();
-        guarded(&device, "setting up the GPU engine", || {
-            Self::build(scene, ctx)
-        })
     }
 
     fn build(scene: &Scene, ctx: GpuContext) -> Result<Self> {
@@ -435,14 +435,7 @@ impl GpuEngine {
         let cells = nx * ny;
         let total_cells = cells as u64 * k as u64;
         let cap = cell_capacity(scene.lx / nx as f64, scene.ly / ny as f64);
-        // Slot indices c·cap + k are 32-bit, and info words keep the cell in
-        // 31 bits.
-        if total_cells * cap as u64 > u32::MAX as u64 {
-            return Err(Error::input(
-                "run.replicas",
-                format!("{total_cells} cells in all is too many for the GPU engine"),
-            ));
-        }
+        // Within 32 bits: GpuEngine::check.
         let total_cells = total_cells as u32;
         let key = Streams::new(scene.seed).key();
         let params = Params {

@@ -3,9 +3,9 @@
 //! with the intruders' discs cleared), Maxwellian velocities at the initial
 //! temperature with zero total momentum.
 
-use super::Vec2;
-use super::rng::box_muller;
 use crate::error::{Error, Result};
+use crate::physics::Vec2;
+use crate::physics::rng::box_muller;
 use crate::scene::{Intruder, Scene};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -45,8 +45,8 @@ pub fn initial_state(scene: &Scene, replica: u32) -> Result<InitialState> {
 
 fn clear_of_intruders(p: Vec2, scene: &Scene) -> bool {
     scene.intruders.iter().all(|i: &Intruder| {
-        let dx = crate::scene::min_image_x(p.x - i.x, scene.lx);
-        let dy = crate::scene::min_image_x(p.y - i.y, scene.ly);
+        let dx = crate::physics::lattice::min_image_x(p.x - i.x, scene.lx);
+        let dy = crate::physics::lattice::min_image_x(p.y - i.y, scene.ly);
         let s = 0.5 * (i.diameter + 1.0) + LATTICE_GAP;
         dx * dx + dy * dy > s * s
     })
@@ -80,8 +80,8 @@ fn random_insertion(scene: &Scene, rng: &mut ChaCha8Rng) -> Option<Vec<Vec2>> {
                 let c = ((iy + dy) % ny) * nx + (ix + dx) % nx;
                 for &j in &grid[c] {
                     let q = pos[j as usize];
-                    let ddx = crate::scene::min_image_x(p.x - q.x, lx);
-                    let ddy = crate::scene::min_image_x(p.y - q.y, ly);
+                    let ddx = crate::physics::lattice::min_image_x(p.x - q.x, lx);
+                    let ddy = crate::physics::lattice::min_image_x(p.y - q.y, ly);
                     if ddx * ddx + ddy * ddy <= 1.0 {
                         ok = false;
                         break 'scan;

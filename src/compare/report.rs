@@ -2,11 +2,11 @@
 //! (one line per observable), `accuracy.json`, `accuracy.csv` and the
 //! error-against-cost figure `accuracy.svg`; and their printed tables.
 
-use super::figure::{self, Series};
-use super::{csv_err, io};
-use crate::compare::accuracy::{ABSOLUTE, Knob, OBSERVABLES, Sweep};
-use crate::compare::{Comparison, Verdict};
+use super::accuracy::{ABSOLUTE, Knob, OBSERVABLES, Sweep};
+use super::{Comparison, Verdict};
 use crate::error::Result;
+use crate::output::figure::{self, Series};
+use crate::output::{csv_err, io};
 use std::fmt::Write as _;
 use std::path::Path;
 
