@@ -6,9 +6,8 @@
 //!
 //! Replica r lives on thread r mod T for the whole run (thread 0 is the
 //! caller's): a replica handed to whichever thread is free at each interval
-//! finds its grains in another core's cache, and on paper-l60 (210 kB a
-//! replica, an interval of about 7 ms) that made two replicas on two
-//! threads cost 1.6 times one, against 1.0–1.1 with fixed threads.
+//! finds its grains in another core's cache, which costs more than the
+//! threads gain (measured in the README, "Using every core").
 
 use super::{Engine, EventCounts, Snapshot};
 use crate::error::{Error, Result};

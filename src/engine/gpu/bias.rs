@@ -7,20 +7,12 @@
 //! ([`super::max_dt`], where the rms displacement per step is the same
 //! fraction of the cell skin at any density and temperature). The
 //! coefficients are the two-standard-error bounds |error| + 2σ at s = 1 of
-//! the sweeps ([`MEASURED_ON`]), the largest over them: in the driven box
-//! of L = 60 d at n = 0.366 d⁻² T was +0.88 ± 0.24%, ν −0.19 ± 0.09% and p
-//! +0.44 ± 0.16% off the event engine's in one sweep (another run of the
-//! same size gave T −0.03 ± 0.22%: T's errors over 200 t0 at L = 60 d reach
-//! no plateau); at n = 0.8 d⁻² (L = 14 d, 0.13 contacts per grain and
-//! step) T +0.23 ± 0.26%, ν +0.02 ± 0.14%, p +0.19 ± 0.18% and the velocity
-//! kurtosis −0.016 ± 0.009. A bound linear in s: at s = 1/2 and 1/4 every
-//! measured error is within it. The count of contacts per grain and
-//! step, ν_E·dt, does not order the errors (0.02 in the box of L = 60 d,
-//! 0.13 in the dense one) and is not used. σ_F is not resolved by the
-//! sweeps (±7–12% per point); its allowance is the temperature's, by
-//! σ_F² ∝ T. The largest errors at s = 1 were seen at L = 60 d, none at
-//! L = 20 d (−0.06 ± 0.42%); for larger boxes the allowance is an
-//! extrapolation.
+//! the sweeps ([`MEASURED_ON`]), the largest over them; the errors they
+//! come from are listed in docs/gpu-engine.md ("What the GPU engine gives
+//! up"), where a re-measurement is recorded. The bound is linear in s. The
+//! count of contacts per grain and step, ν_E·dt, does not order the errors
+//! and is not used. σ_F's allowance is the temperature's, by σ_F² ∝ T; for
+//! boxes larger than those swept the allowance is an extrapolation.
 
 use super::max_dt;
 use crate::scene::Scene;

@@ -276,16 +276,6 @@ pub fn step_kernels(final_step: bool, last: bool) -> [Kernel; 4] {
     [Kernel::Search1, Kernel::Resolve1, Kernel::Search2, finish]
 }
 
-/// The kernels of a submission of `steps` steps (an interval, or its final
-/// shorter step), in order: [`Kernel::Bin`], each step's
-/// [`step_kernels`], and [`Kernel::Momentum`] where the scene can change
-/// the total momentum.
-pub fn submission_kernels(steps: u64, last: bool, momentum: bool) -> impl Iterator<Item = Kernel> {
-    std::iter::once(Kernel::Bin)
-        .chain((0..steps).flat_map(move |s| step_kernels(s + 1 == steps, last)))
-        .chain(momentum.then_some(Kernel::Momentum))
-}
-
 /// Invocations per replica of a per-grain kernel: one per grain, and for
 /// the finish kernels at least one per cell (each clears its cell's count).
 pub fn invocations(kernel: Kernel, grains: u32, cells: u32) -> u32 {
