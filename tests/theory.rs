@@ -11,7 +11,7 @@ use approx::assert_relative_eq;
 use casimir::theory::eos;
 use casimir::theory::force::{self, Geometry};
 use casimir::theory::hydro::{Hydrodynamics, NoiseModel, StructureFactors};
-use casimir::theory::ksum::{self, Cutoff, Part, PressureModel, Regularisation};
+use casimir::theory::ksum::{self, Cutoff, PressureModel, Regularisation, Spectrum};
 use casimir::theory::lyapunov;
 use casimir::theory::meanfield::HomogeneousState;
 use casimir::theory::transport::{self, Reference, Transport};
@@ -474,7 +474,7 @@ fn inverse_square_sums_follow_the_aspect_ratio() {
     let c = model.prefactor;
     let p = |a: f64, b: f64| {
         model
-            .excess_pressure(a, b, Part::InverseSquare, Regularisation::None)
+            .excess_pressure(a, b, Spectrum::InverseSquare, Regularisation::None)
             .unwrap()
     };
     let b = 8.0;
@@ -531,8 +531,8 @@ fn forces_exist_and_repel_at_the_reference_state() {
     for l in [60.0, 80.0] {
         let g = Geometry::new(l, 8.0).unwrap();
         for r in separations(l, 8.0) {
-            let full = force::reduced_force(&model, &g, r, Part::Full, reg).unwrap();
-            let k2 = force::reduced_force(&model, &g, r, Part::InverseSquare, reg).unwrap();
+            let full = force::reduced_force(&model, &g, r, Spectrum::Full, reg).unwrap();
+            let k2 = force::reduced_force(&model, &g, r, Spectrum::InverseSquare, reg).unwrap();
             assert!(full.is_finite() && k2.is_finite());
             if r == l / 2.0 {
                 // Regions I and II coincide: no force, to rounding.
@@ -554,12 +554,12 @@ fn forces_exist_and_repel_at_the_reference_state() {
     };
     for l in [60.0, 80.0] {
         assert_relative_eq!(
-            at(l, Part::Full),
-            at(l, Part::InverseSquare),
+            at(l, Spectrum::Full),
+            at(l, Spectrum::InverseSquare),
             max_relative = 0.1
         );
     }
-    assert!(at(80.0, Part::Full) > at(60.0, Part::Full));
+    assert!(at(80.0, Spectrum::Full) > at(60.0, Spectrum::Full));
 }
 
 #[test]
@@ -579,14 +579,15 @@ fn regularised_force_barely_depends_on_the_cutoff() {
         let mut worst_full: f64 = 0.0;
         let mut worst_raw: f64 = 0.0;
         for r in separations(l, 8.0) {
-            let f0 = force::reduced_force(&base, &g, r, Part::Full, reg).unwrap();
-            let k0 = force::reduced_force(&base, &g, r, Part::InverseSquare, reg).unwrap();
+            let f0 = force::reduced_force(&base, &g, r, Spectrum::Full, reg).unwrap();
+            let k0 = force::reduced_force(&base, &g, r, Spectrum::InverseSquare, reg).unwrap();
             let raw0 =
-                force::reduced_force(&base, &g, r, Part::Full, Regularisation::None).unwrap();
+                force::reduced_force(&base, &g, r, Spectrum::Full, Regularisation::None).unwrap();
             for v in &variants {
-                let f = force::reduced_force(v, &g, r, Part::Full, reg).unwrap();
-                let k = force::reduced_force(v, &g, r, Part::InverseSquare, reg).unwrap();
-                let raw = force::reduced_force(v, &g, r, Part::Full, Regularisation::None).unwrap();
+                let f = force::reduced_force(v, &g, r, Spectrum::Full, reg).unwrap();
+                let k = force::reduced_force(v, &g, r, Spectrum::InverseSquare, reg).unwrap();
+                let raw =
+                    force::reduced_force(v, &g, r, Spectrum::Full, Regularisation::None).unwrap();
                 worst_full = worst_full.max((f - f0).abs());
                 worst_raw = worst_raw.max((raw - raw0).abs());
                 // From R = D + 4 (region I at least 4 × 8) the regularised

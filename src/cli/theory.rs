@@ -8,9 +8,9 @@ use std::path::PathBuf;
 
 use crate::error::{Error, Result};
 use crate::output::figure::{Series, line_plot};
-use crate::theory::force::{self, Geometry, Kernel, KernelModel};
+use crate::theory::force::{self, Geometry, KernelModel, PressureKernel};
 use crate::theory::hydro::{self, Hydrodynamics};
-use crate::theory::ksum::{Cutoff, Part, PressureModel, Regularisation};
+use crate::theory::ksum::{Cutoff, PressureModel, Regularisation, Spectrum};
 use crate::theory::meanfield::{self, HomogeneousState};
 use crate::theory::{eos, temperature, transport};
 
@@ -270,9 +270,9 @@ fn build_summary(state: &HomogeneousState, boxes: &[f64]) -> Result<Summary> {
         } else {
             None
         },
-        c_prefactor_enskog: Kernel::Enskog.pressure_kernel(&hydro, &hydro.prefactors()),
+        c_prefactor_enskog: PressureKernel::Enskog.pressure_kernel(&hydro, &hydro.prefactors()),
         c_sign_change_density_enskog: if state.is_driven() {
-            force::sign_change_density_with(Kernel::Enskog, state.restitution, state.gamma)
+            force::sign_change_density_with(PressureKernel::Enskog, state.restitution, state.gamma)
         } else {
             None
         },
@@ -485,7 +485,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     }
     let hydro = Hydrodynamics::new(*state);
     let model = PressureModel::new(hydro, Cutoff::for_state(&hydro).scaled(args.cutoff_scale))?;
-    let kernel = Kernel::from_name(&args.kernel).ok_or_else(|| {
+    let kernel = PressureKernel::from_name(&args.kernel).ok_or_else(|| {
         Error::input(
             "--kernel",
             format!("must be elastic or enskog, got {}", args.kernel),
@@ -508,8 +508,8 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         let mut full = Vec::with_capacity(rs.len());
         let mut k2 = Vec::with_capacity(rs.len());
         for &r in &rs {
-            let f = model.reduced_force(g, r, Part::Full, reg)?;
-            let f2 = model.reduced_force(g, r, Part::InverseSquare, reg)?;
+            let f = model.reduced_force(g, r, Spectrum::Full, reg)?;
+            let f2 = model.reduced_force(g, r, Spectrum::InverseSquare, reg)?;
             let mut record = Vec::with_capacity(4);
             if several {
                 record.push(g.box_size.to_string());

@@ -21,9 +21,9 @@ use crate::output::figure::{Series, line_plot, line_plot_legend_left};
 use crate::output::{self, csv_err};
 use crate::scene::{self, Scene};
 use crate::simulation::{CHECKPOINT_FILE, DONE_FILE};
-use crate::theory::force::{Geometry, Kernel, KernelModel, sign_change_density_with};
+use crate::theory::force::{Geometry, KernelModel, PressureKernel, sign_change_density_with};
 use crate::theory::hydro::Hydrodynamics;
-use crate::theory::ksum::{Cutoff, Part, PressureModel, Regularisation};
+use crate::theory::ksum::{Cutoff, PressureModel, Regularisation, Spectrum};
 use crate::theory::meanfield::HomogeneousState;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -187,8 +187,8 @@ impl TheoryCache {
                 let h = Hydrodynamics::new(state);
                 let m = PressureModel::new(h, Cutoff::for_state(&h)).ok()?;
                 Some([
-                    KernelModel::new(m, Kernel::Elastic).ok()?,
-                    KernelModel::new(m, Kernel::Enskog).ok()?,
+                    KernelModel::new(m, PressureKernel::Elastic).ok()?,
+                    KernelModel::new(m, PressureKernel::Enskog).ok()?,
                 ])
             })
     }
@@ -204,7 +204,7 @@ impl TheoryCache {
         d: f64,
         r: f64,
         kernel: usize,
-        part: Part,
+        part: Spectrum,
     ) -> Option<f64> {
         let m = self.models(n, alpha, gamma)?;
         let g = Geometry::new(l, d).ok()?;
@@ -221,10 +221,10 @@ impl TheoryCache {
         let (n, a, l) = (m.density, m.restitution, m.lx);
         let mut f = |k, p| self.force(n, a, gamma, l, d, r, k, p);
         Some(TheoryForce {
-            full: f(0, Part::Full)?,
-            k2: f(0, Part::InverseSquare)?,
-            full_enskog: f(1, Part::Full)?,
-            k2_enskog: f(1, Part::InverseSquare)?,
+            full: f(0, Spectrum::Full)?,
+            k2: f(0, Spectrum::InverseSquare)?,
+            full_enskog: f(1, Spectrum::Full)?,
+            k2_enskog: f(1, Spectrum::InverseSquare)?,
         })
     }
 }
@@ -551,8 +551,8 @@ fn force_vs_separation(rows: &[&Measured], path: &Path) -> Result<bool> {
         );
         if let (Some(gamma), Some(d), true) = (m0.gamma, m0.diameter, m0.lx == m0.ly) {
             for (part, what) in [
-                (Part::Full, "theory, full S(k)"),
-                (Part::InverseSquare, "theory, k⁻² part"),
+                (Spectrum::Full, "theory, full S(k)"),
+                (Spectrum::InverseSquare, "theory, k⁻² part"),
             ] {
                 let curve: Vec<(f64, f64)> = (0..=48)
                     .map(|i| r0 + (r1 - r0) * i as f64 / 48.0)
@@ -651,10 +651,10 @@ fn force_vs_density(rows: &[&Measured], path: &Path) -> Result<bool> {
         if let (Some(gamma), Some(d), true) = (m0.gamma, m0.diameter, m0.lx == m0.ly) {
             alpha_gamma = Some((m0.restitution, gamma));
             for (k, part, what) in [
-                (0, Part::Full, "theory full, elastic kernel"),
-                (1, Part::Full, "theory full, Enskog kernel"),
-                (0, Part::InverseSquare, "theory k⁻², elastic kernel"),
-                (1, Part::InverseSquare, "theory k⁻², Enskog kernel"),
+                (0, Spectrum::Full, "theory full, elastic kernel"),
+                (1, Spectrum::Full, "theory full, Enskog kernel"),
+                (0, Spectrum::InverseSquare, "theory k⁻², elastic kernel"),
+                (1, Spectrum::InverseSquare, "theory k⁻², Enskog kernel"),
             ] {
                 let curve: Vec<(f64, f64)> = (0..=40)
                     .map(|i| n0 + (n1 - n0) * i as f64 / 40.0)
@@ -674,13 +674,13 @@ fn force_vs_density(rows: &[&Measured], path: &Path) -> Result<bool> {
     let (lo, hi) = extent(&all_pts, &series.iter().collect::<Vec<_>>());
     series.push(Series::new("F = 0", vec![(nmin, 0.0), (nmax, 0.0)]).plain());
     if let Some((alpha, gamma)) = alpha_gamma {
-        for k in Kernel::ALL {
+        for k in PressureKernel::ALL {
             let n = sign_change_density_with(k, alpha, gamma).filter(|n| (nmin..=nmax).contains(n));
             if let Some(n) = n {
                 series.push(vline(
                     format!(
                         "C = 0 at n = {n:.4} d⁻² ({} kernel)",
-                        if k == Kernel::Elastic {
+                        if k == PressureKernel::Elastic {
                             "elastic"
                         } else {
                             "Enskog"

@@ -12,8 +12,8 @@
 //! Two kernels. The renormalised pressure expands a local equation of
 //! state p*(n, T) = T 𝓗(n) to second order in δn and δT, giving the kernel
 //! f(k) = 𝓗1 S_nT(k) + T0 𝓗2 S_nn(k) with 𝓗1 = 𝓗′(n0), 𝓗2 = 𝓗″(n0)/2.
-//! [`Kernel::Elastic`] takes Henderson's elastic 𝓗 = H(n), as Cattuto et
-//! al. do (the default); [`Kernel::Enskog`] the inelastic Enskog pressure
+//! [`PressureKernel::Elastic`] takes Henderson's elastic 𝓗 = H(n), as Cattuto et
+//! al. do (the default); [`PressureKernel::Enskog`] the inelastic Enskog pressure
 //! the fluid's dynamics use, 𝓗 = n[1 + (1 + α)φχ] (Garzó and Dufty, Phys.
 //! Rev. E 59, 5895 (1999)), which an intruder feels as the momentum flux
 //! of the grains. With φ = πn/4 the Enskog derivatives are
@@ -26,13 +26,13 @@
 
 use super::eos;
 use super::hydro::{Hydrodynamics, StructureFactors};
-use super::ksum::{Part, PressureModel, Regularisation, lattice_sum};
+use super::ksum::{PressureModel, Regularisation, Spectrum, lattice_sum};
 use super::meanfield::HomogeneousState;
 use crate::error::{Error, Result};
 
 /// The equation of state whose expansion gives the pressure kernel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Kernel {
+pub enum PressureKernel {
     /// Henderson's elastic p* = T H(n), as in Cattuto et al. (2006).
     #[default]
     Elastic,
@@ -40,28 +40,28 @@ pub enum Kernel {
     Enskog,
 }
 
-impl Kernel {
+impl PressureKernel {
     /// Both kernels, in the order they are reported.
-    pub const ALL: [Kernel; 2] = [Kernel::Elastic, Kernel::Enskog];
+    pub const ALL: [PressureKernel; 2] = [PressureKernel::Elastic, PressureKernel::Enskog];
 
     /// `"elastic"` or `"enskog"`.
     pub fn name(self) -> &'static str {
         match self {
-            Kernel::Elastic => "elastic",
-            Kernel::Enskog => "enskog",
+            PressureKernel::Elastic => "elastic",
+            PressureKernel::Enskog => "enskog",
         }
     }
 
     /// The kernel of a name, if it is one.
     pub fn from_name(name: &str) -> Option<Self> {
-        Kernel::ALL.into_iter().find(|k| k.name() == name)
+        PressureKernel::ALL.into_iter().find(|k| k.name() == name)
     }
 
     /// 𝓗1 = 𝓗′(n) (dimensionless) at density `n` and restitution `alpha`.
     pub fn h1(self, n: f64, alpha: f64) -> f64 {
         match self {
-            Kernel::Elastic => eos::h1(n),
-            Kernel::Enskog => {
+            PressureKernel::Elastic => eos::h1(n),
+            PressureKernel::Enskog => {
                 let phi = eos::area_fraction(n);
                 let chi = eos::contact_value(phi);
                 let dchi = eos::contact_value_derivative(phi);
@@ -73,8 +73,8 @@ impl Kernel {
     /// 𝓗2 = 𝓗″(n)/2 (d²) at density `n` and restitution `alpha`.
     pub fn h2(self, n: f64, alpha: f64) -> f64 {
         match self {
-            Kernel::Elastic => eos::h2(n),
-            Kernel::Enskog => {
+            PressureKernel::Elastic => eos::h2(n),
+            PressureKernel::Enskog => {
                 let phi = eos::area_fraction(n);
                 let chi = eos::contact_value(phi);
                 let dchi = eos::contact_value_derivative(phi);
@@ -90,8 +90,8 @@ impl Kernel {
     /// state (e0; C for the k⁻² prefactors).
     pub fn pressure_kernel(self, hydro: &Hydrodynamics, s: &StructureFactors) -> f64 {
         match self {
-            Kernel::Elastic => hydro.pressure_kernel(s),
-            Kernel::Enskog => {
+            PressureKernel::Elastic => hydro.pressure_kernel(s),
+            PressureKernel::Enskog => {
                 let st = &hydro.state;
                 let (n, a) = (st.density, st.restitution);
                 self.h1(n, a) * s.n_temp + st.temperature * self.h2(n, a) * s.nn
@@ -106,7 +106,7 @@ pub fn contact_value_second(phi: f64) -> f64 {
     -1.75 / (q * q * q) + 6.0 * (1.0 - 7.0 * phi / 16.0) / (q * q * q * q)
 }
 
-/// The renormalised pressure with a chosen [`Kernel`]: the elastic one is
+/// The renormalised pressure with a chosen [`PressureKernel`]: the elastic one is
 /// exactly [`PressureModel`]'s; the Enskog one sums its own kernel over
 /// the same modes, with the same cutoff and regularisation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -114,7 +114,7 @@ pub struct KernelModel {
     /// The structure factors, cutoff and elastic kernel.
     pub model: PressureModel,
     /// Which kernel is summed.
-    pub kernel: Kernel,
+    pub kernel: PressureKernel,
     /// Its C (e0/d²).
     pub prefactor: f64,
     /// Its f(∞) (e0).
@@ -123,11 +123,11 @@ pub struct KernelModel {
 
 impl KernelModel {
     /// `kernel` on `model`'s state and cutoff.
-    pub fn new(model: PressureModel, kernel: Kernel) -> Result<Self> {
+    pub fn new(model: PressureModel, kernel: PressureKernel) -> Result<Self> {
         let h = &model.hydro;
         let (prefactor, kernel_at_infinity) = match kernel {
-            Kernel::Elastic => (model.prefactor, model.kernel_at_infinity),
-            Kernel::Enskog => {
+            PressureKernel::Elastic => (model.prefactor, model.kernel_at_infinity),
+            PressureKernel::Enskog => {
                 let inf = h.large_k_limit().ok_or_else(|| {
                     Error::Runtime("no stationary structure factor at large k".into())
                 })?;
@@ -146,14 +146,20 @@ impl KernelModel {
     }
 
     /// ⟨p*⟩ − p0 of an a × b rectangle (e0/d²).
-    pub fn excess_pressure(&self, a: f64, b: f64, part: Part, reg: Regularisation) -> Result<f64> {
-        if self.kernel == Kernel::Elastic {
+    pub fn excess_pressure(
+        &self,
+        a: f64,
+        b: f64,
+        part: Spectrum,
+        reg: Regularisation,
+    ) -> Result<f64> {
+        if self.kernel == PressureKernel::Elastic {
             return self.model.excess_pressure(a, b, part, reg);
         }
         let h = &self.model.hydro;
         lattice_sum(a, b, &self.model.cutoff, |k| match part {
-            Part::InverseSquare => Ok(self.prefactor / (k * k)),
-            Part::Full => {
+            Spectrum::InverseSquare => Ok(self.prefactor / (k * k)),
+            Spectrum::Full => {
                 let s = h.structure(k).ok_or_else(|| {
                     Error::Runtime(format!("no stationary structure factor at k = {k}"))
                 })?;
@@ -171,7 +177,7 @@ impl KernelModel {
         &self,
         geometry: &Geometry,
         separation: f64,
-        part: Part,
+        part: Spectrum,
         reg: Regularisation,
     ) -> Result<f64> {
         geometry.check_separation(separation)?;
@@ -186,7 +192,7 @@ impl KernelModel {
         &self,
         geometry: &Geometry,
         separation: f64,
-        part: Part,
+        part: Spectrum,
         reg: Regularisation,
     ) -> Result<f64> {
         Ok(
@@ -255,7 +261,7 @@ pub fn force(
     model: &PressureModel,
     geometry: &Geometry,
     separation: f64,
-    part: Part,
+    part: Spectrum,
     reg: Regularisation,
 ) -> Result<f64> {
     geometry.check_separation(separation)?;
@@ -270,7 +276,7 @@ pub fn reduced_force(
     model: &PressureModel,
     geometry: &Geometry,
     separation: f64,
-    part: Part,
+    part: Spectrum,
     reg: Regularisation,
 ) -> Result<f64> {
     Ok(
@@ -285,7 +291,12 @@ pub fn casimir_prefactor(density: f64, restitution: f64, gamma: f64) -> f64 {
 }
 
 /// C(n, α) of `kernel` (e0/d²) of the driven state (n, α, Γ).
-pub fn casimir_prefactor_with(kernel: Kernel, density: f64, restitution: f64, gamma: f64) -> f64 {
+pub fn casimir_prefactor_with(
+    kernel: PressureKernel,
+    density: f64,
+    restitution: f64,
+    gamma: f64,
+) -> f64 {
     let h = Hydrodynamics::new(HomogeneousState::driven(density, restitution, gamma));
     kernel.pressure_kernel(&h, &h.prefactors())
 }
@@ -300,12 +311,19 @@ pub fn sign_change_densities(
     high: f64,
     steps: usize,
 ) -> Vec<f64> {
-    sign_change_densities_with(Kernel::Elastic, restitution, gamma, low, high, steps)
+    sign_change_densities_with(
+        PressureKernel::Elastic,
+        restitution,
+        gamma,
+        low,
+        high,
+        steps,
+    )
 }
 
 /// [`sign_change_densities`] of `kernel`'s C.
 pub fn sign_change_densities_with(
-    kernel: Kernel,
+    kernel: PressureKernel,
     restitution: f64,
     gamma: f64,
     low: f64,
@@ -345,11 +363,15 @@ pub fn sign_change_densities_with(
 /// The lowest density in (0, n_cp) at which C changes sign, if any
 /// (scan of 400 intervals from 10⁻³ d⁻² to 0.999 n_cp, then bisection).
 pub fn sign_change_density(restitution: f64, gamma: f64) -> Option<f64> {
-    sign_change_density_with(Kernel::Elastic, restitution, gamma)
+    sign_change_density_with(PressureKernel::Elastic, restitution, gamma)
 }
 
 /// [`sign_change_density`] of `kernel`'s C.
-pub fn sign_change_density_with(kernel: Kernel, restitution: f64, gamma: f64) -> Option<f64> {
+pub fn sign_change_density_with(
+    kernel: PressureKernel,
+    restitution: f64,
+    gamma: f64,
+) -> Option<f64> {
     let high = 0.999 * super::eos::CLOSE_PACKING_DENSITY;
     sign_change_densities_with(kernel, restitution, gamma, 1e-3, high, 400)
         .first()
@@ -372,7 +394,10 @@ mod tests {
             let h = 1e-4;
             let d1 = (p(n + h) - p(n - h)) / (2.0 * h);
             let d2 = (p(n + h) - 2.0 * p(n) + p(n - h)) / (h * h) / 2.0;
-            let (h1, h2) = (Kernel::Enskog.h1(n, a), Kernel::Enskog.h2(n, a));
+            let (h1, h2) = (
+                PressureKernel::Enskog.h1(n, a),
+                PressureKernel::Enskog.h2(n, a),
+            );
             assert!((h1 / d1 - 1.0).abs() < 1e-6, "n = {n}: H1 {h1} vs {d1}");
             assert!((h2 / d2 - 1.0).abs() < 1e-6, "n = {n}: H2 {h2} vs {d2}");
         }
@@ -384,21 +409,27 @@ mod tests {
     #[test]
     fn kernels_agree_at_alpha_one_and_differ_below() {
         for n in [0.1, 0.366, 0.6, 0.8] {
-            let (e, k) = (Kernel::Elastic, Kernel::Enskog);
+            let (e, k) = (PressureKernel::Elastic, PressureKernel::Enskog);
             assert!((e.h1(n, 1.0) / k.h1(n, 1.0) - 1.0).abs() < 1e-12);
             assert!((e.h2(n, 1.0) / k.h2(n, 1.0) - 1.0).abs() < 1e-12);
         }
-        let force = |kernel: Kernel, alpha: f64| {
+        let force = |kernel: PressureKernel, alpha: f64| {
             let h = Hydrodynamics::new(HomogeneousState::driven(0.366, alpha, 1.0));
             let m = PressureModel::new(h, Cutoff::for_state(&h)).unwrap();
             let km = KernelModel::new(m, kernel).unwrap();
             let g = Geometry::new(60.0, 8.0).unwrap();
-            km.reduced_force(&g, 20.0, Part::Full, Regularisation::SubtractLargeK)
+            km.reduced_force(&g, 20.0, Spectrum::Full, Regularisation::SubtractLargeK)
                 .unwrap()
         };
-        let (e, k) = (force(Kernel::Elastic, 0.999), force(Kernel::Enskog, 0.999));
+        let (e, k) = (
+            force(PressureKernel::Elastic, 0.999),
+            force(PressureKernel::Enskog, 0.999),
+        );
         assert!((e - k).abs() < 1e-2 * e.abs(), "{e} vs {k}");
-        let (e, k) = (force(Kernel::Elastic, 0.8), force(Kernel::Enskog, 0.8));
+        let (e, k) = (
+            force(PressureKernel::Elastic, 0.8),
+            force(PressureKernel::Enskog, 0.8),
+        );
         assert!((e - k).abs() > 1e-3 * e.abs(), "{e} vs {k}");
     }
 
@@ -409,8 +440,8 @@ mod tests {
     fn enskog_sign_change_moves_with_alpha() {
         let e = sign_change_density(0.8, 1.0).unwrap();
         assert!((e - 0.727).abs() < 1e-3, "{e}");
-        let k8 = sign_change_density_with(Kernel::Enskog, 0.8, 1.0).unwrap();
-        let k5 = sign_change_density_with(Kernel::Enskog, 0.5, 1.0).unwrap();
+        let k8 = sign_change_density_with(PressureKernel::Enskog, 0.8, 1.0).unwrap();
+        let k5 = sign_change_density_with(PressureKernel::Enskog, 0.5, 1.0).unwrap();
         assert!((k8 - 0.735).abs() < 5e-3, "{k8}");
         assert!((k5 - k8).abs() > 1e-3, "{k5} vs {k8}");
     }

@@ -61,7 +61,7 @@ impl Cutoff {
 
 /// Which part of the structure factors is summed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Part {
+pub enum Spectrum {
     /// The full S_AB(k) from the Lyapunov equation.
     Full,
     /// Only the k⁻² part S⁰_AB/k², i.e. the kernel C/k².
@@ -146,10 +146,10 @@ impl PressureModel {
 
     /// The pressure kernel f(k) = H1 S_nT(k) + T0 H2 S_nn(k) of `part`
     /// (e0), with f(∞) removed when `reg` says so (full part only).
-    pub fn kernel(&self, k: f64, part: Part, reg: Regularisation) -> Result<f64> {
+    pub fn kernel(&self, k: f64, part: Spectrum, reg: Regularisation) -> Result<f64> {
         match part {
-            Part::InverseSquare => Ok(self.prefactor / (k * k)),
-            Part::Full => {
+            Spectrum::InverseSquare => Ok(self.prefactor / (k * k)),
+            Spectrum::Full => {
                 let s = self.hydro.structure(k).ok_or_else(|| {
                     Error::Runtime(format!("no stationary structure factor at k = {k}"))
                 })?;
@@ -163,7 +163,13 @@ impl PressureModel {
     }
 
     /// ⟨p*⟩ − p0 of an a × b rectangle (e0/d²).
-    pub fn excess_pressure(&self, a: f64, b: f64, part: Part, reg: Regularisation) -> Result<f64> {
+    pub fn excess_pressure(
+        &self,
+        a: f64,
+        b: f64,
+        part: Spectrum,
+        reg: Regularisation,
+    ) -> Result<f64> {
         lattice_sum(a, b, &self.cutoff, |k| self.kernel(k, part, reg))
     }
 
@@ -172,7 +178,7 @@ impl PressureModel {
         &self,
         a: f64,
         b: f64,
-        part: Part,
+        part: Spectrum,
         reg: Regularisation,
     ) -> Result<f64> {
         Ok(self.hydro.state.pressure() + self.excess_pressure(a, b, part, reg)?)
