@@ -10,7 +10,7 @@
 const Q_KE_INTEGRAL: u32 = 0u;
 const Q_KE_END: u32 = 1u;
 const Q_COLLISIONS: u32 = 2u;
-const Q_WALL_HITS: u32 = 3u;
+const Q_INTRUDER_HITS: u32 = 3u;
 const Q_KICKS: u32 = 4u;
 const Q_GUARDED: u32 = 5u;
 const Q_VIRIAL: u32 = 6u;

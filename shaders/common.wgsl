@@ -46,14 +46,14 @@ struct Clock {
     overflow: atomic<u32>,
 }
 
-struct Walls {
+struct IntruderDiscs {
     w: array<vec4<f32>, MAX_INTRUDERS>,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<uniform> stepu: StepUniform;
 @group(0) @binding(2) var<storage, read_write> clock: Clock;
-@group(0) @binding(3) var<uniform> walls: Walls;
+@group(0) @binding(3) var<uniform> intruder_discs: IntruderDiscs;
 
 // Minimum-image separation in the periodic box. round() ties to even, so
 // min_image(-d) == -min_image(d) bit for bit.

@@ -6,7 +6,7 @@ override INTRUDERS: u32 = 0u;
 override ELASTIC: bool = false;
 
 const NO_PARTNER: u32 = 0xFFFFFFFFu;
-const WALL_FLAG: u32 = 0x80000000u;
+const INTRUDER_FLAG: u32 = 0x80000000u;
 
 // Time τ in [0, limit) after which separation r with relative velocity v
 // reaches sqrt(sigma2) while approaching, or -1 (the cancellation-free root
@@ -60,21 +60,21 @@ fn pair_time(g: u32, me: vec4<f32>, ti: f32, j: u32, other: vec4<f32>, tj: f32, 
 
 // Earliest intruder contact of a grain (line me, local time ti) that beats
 // (best_t, best): returns the new (time bits, partner). Ties go to the
-// lower partner id (intruder k has id WALL_FLAG | k).
+// lower partner id (intruder k has id INTRUDER_FLAG | k).
 fn intruder_contacts(me: vec4<f32>, ti: f32, h: f32, best_in: vec2<u32>) -> vec2<u32> {
     var best_t = bitcast<f32>(best_in.x);
     var best = best_in.y;
     for (var m = 0u; m < INTRUDERS; m++) {
-        let w = walls.w[m];
+        let w = intruder_discs.w[m];
         let rr = min_image(me.xy - w.xy) + me.zw * ti;
         let tau = contact_time(rr, me.zw, w.w, h - ti);
         if (tau < 0.0) {
             continue;
         }
         let tc = ti + tau;
-        if (tc < best_t || (tc == best_t && (WALL_FLAG | m) < best)) {
+        if (tc < best_t || (tc == best_t && (INTRUDER_FLAG | m) < best)) {
             best_t = tc;
-            best = WALL_FLAG | m;
+            best = INTRUDER_FLAG | m;
         }
     }
     return vec2<u32>(bitcast<u32>(best_t), best);
@@ -101,9 +101,9 @@ struct Collision {
 fn collide(g: u32, me: vec4<f32>, e: vec2<u32>, other: vec4<f32>) -> Collision {
     var out = Collision(me, false);
     let tc = bitcast<f32>(e.x);
-    if ((e.y & WALL_FLAG) != 0u) {
+    if ((e.y & INTRUDER_FLAG) != 0u) {
         let m = e.y & 0xFFu;
-        let w = walls.w[m];
+        let w = intruder_discs.w[m];
         let rc = min_image(me.xy - w.xy) + me.zw * tc;
         let n = rc / length(rc);
         let vn = dot(me.zw, n);
@@ -111,7 +111,7 @@ fn collide(g: u32, me: vec4<f32>, e: vec2<u32>, other: vec4<f32>) -> Collision {
             let f = restitution(-vn);
             let imp = (-(1.0 + f.x) * vn) * n;
             out = Collision(vec4<f32>(me.xy - imp * tc, me.zw + imp), true);
-            acc_count(Q_WALL_HITS, 1u);
+            acc_count(Q_INTRUDER_HITS, 1u);
             acc_fixed(Q_MOMENTUM + 2u * m, -imp.x);
             acc_fixed(Q_MOMENTUM + 2u * m + 1u, -imp.y);
             if (!ELASTIC) {

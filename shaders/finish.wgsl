@@ -56,10 +56,10 @@ fn main(
         var line = me;
         let e = earliest[g];
         if (e.y != NO_PARTNER) {
-            let wall = (e.y & WALL_FLAG) != 0u;
-            if (wall || earliest[e.y].y == g) {
+            let intruder = (e.y & INTRUDER_FLAG) != 0u;
+            if (intruder || earliest[e.y].y == g) {
                 var other = me;
-                if (!wall) {
+                if (!intruder) {
                     if ((info[e.y] & MOVED) != 0u) {
                         other = traj[e.y];
                     } else {

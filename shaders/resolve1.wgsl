@@ -34,11 +34,11 @@ fn main(
         let g = r * params.grains + i;
         let e = earliest[g];
         if (e.y != NO_PARTNER) {
-            let wall = (e.y & WALL_FLAG) != 0u;
-            if (wall || earliest[e.y].y == g) {
+            let intruder = (e.y & INTRUDER_FLAG) != 0u;
+            if (intruder || earliest[e.y].y == g) {
                 let me = state[g];
                 var other = me;
-                if (!wall) {
+                if (!intruder) {
                     other = state[e.y];
                 }
                 let hit = collide(g, me, e, other);

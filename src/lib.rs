@@ -1,7 +1,14 @@
 //! `casimir`: simulation of driven granular fluids (inelastic hard disks with
 //! a thermal bath) and the fluctuation-induced force between immobile
-//! intruders. Data flows one way: [`scene`] → [`engine`] → [`observe`] →
-//! [`output`]; [`theory`] gives the predictions beside the measurements.
+//! intruders.
+//!
+//! The modules are layers, each importing only from those below it
+//! (docs/architecture.md): [`cli`] → [`scan`], [`compare`] →
+//! [`simulation`] → [`output`] → [`engine`] → [`observe`] → [`scene`] →
+//! [`theory`], [`parallel`] → [`physics`], [`error`]. Data flows one way:
+//! a [`scene`] builds an [`engine`], whose tallies the [`observe`]rs turn
+//! into what [`output`] writes; [`theory`] gives the predictions beside
+//! the measurements.
 
 pub mod cli;
 pub mod compare;

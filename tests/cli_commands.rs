@@ -2,7 +2,7 @@
 //! exits with status 2 and one line naming the flag or key, and writes
 //! nothing; good input writes its files with the columns other tools read.
 
-mod gpu_support;
+mod common;
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -168,7 +168,7 @@ fn event_accuracy_writes_the_tau_sweep() {
 /// engine's rows with their dt. Skipped without an adapter.
 #[test]
 fn gpu_accuracy_writes_the_dt_sweep() {
-    if gpu_support::device().is_none() {
+    if common::gpu::device().is_none() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();

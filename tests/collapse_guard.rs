@@ -4,7 +4,6 @@
 //! speed, on both engines.
 
 mod common;
-mod gpu_support;
 
 use casimir::engine::Engine;
 use casimir::engine::gpu::GpuEngine;
@@ -131,7 +130,7 @@ fn collapse_guard_takes_the_kinetic_theory_share_in_a_nearly_elastic_gas() {
 /// tests/gpu_stability.rs).
 #[test]
 fn gpu_collapse_guard_acts_and_energy_still_balances() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
     let s = common::scene_text(
@@ -139,7 +138,7 @@ fn gpu_collapse_guard_acts_and_energy_still_balances() {
         &["run.engine=\"gpu\"", "run.replicas=2", "gpu.dt=0.001"],
     );
     let mut e = GpuEngine::with_context(&s, ctx).unwrap();
-    let mut ts = gpu_support::tallies(&s, &e);
+    let mut ts = common::gpu::tallies(&s, &e);
     e.advance(2.0, &mut ts).unwrap();
     let mut total = Tally::default();
     let (mut res, mut inj) = (0.0, 0.0);

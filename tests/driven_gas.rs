@@ -4,7 +4,6 @@
 //! and the energy balance window by window.
 
 mod common;
-mod gpu_support;
 
 use casimir::engine::gpu::GpuEngine;
 use casimir::observe::{Observables, Tally};
@@ -174,7 +173,7 @@ fn check_cooling(scene: &Scene, rows: &[[f64; 5]], exact: f64, what: &str) {
 /// (α² g_n²) would miss by 100%, 50% or 1 − α² = 19%.
 #[test]
 fn gpu_cooling_gas_loses_what_its_contacts_dissipate_by_the_rule() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
     let s = common::scene_text(
@@ -280,25 +279,9 @@ fn assert_same_reduced(a: &([f64; 5], [f64; 5]), b: &([f64; 5], [f64; 5]), n: us
 
 /// A small driven box with intruders (L = 20, n = 0.366, α = 0.8, D = 4 at
 /// R = 8; 400 t0 in windows of 4 t0).
-const SMALL_DRIVEN_PAIR: &str = r#"
-version = 1
-[box]
-size = 20.0
-[grains]
-density = 0.366
-[collisions]
-restitution = 0.8
-[bath]
-gamma = 1.0
-tau = 0.1
-[intruders]
-diameter = 4.0
-separation = 8.0
-[run]
-duration = 400.0
-equilibration = 20.0
-window = 4.0
-"#;
+fn small_driven_pair() -> String {
+    common::scenes::driven_pair("[run]\nduration = 400.0\nequilibration = 20.0\nwindow = 4.0\n")
+}
 
 /// Units (docs/model.md, section 2): with Γ = 8 instead of 1 the time unit
 /// t0 = Γ^(−1/3) halves and e0 = Γ^(2/3) quadruples; the scene is the same
@@ -309,13 +292,13 @@ window = 4.0
 /// are 0.3–1% (T, ν, p) and 8% (the spread), tolerance 4 combined errors.
 #[test]
 fn reduced_results_of_a_driven_gas_do_not_depend_on_gamma() {
-    let one = pooled(&reduced(SMALL_DRIVEN_PAIR, &["bath.gamma=1"], 3));
-    let eight = pooled(&reduced(SMALL_DRIVEN_PAIR, &["bath.gamma=8"], 3));
+    let one = pooled(&reduced(&small_driven_pair(), &["bath.gamma=1"], 3));
+    let eight = pooled(&reduced(&small_driven_pair(), &["bath.gamma=8"], 3));
     assert_same_reduced(&one, &eight, 5, "Γ = 1 vs 8");
     // F·D/T0 with the mean-field T0 in e0 (what summary.json reports) is
     // then the same too; the reference state itself is Γ-free in e0.
-    let s1 = common::scene_text(SMALL_DRIVEN_PAIR, &["bath.gamma=1"]);
-    let s8 = common::scene_text(SMALL_DRIVEN_PAIR, &["bath.gamma=8"]);
+    let s1 = common::scene_text(&small_driven_pair(), &["bath.gamma=1"]);
+    let s8 = common::scene_text(&small_driven_pair(), &["bath.gamma=8"]);
     let ratio = s8.initial_temperature / s1.initial_temperature;
     assert!((ratio - 4.0).abs() < 1e-12, "initial temperatures {ratio}");
 }

@@ -8,7 +8,6 @@
 //! long measurements behind the README's accuracy table.
 
 mod common;
-mod gpu_support;
 
 use casimir::compare::{self, EngineRun, Line};
 use casimir::engine::Engine;
@@ -102,7 +101,7 @@ fn accepted(l: &Line) -> f64 {
 /// adapter.
 #[test]
 fn gpu_agrees_with_event_engine_and_would_see_a_small_bias() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
     let s = dense_pair(&[]);
@@ -133,7 +132,7 @@ fn gpu_agrees_with_event_engine_and_would_see_a_small_bias() {
 #[test]
 #[ignore = "a demonstration of the CI comparison's power, ~4 min on a software adapter"]
 fn comparison_catches_a_hotter_gpu_run_and_a_wider_force() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
     let s = dense_pair(&[]);
@@ -174,7 +173,7 @@ fn comparison_catches_a_hotter_gpu_run_and_a_wider_force() {
 #[test]
 #[ignore = "long: the engine comparison behind the README, ~1 h on a software adapter"]
 fn gpu_agrees_with_event_engine_at_small_dt_long() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
     for (preset, extra) in [("driven-bulk", vec![]), ("paper-l60", vec!["run.window=2"])] {
@@ -207,7 +206,7 @@ fn gpu_agrees_with_event_engine_at_small_dt_long() {
 #[test]
 #[ignore = "long: ~15 min on a software adapter"]
 fn bias_allowance_holds_on_fresh_seeds_and_an_unfitted_scene() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
     let s = common::scene_text(
@@ -267,7 +266,7 @@ replicas = 8
 #[test]
 #[ignore = "long: ~10 min on a software adapter"]
 fn gpu_error_stays_within_its_allowance_and_does_not_grow_as_dt_shrinks() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
     for (mode, tau) in [(BathMode::Poisson, "0.1"), (BathMode::White, "0.01")] {
@@ -361,7 +360,7 @@ fn overlap_depth(s: &Scene, g: &[Grain]) -> (f64, f64) {
 /// contacts per step squared, their depth like the displacement per step).
 #[test]
 fn overlaps_left_by_late_contacts_shrink_with_dt() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
     let s0 = dense(&["run.replicas=1"]);
@@ -395,7 +394,7 @@ fn overlaps_left_by_late_contacts_shrink_with_dt() {
 #[test]
 #[ignore = "long: ~15 min on a software adapter"]
 fn white_mode_matches_the_event_engine_at_short_tau() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
     let s = dense(&["bath.tau=0.01", "run.duration=100"]);

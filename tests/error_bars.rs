@@ -9,42 +9,14 @@ use casimir::scene::Scene;
 
 /// A small driven box with intruders (L = 20, n = 0.366, α = 0.8, Γ = 1,
 /// τ = 0.1, D = 4 at R = 8, 137 grains), windows of 2 t0.
-const PAIR: &str = r#"
-version = 1
-[box]
-size = 20.0
-[grains]
-density = 0.366
-[collisions]
-restitution = 0.8
-[bath]
-gamma = 1.0
-tau = 0.1
-[intruders]
-diameter = 4.0
-separation = 8.0
-[run]
-duration = 128.0
-equilibration = 20.0
-window = 2.0
-"#;
+fn pair() -> String {
+    common::scenes::driven_pair("[run]\nduration = 128.0\nequilibration = 20.0\nwindow = 2.0\n")
+}
 
 /// The same gas in a box of L = 10 without intruders (37 grains).
-const SMALL: &str = r#"
-version = 1
-[box]
-size = 10.0
-[grains]
-density = 0.366
-[collisions]
-restitution = 0.8
-[bath]
-gamma = 1.0
-tau = 0.1
-[run]
-duration = 512.0
-equilibration = 20.0
-"#;
+fn small() -> String {
+    common::scenes::driven(10.0, "[run]\nduration = 512.0\nequilibration = 20.0\n")
+}
 
 /// Per seed: (mean F12, its reported error, plateau) where the scene has
 /// windows, and (mean T, its error, plateau). Seeds run on two threads.
@@ -130,8 +102,8 @@ fn temperatures(v: &[Means]) -> Vec<(f64, f64, bool)> {
 /// which is why T is checked on its own longer runs of the cheaper box.
 #[test]
 fn reported_errors_match_the_spread_over_independent_seeds() {
-    check("F12 (e0/d)", &forces(&run_seeds(PAIR, 24, &[])));
-    check("T (e0)", &temperatures(&run_seeds(SMALL, 24, &[])));
+    check("F12 (e0/d)", &forces(&run_seeds(&pair(), 24, &[])));
+    check("T (e0)", &temperatures(&run_seeds(&small(), 24, &[])));
 }
 
 /// Long version, 200 seeds per case (the ratio uncertain by 5%, tolerance
@@ -148,13 +120,13 @@ fn reported_errors_match_the_spread_over_independent_seeds() {
 #[test]
 #[ignore = "long: 700 runs of 128 to 2048 t0, about five minutes"]
 fn reported_errors_match_the_spread_over_many_independent_seeds() {
-    let short = run_seeds(PAIR, 200, &[]);
+    let short = run_seeds(&pair(), 200, &[]);
     check("F12, 128 t0 (e0/d)", &forces(&short));
-    let long = run_seeds(PAIR, 200, &["run.duration=512"]);
+    let long = run_seeds(&pair(), 200, &["run.duration=512"]);
     check("F12, 512 t0 (e0/d)", &forces(&long));
-    let small = run_seeds(SMALL, 200, &[]);
+    let small = run_seeds(&small(), 200, &[]);
     check("T, small box, 512 t0 (e0)", &temperatures(&small));
-    let longer = run_seeds(PAIR, 100, &["run.duration=2048"]);
+    let longer = run_seeds(&pair(), 100, &["run.duration=2048"]);
     check("T, 2048 t0 (e0)", &temperatures(&longer));
 
     let pair = [(128.0, &short), (512.0, &long), (2048.0, &longer)];
@@ -202,27 +174,21 @@ fn calibration_figure(cases: &[Case]) {
             pts.push((*t, ratio));
             err.push(e);
         }
-        let mut s = Series::new(*name, pts);
-        s.y_err = Some(err);
-        s.colour = Some(i);
-        s.markers_only = true;
-        series.push(s);
+        series.push(Series::new(*name, pts).with_errors(err).colour(i).markers());
     }
-    let mut one = Series::new("1: errors as reported", vec![(100.0, 1.0), (2600.0, 1.0)]);
-    one.dashed = true;
-    one.plain = true;
-    one.colour = Some(7);
-    series.push(one);
+    series.push(
+        Series::new("1: errors as reported", vec![(100.0, 1.0), (2600.0, 1.0)])
+            .dashed()
+            .colour(7),
+    );
     std::fs::write(dir.join("error-bars.csv"), csv).unwrap();
-    figure::line_plot(
-        &dir.join("error-bars.svg"),
+    figure::Plot::new(
         "Spread of run means over seeds / reported standard error",
         "run length (t0)",
         "spread over seeds / rms reported error",
-        &series,
-        true,
-        false,
     )
+    .log(true, false)
+    .draw(&dir.join("error-bars.svg"), &series)
     .unwrap();
     eprintln!(
         "calibration figure: {}",

@@ -4,7 +4,6 @@
 //! the dissipated energy and ∫E dt through a contact.
 
 mod common;
-mod gpu_support;
 
 use casimir::engine::gpu::GpuEngine;
 use casimir::engine::{Engine, ReplicaState, Snapshot, event::EventEngine};
@@ -39,7 +38,7 @@ fn place(e: &mut dyn Engine, pos: &[Vec2], vel: &[Vec2]) {
 /// Both engines for `s` (the GPU's only where an adapter is present).
 fn engines(s: &Scene) -> Vec<Box<dyn Engine>> {
     let mut v: Vec<Box<dyn Engine>> = vec![Box::new(EventEngine::new(s).unwrap())];
-    if let Some(ctx) = gpu_support::device() {
+    if let Some(ctx) = common::gpu::device() {
         let g = common::scene_text(&s.to_toml(), &["run.engine=\"gpu\"", "gpu.dt=0.002"]);
         v.push(Box::new(GpuEngine::with_context(&g, ctx).unwrap()));
     }

@@ -3,11 +3,11 @@
 //! Poisson distributed), and white mode is the τ → 0 limit of the event
 //! engine's Poisson bath.
 
-mod gpu_support;
+mod common;
 
 use casimir::engine::Engine;
 use casimir::engine::gpu::GpuEngine;
-use gpu_support::*;
+use common::gpu::*;
 
 /// Injection rate per grain (e0/t0) over `t` after the start.
 fn injection(e: &mut GpuEngine, grains: usize, t: f64) -> f64 {

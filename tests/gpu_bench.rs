@@ -1,10 +1,10 @@
 //! Throughput of the GPU engine on the elastic gas at n = 0.366 for
 //! N = 10³, 10⁴, 10⁵ (ignored by default: run with `--ignored`).
 
-mod gpu_support;
+mod common;
 
 use casimir::engine::gpu::bench;
-use gpu_support::*;
+use common::gpu::*;
 
 #[test]
 #[ignore = "a measurement, not a check"]
@@ -14,7 +14,11 @@ fn gpu_throughput_at_three_sizes() {
     }
     for (n, steps) in [(1_000.0f64, 2_000u64), (10_000.0, 500), (100_000.0, 60)] {
         let l = (n / 0.366).sqrt();
-        let s = elastic(l, 0.366, &["gpu.dt=0.002", "gpu.steps_per_submit=256"]);
+        let s = elastic(
+            l,
+            0.366,
+            &["gpu.dt=0.002", "gpu.steps_per_command_buffer=256"],
+        );
         let r = bench(&s, steps).unwrap();
         eprintln!(
             "N = {}: {:.3e} grain-steps/s, {:.3e} collisions/s ({} steps in {:.2} s on {})",

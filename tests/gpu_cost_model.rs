@@ -3,14 +3,14 @@
 //! binds, the dispatches and invocations of a run, and the table of
 //! docs/gpu-engine.md and the README, so that the table cannot drift from the code.
 
-mod gpu_support;
+mod common;
 
 use casimir::engine::Engine;
 use casimir::engine::gpu::cost::{self, Config, Load};
 use casimir::engine::gpu::layout::{DEVICE_BYTES_PER_GRAIN, device_bytes_per_cell};
 use casimir::engine::gpu::pipelines::Kernel;
 use casimir::engine::gpu::pipelines::binding::*;
-use gpu_support::*;
+use common::gpu::*;
 
 #[test]
 fn model_charges_exactly_the_bindings_each_kernel_holds() {
@@ -50,12 +50,12 @@ fn an_absent_effect_costs_no_bytes_and_no_dispatches() {
     assert!(b.bytes > base.bytes && b.bytes < base.bytes * 1.05);
     // The same grains and cells with two intruders.
     let with = Config::of(&driven(60.0, 0.366, 0.8, true, &[]));
-    let walls = Config {
+    let intruder_discs = Config {
         intruders: with.intruders,
         quantities: with.quantities,
         ..bath
     };
-    let w = cost::step_cost(&walls, &Load::NONE, 256);
+    let w = cost::step_cost(&intruder_discs, &Load::NONE, 256);
     assert!((w.bytes - b.bytes).abs() < 1e-9 * b.bytes && w.dispatches == b.dispatches);
     let busy = cost::step_cost(&bath, &Load::at(&bath, 0.006), 256);
     assert!(busy.bytes > b.bytes && busy.bytes < 1.2 * b.bytes);
@@ -96,7 +96,7 @@ fn scenes() -> Vec<casimir::scene::Scene> {
 fn model_matches_what_the_engine_binds_and_dispatches() {
     let Some(ctx) = device() else { return };
     for mut s in scenes() {
-        s.gpu.steps_per_submit = 3;
+        s.gpu.steps_per_command_buffer = 3;
         let mut e = engine(&ctx, &s);
         let cfg = Config::of(&s);
         let what = format!("{cfg:?}");
@@ -123,7 +123,7 @@ fn model_matches_what_the_engine_binds_and_dispatches() {
         }
         // Device memory: per grain and per cell as layout.rs states (for
         // the memory estimate), plus the uniforms, clock and accumulators.
-        let fixed = [PARAMS, STEP, CLOCK, WALLS, ACC]
+        let fixed = [PARAMS, STEP, CLOCK, INTRUDERS, ACC]
             .iter()
             .map(|&b| cfg.buffer_bytes(b))
             .sum::<u64>();

@@ -2,13 +2,13 @@
 //! momentum random-walk, and the GPU's ∫|P|² dt (which the temperature
 //! excludes) is checked against the random walk and the event engine.
 
-mod gpu_support;
+mod common;
 
 use casimir::engine::Engine;
 use casimir::engine::gpu::{GpuEngine, bench};
 use casimir::observe::Tally;
 use casimir::scene::Scene;
-use gpu_support::*;
+use common::gpu::*;
 
 /// The Poisson bath's variance rate per grain and component on the GPU:
 /// a Poisson(h/τ) number of kicks of variance Γτ per step, Γ on average
@@ -65,7 +65,7 @@ fn drift_energy_follows_the_random_walk() {
 /// intervals of `chunk`, from the engine's tallies.
 fn pooled(e: &mut dyn Engine, grains: usize, t: f64, chunk: f64) -> [f64; 3] {
     let mut total = Tally::default();
-    for x in gpu_support::intervals(e, t, chunk).iter().flatten() {
+    for x in common::gpu::intervals(e, t, chunk).iter().flatten() {
         total.merge(x);
     }
     tally_means(&total, grains)
@@ -185,7 +185,7 @@ fn drift_cost_per_step() {
             &[
                 &format!("run.replicas={reps}"),
                 "gpu.dt=0.002",
-                "gpu.steps_per_submit=256",
+                "gpu.steps_per_command_buffer=256",
             ],
         );
         let r = bench(&s, 2000).unwrap();

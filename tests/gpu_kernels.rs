@@ -1,14 +1,14 @@
 //! Each GPU kernel against its CPU twin (src/engine/gpu/twin.rs) on small
 //! systems: integer kernels bit for bit, floating-point ones to rounding.
 
-mod gpu_support;
+mod common;
 
 use casimir::engine::Engine;
 use casimir::engine::gpu::layout::*;
 use casimir::engine::gpu::pipelines::Kernel;
 use casimir::engine::gpu::twin::{self, Accumulators, TwinConfig};
 use casimir::physics::rng::philox4x32_10;
-use gpu_support::*;
+use common::gpu::*;
 
 fn words_to_grains(w: &[[u32; 4]]) -> Vec<Grain> {
     w.iter().map(|x| x.map(f32::from_bits)).collect()
@@ -181,7 +181,7 @@ fn kicks_match_twin_in_both_bath_modes() {
             twin::step(
                 e.params(),
                 &su,
-                e.walls(),
+                e.intruder_discs(),
                 &cfg,
                 true,
                 casimir::engine::gpu::CONTACT_ROUNDS,
@@ -276,7 +276,7 @@ fn contact_search_and_resolution_match_twin() {
         let early = twin::search(
             e.params(),
             &su,
-            e.walls(),
+            e.intruder_discs(),
             &cfg,
             &cells,
             &state,
@@ -296,7 +296,7 @@ fn contact_search_and_resolution_match_twin() {
         let mut acc = Accumulators::new(s.replicas as usize, e.quantities());
         let out = twin::resolve(
             e.params(),
-            e.walls(),
+            e.intruder_discs(),
             &cfg,
             &traj,
             &mut tloc,
@@ -317,7 +317,7 @@ fn contact_search_and_resolution_match_twin() {
         let early2 = twin::search(
             e.params(),
             &su,
-            e.walls(),
+            e.intruder_discs(),
             &cfg,
             &cells,
             &state,
@@ -335,7 +335,7 @@ fn contact_search_and_resolution_match_twin() {
         let (_, next) = twin::end_step(
             e.params(),
             &su,
-            e.walls(),
+            e.intruder_discs(),
             &cfg,
             s.bath.is_some(),
             0,
@@ -372,7 +372,7 @@ fn whole_steps_match_twin() {
         twin::step(
             e.params(),
             &su,
-            e.walls(),
+            e.intruder_discs(),
             &cfg,
             true,
             casimir::engine::gpu::CONTACT_ROUNDS,

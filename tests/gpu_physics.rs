@@ -2,13 +2,13 @@
 //! state, energy conservation, determinism, replicas, snapshots, exact
 //! interval ends, the dt limit, and the driven gas against the event engine.
 
-mod gpu_support;
+mod common;
 
 use casimir::engine::Engine;
 use casimir::engine::gpu::{GpuEngine, max_dt};
 use casimir::observe::Recorder;
 use casimir::scene::Scene;
-use gpu_support::*;
+use common::gpu::*;
 use std::time::Instant;
 
 /// Runs `e` from its current time for `t` in intervals of `chunk`, recording
@@ -170,7 +170,7 @@ fn dt_beyond_the_limit_is_refused_with_the_allowed_range() {
 /// relative to the energy injected.
 fn pooled(e: &mut dyn Engine, grains: usize, t: f64, chunk: f64) -> [f64; 5] {
     let (mut dur, mut ke, mut coll, mut inj, mut vir, mut res) = (0.0, 0.0, 0u64, 0.0, 0.0, 0.0);
-    for x in gpu_support::intervals(e, t, chunk).iter().flatten() {
+    for x in common::gpu::intervals(e, t, chunk).iter().flatten() {
         dur += x.duration;
         ke += x.kinetic_time_integral;
         coll += x.collisions;

@@ -3,7 +3,7 @@
 //! input), and an interval in which a grain outran the step (a runtime
 //! error from `advance`: contacts may have been missed).
 
-mod gpu_support;
+mod common;
 
 use casimir::engine::Engine;
 use casimir::engine::gpu::{GpuEngine, SKIN};
@@ -68,17 +68,17 @@ fn gpu_refuses_scenes_it_cannot_hold_naming_the_key() {
 /// the limit; the same state at 0.8 times it advances.
 #[test]
 fn gpu_refuses_an_interval_in_which_a_grain_outruns_the_step() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
-    let s = gpu_support::elastic(14.0, 0.3, &["gpu.dt=0.002"]);
+    let s = common::gpu::elastic(14.0, 0.3, &["gpu.dt=0.002"]);
     let limit = SKIN / s.gpu.dt;
     for (factor, ok) in [(0.8, true), (1.2, false)] {
         let mut e = GpuEngine::with_context(&s, ctx.clone()).unwrap();
         let mut snap = e.snapshot();
         snap.replicas[0].velocities[0] = Vec2::new(factor * limit, 0.0);
         e.restore(&snap).unwrap();
-        let mut ts = gpu_support::tallies(&s, &e);
+        let mut ts = common::gpu::tallies(&s, &e);
         // A few steps: the grain is found too fast in the first.
         match e.advance(10.0 * s.gpu.dt, &mut ts) {
             Ok(()) => assert!(ok, "{factor} × the limit was accepted"),

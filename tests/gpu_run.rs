@@ -1,7 +1,7 @@
 //! A whole `casimir run` of the elastic-disks preset on the GPU engine:
 //! same outputs as the event engine, Henderson's pressure, energy conserved.
 
-mod gpu_support;
+mod common;
 
 use casimir::theory::eos;
 use std::process::Command;
@@ -14,7 +14,7 @@ use std::process::Command;
 /// ~10⁻⁶), and every output file of the event engine written.
 #[test]
 fn gpu_run_of_elastic_disks_gives_henderson_pressure() {
-    if gpu_support::device().is_none() {
+    if common::gpu::device().is_none() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();

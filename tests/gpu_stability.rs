@@ -3,13 +3,13 @@
 //! Checked: every number finite, no overlap deeper than [`OVERLAP_TOL`],
 //! energy balance within [`BALANCE_TOL`], no speed-limit refusal.
 
-mod gpu_support;
+mod common;
 
 use casimir::engine::Engine;
 use casimir::engine::gpu::{GpuEngine, layout::Grain, max_dt};
 use casimir::observe::Tally;
 use casimir::scene::Scene;
-use gpu_support::*;
+use common::gpu::*;
 
 /// Deepest overlap allowed (d). A contact the two rounds of a step leave
 /// unresolved (a grain's third contact in one step) is made at the start of

@@ -4,7 +4,7 @@
 
 #![cfg(unix)]
 
-mod gpu_support;
+mod common;
 
 use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
@@ -113,7 +113,7 @@ fn interrupted_run_writes_partial_results_marked_incomplete() {
 /// set-up), stopped after 4 s.
 #[test]
 fn interrupted_gpu_run_writes_partial_results_marked_incomplete() {
-    if gpu_support::device().is_none() {
+    if common::gpu::device().is_none() {
         return;
     }
     let args = [

@@ -8,7 +8,6 @@
 //! boundaries that depend only on the scene, so no tolerance is needed.
 
 mod common;
-mod gpu_support;
 
 use casimir::simulation::{self, CHECKPOINT_FILE, Checkpoint, DONE_FILE, RunOptions};
 use common::folders::{assert_same, csv_rows, dirs, run_in, summary_json};
@@ -170,7 +169,7 @@ fn killed_run_resumes_bit_identically() {
 #[cfg(unix)]
 #[test]
 fn killed_gpu_run_resumes_and_an_extended_one_equals_the_longer_run() {
-    if gpu_support::device().is_none() {
+    if common::gpu::device().is_none() {
         return;
     }
     let sets = [
@@ -315,7 +314,7 @@ fn resumed_run_without_windows_is_bit_identical() {
 /// equals the uninterrupted run. Skipped without an adapter.
 #[test]
 fn resumed_gpu_run_is_bit_identical_to_uninterrupted() {
-    if gpu_support::device().is_none() {
+    if common::gpu::device().is_none() {
         return;
     }
     let scene = common::preset(

@@ -7,7 +7,6 @@
 //! the trajectory, and a scene without sampling keys reads none.
 
 mod common;
-mod gpu_support;
 
 use casimir::engine::{Engine, EventCounts, Snapshot};
 use casimir::observe::Tally;
@@ -166,7 +165,7 @@ fn extended_run_samples_as_the_longer_run() {
 /// Skipped without an adapter.
 #[test]
 fn resumed_gpu_run_samples_as_the_uninterrupted_one() {
-    if gpu_support::device().is_none() {
+    if common::gpu::device().is_none() {
         return;
     }
     let scene = preset(&[

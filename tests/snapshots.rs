@@ -13,7 +13,6 @@
 //! vector; `pbc` the periodicity of each axis as T or F.
 
 mod common;
-mod gpu_support;
 
 use casimir::engine::Engine;
 use casimir::simulation::{self, Persistence, RunOptions};
@@ -292,10 +291,10 @@ fn event_engine_snapshots_read_back_field_by_field() {
 /// written in full, so equal exactly).
 #[test]
 fn gpu_engine_writes_the_same_format() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
-    let scene = gpu_support::driven(
+    let scene = common::gpu::driven(
         24.0,
         0.3,
         0.8,
@@ -303,7 +302,7 @@ fn gpu_engine_writes_the_same_format() {
         &["run.duration=2", "run.window=1", "run.snapshots.every=1"],
     );
     let tmp = tempfile::tempdir().unwrap();
-    let mut engine = gpu_support::engine(&ctx, &scene);
+    let mut engine = common::gpu::engine(&ctx, &scene);
     let persist = Persistence {
         dir: tmp.path().to_path_buf(),
         checkpoint_every: std::time::Duration::ZERO,

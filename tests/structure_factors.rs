@@ -6,7 +6,6 @@
 //! Trizac and Pagonabarraga, Phys. Rev. E 59, 4326 (1999)).
 
 mod common;
-mod gpu_support;
 
 use casimir::observe::structure::StructureShell;
 use casimir::simulation::{self, RunOptions};
@@ -213,10 +212,10 @@ fn driven_box_transverse_structure_grows_like_k_minus_2() {
 /// without an adapter.
 #[test]
 fn gpu_engine_feeds_the_structure_factors() {
-    let Some(ctx) = gpu_support::device() else {
+    let Some(ctx) = common::gpu::device() else {
         return;
     };
-    let scene = gpu_support::elastic(
+    let scene = common::gpu::elastic(
         20.0,
         0.366,
         &[
@@ -225,7 +224,7 @@ fn gpu_engine_feeds_the_structure_factors() {
             "observe.structure.kmax=3",
         ],
     );
-    let mut e = gpu_support::engine(&ctx, &scene);
+    let mut e = common::gpu::engine(&ctx, &scene);
     let out = simulation::run(&scene, &mut e, &RunOptions::default()).unwrap();
     let t = out.recorder.observables().temperature;
     let shells = out.samplers.structure.as_ref().unwrap().results();

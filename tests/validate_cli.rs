@@ -3,7 +3,6 @@
 //! fields other tools read.
 
 mod common;
-mod gpu_support;
 
 use std::path::Path;
 use std::process::Command;
@@ -12,28 +11,16 @@ use std::process::Command;
 /// replicas against 16 event seeds for 8 t0: each copy is too short for its
 /// own block errors to reach a plateau, so the errors come from the spread
 /// of the 16 copies, which makes them trustworthy (and the verdict decided).
-const SMALL: &str = r#"
-version = 1
-[box]
-size = 8.0
-[grains]
-density = 0.366
-[collisions]
-restitution = 0.8
-[bath]
-gamma = 1.0
-tau = 0.1
-[run]
-duration = 8.0
-equilibration = 4.0
-seed = 2
-engine = "gpu"
-replicas = 16
-"#;
+fn small() -> String {
+    common::scenes::driven(
+        8.0,
+        "[run]\nduration = 8.0\nequilibration = 4.0\nseed = 2\nengine = \"gpu\"\nreplicas = 16\n",
+    )
+}
 
 fn validate(dir: &Path, extra: &[&str]) -> (i32, serde_json::Value) {
     let scene = dir.join("small.toml");
-    std::fs::write(&scene, SMALL).unwrap();
+    std::fs::write(&scene, small()).unwrap();
     let out = dir.join("out");
     let o = Command::new(env!("CARGO_BIN_EXE_casimir"))
         .arg("validate")
@@ -60,7 +47,7 @@ fn validate(dir: &Path, extra: &[&str]) -> (i32, serde_json::Value) {
 /// standard errors.
 #[test]
 fn validate_exits_zero_on_agreement_and_three_on_a_scene_changed_for_one_engine() {
-    if gpu_support::device().is_none() {
+    if common::gpu::device().is_none() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
@@ -119,7 +106,7 @@ fn validate_exits_zero_on_agreement_and_three_on_a_scene_changed_for_one_engine(
 /// rather than `disagree`, and validate.json says why.
 #[test]
 fn validate_exits_four_when_the_errors_cannot_decide() {
-    if gpu_support::device().is_none() {
+    if common::gpu::device().is_none() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();

@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use crate::error::{Error, Result};
-use crate::output::figure::{Series, line_plot};
+use crate::output::figure::{Plot, Series};
 use crate::theory::force::{self, Geometry, KernelModel, PressureKernel};
 use crate::theory::hydro::{self, Hydrodynamics};
 use crate::theory::ksum::{Cutoff, PressureModel, Regularisation, Spectrum};
@@ -534,7 +534,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             state.density,
             state.restitution
         );
-        line_plot(&path, &title, "R / d", "F D / T0", &series, false, false)?;
+        Plot::new(&title, "R / d", "F D / T0").draw(&path, &series)?;
     }
     Ok(())
 }
@@ -597,7 +597,9 @@ fn structure_command(state: &HomogeneousState, args: &StructureArgs) -> Result<(
             "Structure factors, n = {}, α = {}",
             state.density, state.restitution
         );
-        line_plot(&path, &title, "k d", "S(k)", &series, true, true)?;
+        Plot::new(&title, "k d", "S(k)")
+            .log(true, true)
+            .draw(&path, &series)?;
     }
     Ok(())
 }

@@ -242,15 +242,10 @@ fn accuracy_figure(path: &Path, sw: &Sweep) -> Result<()> {
             .markers(),
         );
     }
-    figure::line_plot_legend_left(
-        path,
-        &title,
-        "compute seconds per grain per t0",
-        against,
-        &series,
-        true,
-        true,
-    )
+    figure::Plot::new(&title, "compute seconds per grain per t0", against)
+        .log(true, true)
+        .legend(figure::Legend::UpperLeft)
+        .draw(path, &series)
 }
 
 /// The sweep as tables for the terminal.

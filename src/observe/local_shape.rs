@@ -58,7 +58,7 @@ pub struct LocalShape {
 }
 
 /// One cell size's result (a₂, measured minus calibration).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LocalA2 {
     /// Cell side asked for (d).
     pub cell: f64,

@@ -18,6 +18,9 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 
+/// Where a figure's legend goes.
+pub use plotters::chart::SeriesLabelPosition as Legend;
+
 use crate::error::{Error, Result};
 
 /// The bundled font (DejaVu Sans 2.37; licence in assets/DejaVuSans-LICENSE.txt).
@@ -33,6 +36,20 @@ pub fn ensure_font() {
     });
 }
 
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Style {
+    /// A line with a small marker at each point.
+    #[default]
+    LineAndMarkers,
+    /// Markers only, larger, no joining line (measured points).
+    Markers,
+    /// A line without markers (a theory curve).
+    Line,
+    /// A dashed line without markers.
+    Dashed,
+}
+
 /// One labelled curve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
@@ -42,30 +59,24 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Vertical error bar (± this) of each point, if any.
     pub y_err: Option<Vec<f64>>,
-    /// Draw markers only, not the joining line.
-    pub markers_only: bool,
     /// A shaded band (lower, upper) at each point's x, if any.
     pub band: Option<Vec<(f64, f64)>>,
-    /// Draw the line dashed (and without markers).
-    pub dashed: bool,
+    /// How it is drawn.
+    pub style: Style,
     /// Palette index of the colour (default: the series' position).
     pub colour: Option<usize>,
-    /// Draw the line without point markers.
-    pub plain: bool,
 }
 
 impl Series {
-    /// A series from a label and points.
+    /// A series from a label and points, a line with markers.
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
         Series {
             label: label.into(),
             points,
             y_err: None,
-            markers_only: false,
             band: None,
-            dashed: false,
+            style: Style::default(),
             colour: None,
-            plain: false,
         }
     }
 
@@ -75,29 +86,31 @@ impl Series {
         self
     }
 
-    /// The same series drawn as markers only.
-    pub fn markers(mut self) -> Self {
-        self.markers_only = true;
-        self
-    }
-
     /// The same series with a shaded band (lower, upper) at each point.
     pub fn with_band(mut self, band: Vec<(f64, f64)>) -> Self {
         self.band = Some(band);
         self
     }
 
-    /// The same series as a dashed line without markers.
-    pub fn dashed(mut self) -> Self {
-        self.dashed = true;
-        self.plain = true;
+    /// The same series drawn in `style`.
+    pub fn style(mut self, style: Style) -> Self {
+        self.style = style;
         self
     }
 
+    /// The same series as markers only.
+    pub fn markers(self) -> Self {
+        self.style(Style::Markers)
+    }
+
     /// The same series as a line without markers.
-    pub fn plain(mut self) -> Self {
-        self.plain = true;
-        self
+    pub fn plain(self) -> Self {
+        self.style(Style::Line)
+    }
+
+    /// The same series as a dashed line without markers.
+    pub fn dashed(self) -> Self {
+        self.style(Style::Dashed)
     }
 
     /// The same series in palette colour `i`.
@@ -156,72 +169,52 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> Option<(f64, f64)> {
     }
 }
 
-/// Draws `series` into `path` with a title, axis labels and a legend;
-/// `log_x`/`log_y` pick logarithmic axes, on which points with
-/// non-positive coordinates are left out. A path ending in `.png` gets a
-/// PNG; any other gets an SVG and a PNG copy beside it (same name, `.png`).
-/// Fails with an i/o-style runtime error when a file cannot be written,
-/// and with an input error when no series has a point that can be drawn.
-pub fn line_plot(
-    path: &Path,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[Series],
+/// A figure's title, axis labels, axis kinds and legend place; [`Plot::draw`]
+/// draws series into it.
+#[derive(Debug, Clone)]
+pub struct Plot<'a> {
+    title: &'a str,
+    x_label: &'a str,
+    y_label: &'a str,
     log_x: bool,
     log_y: bool,
-) -> Result<()> {
-    let labels = Labels {
-        title,
-        x_label,
-        y_label,
-        log_x,
-        log_y,
-        legend: SeriesLabelPosition::UpperRight,
-    };
-    plot(path, &labels, series)
-}
-
-/// [`line_plot`] with the legend in the upper left corner, for figures whose
-/// data crowd the right.
-pub fn line_plot_legend_left(
-    path: &Path,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[Series],
-    log_x: bool,
-    log_y: bool,
-) -> Result<()> {
-    let labels = Labels {
-        title,
-        x_label,
-        y_label,
-        log_x,
-        log_y,
-        legend: SeriesLabelPosition::UpperLeft,
-    };
-    plot(path, &labels, series)
-}
-
-/// [`line_plot`] with the legend at `legend`.
-pub fn line_plot_at(
-    path: &Path,
-    title: &str,
-    axes: (&str, &str),
-    series: &[Series],
-    log: (bool, bool),
     legend: SeriesLabelPosition,
-) -> Result<()> {
-    let labels = Labels {
-        title,
-        x_label: axes.0,
-        y_label: axes.1,
-        log_x: log.0,
-        log_y: log.1,
-        legend,
-    };
-    plot(path, &labels, series)
+}
+
+impl<'a> Plot<'a> {
+    /// Linear axes, the legend in the upper right corner.
+    pub fn new(title: &'a str, x_label: &'a str, y_label: &'a str) -> Self {
+        Plot {
+            title,
+            x_label,
+            y_label,
+            log_x: false,
+            log_y: false,
+            legend: SeriesLabelPosition::UpperRight,
+        }
+    }
+
+    /// Logarithmic axes where asked (points with non-positive coordinates
+    /// on them are left out).
+    pub fn log(mut self, x: bool, y: bool) -> Self {
+        (self.log_x, self.log_y) = (x, y);
+        self
+    }
+
+    /// The legend at `at` (upper left for figures whose data crowd the
+    /// right).
+    pub fn legend(mut self, at: SeriesLabelPosition) -> Self {
+        self.legend = at;
+        self
+    }
+
+    /// Draws `series` into `path`. A path ending in `.png` gets a PNG; any
+    /// other gets an SVG and a PNG copy beside it (same name, `.png`). Fails
+    /// with an i/o-style runtime error when a file cannot be written, and
+    /// with an input error when no series has a point that can be drawn.
+    pub fn draw(&self, path: &Path, series: &[Series]) -> Result<()> {
+        plot(path, self, series)
+    }
 }
 
 fn is_png(path: &Path) -> bool {
@@ -229,7 +222,7 @@ fn is_png(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("png"))
 }
 
-fn plot(path: &Path, labels: &Labels, series: &[Series]) -> Result<()> {
+fn plot(path: &Path, labels: &Plot, series: &[Series]) -> Result<()> {
     ensure_font();
     let (log_x, log_y) = (labels.log_x, labels.log_y);
     let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
@@ -276,7 +269,7 @@ fn plot(path: &Path, labels: &Labels, series: &[Series]) -> Result<()> {
 fn draw_axes<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     path: &Path,
-    labels: &Labels,
+    labels: &Plot,
     series: &[Series],
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
@@ -339,20 +332,10 @@ fn log_tick(v: f64, log: bool) -> String {
     tick(v)
 }
 
-/// Text and axis kinds of one figure.
-struct Labels<'a> {
-    title: &'a str,
-    x_label: &'a str,
-    y_label: &'a str,
-    log_x: bool,
-    log_y: bool,
-    legend: SeriesLabelPosition,
-}
-
 fn draw<DB: DrawingBackend, X, Y>(
     root: &DrawingArea<DB, Shift>,
     path: &Path,
-    labels: &Labels,
+    labels: &Plot,
     series: &[Series],
     x: X,
     y: Y,
@@ -381,98 +364,13 @@ where
         .axis_desc_style(("sans-serif", 16))
         .draw()
         .map_err(|e| plot_error(path, e))?;
-    let drawable = |&(px, py): &(f64, f64)| {
-        px.is_finite()
-            && py.is_finite()
-            && (!labels.log_x || px > 0.0)
-            && (!labels.log_y || py > 0.0)
-    };
+    let drawable = |p: &(f64, f64)| drawable(labels, p);
     // Bands first, under every line.
     for (i, s) in series.iter().enumerate() {
-        let Some(band) = &s.band else { continue };
-        let colour = PALETTE[s.colour.unwrap_or(i) % PALETTE.len()];
-        let pts: Vec<(f64, f64, f64)> = s
-            .points
-            .iter()
-            .zip(band)
-            .map(|(p, b)| (p.0, b.0, b.1))
-            .filter(|&(x, lo, hi)| drawable(&(x, lo)) && drawable(&(x, hi)))
-            .collect();
-        if pts.len() >= 2 {
-            let outline: Vec<(f64, f64)> = pts
-                .iter()
-                .map(|p| (p.0, p.2))
-                .chain(pts.iter().rev().map(|p| (p.0, p.1)))
-                .collect();
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    outline,
-                    colour.mix(0.25).filled(),
-                )))
-                .map_err(|e| plot_error(path, e))?;
-        }
+        draw_band(&mut chart, path, s, colour(s, i), &drawable)?;
     }
     for (i, s) in series.iter().enumerate() {
-        let colour = PALETTE[s.colour.unwrap_or(i) % PALETTE.len()];
-        let points: Vec<(f64, f64)> = s.points.iter().copied().filter(drawable).collect();
-        let markers_only = s.markers_only;
-        let line = if markers_only {
-            Vec::new()
-        } else {
-            points.clone()
-        };
-        let dashed = s.dashed;
-        let anno = if dashed {
-            chart
-                .draw_series(DashedLineSeries::new(line, 8, 5, colour.stroke_width(2)))
-                .map_err(|e| plot_error(path, e))?
-        } else {
-            chart
-                .draw_series(LineSeries::new(line, colour.stroke_width(2)))
-                .map_err(|e| plot_error(path, e))?
-        };
-        if !s.label.is_empty() {
-            anno.label(s.label.clone()).legend(move |(lx, ly)| {
-                let e: DynElement<'static, DB, (i32, i32)> = if markers_only {
-                    Circle::new((lx + 10, ly), 4, colour.filled()).into_dyn()
-                } else if dashed {
-                    PathElement::new(vec![(lx, ly), (lx + 7, ly)], colour.stroke_width(2))
-                        .into_dyn()
-                } else {
-                    PathElement::new(vec![(lx, ly), (lx + 20, ly)], colour.stroke_width(2))
-                        .into_dyn()
-                };
-                e
-            });
-        }
-        if !s.plain {
-            let size = if s.markers_only { 5 } else { 3 };
-            chart
-                .draw_series(
-                    points
-                        .iter()
-                        .map(|&p| Circle::new(p, size, colour.filled())),
-                )
-                .map_err(|e| plot_error(path, e))?;
-        }
-        if let Some(err) = &s.y_err {
-            // On a log axis a bar reaching zero or below is cut at a
-            // thousandth of the value.
-            let bars =
-                s.points
-                    .iter()
-                    .zip(err)
-                    .filter(|(p, _)| drawable(p))
-                    .map(|(&(x, y), &e)| {
-                        let lo = if labels.log_y {
-                            (y - e).max(y * 1e-3)
-                        } else {
-                            y - e
-                        };
-                        ErrorBar::new_vertical(x, lo, y, y + e, colour.stroke_width(1), 8)
-                    });
-            chart.draw_series(bars).map_err(|e| plot_error(path, e))?;
-        }
+        draw_series(&mut chart, path, labels, s, colour(s, i))?;
     }
     if series.iter().any(|s| !s.label.is_empty()) {
         chart
@@ -483,6 +381,114 @@ where
             .border_style(BLACK)
             .draw()
             .map_err(|e| plot_error(path, e))?;
+    }
+    Ok(())
+}
+
+/// Whether a point can be drawn on the plot's axes (finite; positive on a
+/// log axis).
+fn drawable(labels: &Plot, &(px, py): &(f64, f64)) -> bool {
+    px.is_finite() && py.is_finite() && (!labels.log_x || px > 0.0) && (!labels.log_y || py > 0.0)
+}
+
+/// A series' colour: its own, or the palette's at its place.
+fn colour(s: &Series, i: usize) -> RGBColor {
+    PALETTE[s.colour.unwrap_or(i) % PALETTE.len()]
+}
+
+/// A series' band (a filled polygon between its lower and upper edges).
+fn draw_band<DB: DrawingBackend, CT: CoordTranslate<From = (f64, f64)>>(
+    chart: &mut ChartContext<'_, DB, CT>,
+    path: &Path,
+    s: &Series,
+    colour: RGBColor,
+    drawable: &dyn Fn(&(f64, f64)) -> bool,
+) -> Result<()> {
+    let Some(band) = &s.band else { return Ok(()) };
+    let pts: Vec<(f64, f64, f64)> = s
+        .points
+        .iter()
+        .zip(band)
+        .map(|(p, b)| (p.0, b.0, b.1))
+        .filter(|&(x, lo, hi)| drawable(&(x, lo)) && drawable(&(x, hi)))
+        .collect();
+    if pts.len() < 2 {
+        return Ok(());
+    }
+    let outline: Vec<(f64, f64)> = pts
+        .iter()
+        .map(|p| (p.0, p.2))
+        .chain(pts.iter().rev().map(|p| (p.0, p.1)))
+        .collect();
+    let polygon = Polygon::new(outline, colour.mix(0.25).filled());
+    chart
+        .draw_series(std::iter::once(polygon))
+        .map_err(|e| plot_error(path, e))?;
+    Ok(())
+}
+
+/// A series' line (solid or dashed), its legend entry, markers and error
+/// bars.
+fn draw_series<'a, DB: DrawingBackend + 'a, CT: CoordTranslate<From = (f64, f64)>>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    path: &Path,
+    labels: &Plot,
+    s: &Series,
+    colour: RGBColor,
+) -> Result<()> {
+    let points: Vec<(f64, f64)> = s
+        .points
+        .iter()
+        .copied()
+        .filter(|p| drawable(labels, p))
+        .collect();
+    let style = s.style;
+    let line = match style {
+        Style::Markers => Vec::new(),
+        _ => points.clone(),
+    };
+    let stroke = colour.stroke_width(2);
+    let anno = match style {
+        Style::Dashed => chart.draw_series(DashedLineSeries::new(line, 8, 5, stroke)),
+        _ => chart.draw_series(LineSeries::new(line, stroke)),
+    }
+    .map_err(|e| plot_error(path, e))?;
+    if !s.label.is_empty() {
+        anno.label(s.label.clone()).legend(move |(lx, ly)| {
+            let e: DynElement<'static, DB, (i32, i32)> = match style {
+                Style::Markers => Circle::new((lx + 10, ly), 4, colour.filled()).into_dyn(),
+                Style::Dashed => PathElement::new(vec![(lx, ly), (lx + 7, ly)], stroke).into_dyn(),
+                _ => PathElement::new(vec![(lx, ly), (lx + 20, ly)], stroke).into_dyn(),
+            };
+            e
+        });
+    }
+    if matches!(style, Style::LineAndMarkers | Style::Markers) {
+        let size = if style == Style::Markers { 5 } else { 3 };
+        let markers = points
+            .iter()
+            .map(|&p| Circle::new(p, size, colour.filled()));
+        chart
+            .draw_series(markers)
+            .map_err(|e| plot_error(path, e))?;
+    }
+    if let Some(err) = &s.y_err {
+        // On a log axis a bar reaching zero or below is cut at a thousandth
+        // of the value.
+        let bars = s
+            .points
+            .iter()
+            .zip(err)
+            .filter(|(p, _)| drawable(labels, p))
+            .map(|(&(x, y), &e)| {
+                let lo = if labels.log_y {
+                    (y - e).max(y * 1e-3)
+                } else {
+                    y - e
+                };
+                ErrorBar::new_vertical(x, lo, y, y + e, colour.stroke_width(1), 8)
+            });
+        chart.draw_series(bars).map_err(|e| plot_error(path, e))?;
     }
     Ok(())
 }

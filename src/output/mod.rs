@@ -88,7 +88,7 @@ fn write_force_figures(
             .temperature_mean_field
             .unwrap_or(summary.temperature)
     };
-    let by = force.reduced_by;
+    let by = &force.reduced_by;
     let unit = format!("F12·D/{by}");
     let reduced: Vec<f64> = samples.iter().map(|f| f * reduce).collect();
     let (mean, sigma, err) = (force.mean_reduced, force.std_reduced, force.stderr_reduced);
@@ -113,8 +113,7 @@ fn write_force_figures(
         })
         .collect();
     let top = peak.max(1.0 / (sigma * std::f64::consts::TAU.sqrt())) * 1.05;
-    figure::line_plot(
-        &dir.join("force_histogram.svg"),
+    figure::Plot::new(
         &format!(
             "F12 over {} windows of {:.4} t0",
             samples.len(),
@@ -122,6 +121,9 @@ fn write_force_figures(
         ),
         &format!("{unit} (D = {d} d)"),
         &format!("probability density (per unit of {unit})"),
+    )
+    .draw(
+        &dir.join("force_histogram.svg"),
         &[
             figure::Series::new("histogram", steps).plain(),
             figure::Series::new("Gaussian, same mean and σ_F", gauss).plain(),
@@ -139,8 +141,6 @@ fn write_force_figures(
                 .dashed()
                 .colour(3),
         ],
-        false,
-        false,
     )?;
     running_mean_figure(dir, out, reduce, &unit)
 }
@@ -178,8 +178,7 @@ fn running_mean_figure(dir: &Path, out: &RunOutcome, reduce: f64, unit: &str) ->
     let e_last = band.last().map_or(0.0, |b| 0.5 * (b.1 - b.0));
     let t0 = mean.first().map_or(0.0, |p| p.0);
     let reps = series.len();
-    figure::line_plot(
-        &dir.join("force_running_mean.svg"),
+    figure::Plot::new(
         &format!(
             "Running mean of F12: {n} windows{}",
             if reps > 1 {
@@ -190,6 +189,9 @@ fn running_mean_figure(dir: &Path, out: &RunOutcome, reduce: f64, unit: &str) ->
         ),
         "t (t0)",
         &format!("running mean of {unit}"),
+    )
+    .draw(
+        &dir.join("force_running_mean.svg"),
         &[
             figure::Series::new(
                 format!(
@@ -204,8 +206,6 @@ fn running_mean_figure(dir: &Path, out: &RunOutcome, reduce: f64, unit: &str) ->
                 .dashed()
                 .colour(8),
         ],
-        false,
-        false,
     )
 }
 

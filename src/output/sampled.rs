@@ -358,14 +358,10 @@ fn structure_figure(
         "S_AB(k): L = {} × {} d, n = {:.4} d⁻², α = {}, {samples} samples",
         scene.lx, scene.ly, scene.density, scene.restitution
     );
-    figure::line_plot_at(
-        &dir.join("structure.svg"),
-        &title,
-        ("k (d⁻¹)", "S_AB(k) (units in the legend)"),
-        &series,
-        (true, true),
-        plotters::prelude::SeriesLabelPosition::LowerLeft,
-    )?;
+    figure::Plot::new(&title, "k (d⁻¹)", "S_AB(k) (units in the legend)")
+        .log(true, true)
+        .legend(figure::Legend::LowerLeft)
+        .draw(&dir.join("structure.svg"), &series)?;
     let Some(h) = theory.filter(|h| h.state.is_driven()) else {
         return Ok(());
     };
@@ -417,15 +413,15 @@ fn structure_figure(
         .dashed()
         .colour(8),
     );
-    figure::line_plot_at(
-        &dir.join("structure_k2.svg"),
+    figure::Plot::new(
         &format!(
             "k² S(k) over the theory's S⁰: L = {} d, n = {:.4} d⁻², α = {}",
             scene.lx, scene.density, scene.restitution
         ),
-        ("k (d⁻¹)", "k² S(k) / S⁰"),
-        &k2,
-        (true, true),
-        plotters::prelude::SeriesLabelPosition::UpperLeft,
+        "k (d⁻¹)",
+        "k² S(k) / S⁰",
     )
+    .log(true, true)
+    .legend(figure::Legend::UpperLeft)
+    .draw(&dir.join("structure_k2.svg"), &k2)
 }

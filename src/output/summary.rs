@@ -7,13 +7,13 @@ use crate::observe::{Observables, SeriesStats, velocity};
 use crate::scene::Scene;
 use crate::theory::eos;
 use crate::theory::meanfield::HomogeneousState;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Format version of `summary.json`.
 pub const SUMMARY_VERSION: u32 = 1;
 
 /// `summary.json`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Summary {
     /// Format version.
     pub version: u32,
@@ -74,7 +74,7 @@ pub struct Summary {
     pub pressure_reduced_enskog: f64,
     /// The run averages whose block errors reached no plateau: their
     /// `_stderr` is a lower bound (run longer, or use more replicas).
-    pub errors_without_plateau: Vec<&'static str>,
+    pub errors_without_plateau: Vec<String>,
     /// Energy balance.
     pub energy: EnergySummary,
     /// Event counts.
@@ -115,7 +115,7 @@ pub struct Summary {
 }
 
 /// Energy balance (per grain, e0/t0).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EnergySummary {
     /// Energy injected per grain per unit time.
     pub injection_rate: f64,
@@ -126,7 +126,7 @@ pub struct EnergySummary {
 }
 
 /// Event counts.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EventSummary {
     /// Grain–grain collisions.
     pub collisions: u64,
@@ -145,7 +145,7 @@ pub struct EventSummary {
 }
 
 /// F12 = (P2x − P1x)/(2τ) over windows.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ForceSummary {
     /// Mean F (e0/d).
     pub mean: f64,
@@ -168,7 +168,7 @@ pub struct ForceSummary {
     /// measured temperature (`reduced_by` says which).
     pub mean_reduced: f64,
     /// `"T0"` (mean field) or `"T"` (measured).
-    pub reduced_by: &'static str,
+    pub reduced_by: String,
     /// Standard error of F·D/T.
     pub stderr_reduced: f64,
     /// σ_F·D/T.
@@ -177,7 +177,7 @@ pub struct ForceSummary {
 
 /// A shape parameter of the velocity distribution, averaged over the
 /// configurations at interval ends (docs/model.md).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ShapeSummary {
     /// The average with the per-configuration estimator's finite-N bias
     /// removed (`raw − finite_n_bias`).
@@ -207,7 +207,7 @@ impl ShapeSummary {
 
 /// Counts of the configuration samplers (`snapshots.extxyz`, `fields.csv`,
 /// `structure.csv`).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SampledSummary {
     /// Snapshot frames written.
     pub snapshot_frames: u64,
@@ -220,7 +220,7 @@ pub struct SampledSummary {
 }
 
 /// One intruder.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct IntruderSummary {
     /// Centre (d).
     pub position: [f64; 2],
@@ -237,16 +237,16 @@ pub struct IntruderSummary {
 }
 
 /// Units of the fields.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Units {
     /// Length unit.
-    pub length: &'static str,
+    pub length: String,
     /// Time unit.
-    pub time: &'static str,
+    pub time: String,
     /// Energy unit.
-    pub energy: &'static str,
+    pub energy: String,
     /// What sets them.
-    pub defined_by: &'static str,
+    pub defined_by: String,
 }
 
 /// Mean-field T0 (e0) of a driven inelastic scene.
@@ -276,7 +276,7 @@ impl Summary {
                 windows: f.count,
                 block: f.block,
                 stderr_reliable: f.plateau,
-                reduced_by: if t_mf.is_some() { "T0" } else { "T" },
+                reduced_by: if t_mf.is_some() { "T0" } else { "T" }.to_string(),
                 mean_y: fy.mean,
                 stderr_y: fy.stderr,
                 mean_reduced: f.mean * d / t_ref,
@@ -313,7 +313,12 @@ impl Summary {
             pressure_reduced_henderson: 1.0 + 2.0 * phi * eos::contact_value(phi),
             pressure_reduced_enskog: 1.0
                 + (1.0 + scene.restitution) * phi * eos::contact_value(phi),
-            errors_without_plateau: o.stderr.without_plateau.clone(),
+            errors_without_plateau: o
+                .stderr
+                .without_plateau
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
             energy: EnergySummary {
                 injection_rate: o.injection_rate,
                 dissipation_rate: o.dissipation_rate,
@@ -365,14 +370,15 @@ impl Summary {
             collisions_per_second: c.collisions as f64 / wall,
             events_per_second: c.total as f64 / wall,
             units: Units {
-                length: "d (grain diameter)",
-                time: "t0",
-                energy: "e0",
+                length: "d (grain diameter)".into(),
+                time: "t0".into(),
+                energy: "e0".into(),
                 defined_by: if scene.bath.is_some() {
                     "bath: t0 = (m d²/Γ)^(1/3), e0 = (m d² Γ²)^(1/3)"
                 } else {
                     "initial temperature: e0 = T_init, t0 = d (m/T_init)^(1/2)"
-                },
+                }
+                .into(),
             },
         }
     }

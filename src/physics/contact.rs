@@ -58,7 +58,7 @@ pub fn grain_grain(
 /// Grain–intruder contact: an immobile wall of infinite mass. `n` points
 /// from the intruder's centre to the grain. The intruder receives −impulse.
 #[inline]
-pub fn grain_wall(v: Vec2, n: Vec2, alpha: f64, collapse_speed: f64) -> Option<Contact> {
+pub fn grain_intruder(v: Vec2, n: Vec2, alpha: f64, collapse_speed: f64) -> Option<Contact> {
     let vn = v.dot(n);
     if vn >= 0.0 {
         return None;
@@ -161,7 +161,7 @@ mod tests {
                     "g = {g}: {lost} vs {rule}"
                 );
             }
-            let w = grain_wall(Vec2::new(-g, 0.3), n, alpha, u).unwrap();
+            let w = grain_intruder(Vec2::new(-g, 0.3), n, alpha, u).unwrap();
             let v2 = Vec2::new(-g, 0.3) + w.impulse;
             let lost = 0.5 * (g * g + 0.09 - v2.norm2());
             assert_eq!(w.guarded, guarded);

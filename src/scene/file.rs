@@ -119,17 +119,18 @@ pub struct InitialSection {
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RunSection {
-    /// Measured duration (t0).
+    /// Measured duration (t0). Required.
     pub duration: Option<f64>,
-    /// Unmeasured equilibration before it (t0).
+    /// Unmeasured equilibration before it (t0). Default 0.
     pub equilibration: Option<f64>,
     /// Force window τ (t0); absent means no force windows.
     pub window: Option<f64>,
-    /// Random seed.
+    /// Random seed. Default 1.
     pub seed: Option<u64>,
-    /// `"event"` or `"gpu"`.
+    /// `"event"` or `"gpu"`. Default `"event"`.
     pub engine: Option<String>,
-    /// Independent copies run together (GPU engine).
+    /// Independent copies run together, each with its own stream of the
+    /// seed. Default 1.
     pub replicas: Option<u32>,
     /// Configurations written to `snapshots.extxyz`; absent means none.
     pub snapshots: Option<SnapshotsSection>,
@@ -177,10 +178,16 @@ pub struct StructureSection {
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct GpuSection {
-    /// Time step (t0).
+    /// Time step (t0). Default: half the largest stable step of the
+    /// scene's temperature, to three digits (`scene::timestep`).
     pub dt: Option<f64>,
-    /// `"white"` or `"poisson"` bath kicks.
+    /// `"white"` or `"poisson"` bath kicks. Default `"poisson"`.
     pub bath_mode: Option<String>,
-    /// Steps per GPU submission.
+    /// Steps recorded into one GPU command buffer (at most; an interval
+    /// end closes one early). Default 256.
+    pub steps_per_command_buffer: Option<u32>,
+    /// The old name of `steps_per_command_buffer`: refused with a message
+    /// that names the new key, rather than as an unknown key.
+    #[serde(default, skip_serializing)]
     pub steps_per_submit: Option<u32>,
 }

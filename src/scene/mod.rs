@@ -207,8 +207,8 @@ pub struct GpuSettings {
     pub dt: f64,
     /// Bath mode.
     pub bath_mode: BathMode,
-    /// Steps per GPU submission.
-    pub steps_per_submit: u32,
+    /// Steps recorded into one GPU command buffer.
+    pub steps_per_command_buffer: u32,
 }
 
 impl Scene {

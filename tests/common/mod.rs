@@ -2,6 +2,8 @@
 #![allow(dead_code)]
 
 pub mod folders;
+pub mod gpu;
+pub mod scenes;
 
 use casimir::engine::{self, Engine};
 use casimir::output::RunOutcome;

@@ -17,7 +17,7 @@ pub const NONE: u32 = u32::MAX;
 
 /// An image of an intruder: its index and the shift of its centre.
 #[derive(Debug, Clone, Copy)]
-pub struct WallImage {
+pub struct IntruderImage {
     /// Intruder index.
     pub id: u16,
     /// Periodic shift (multiples of Lx, Ly) of the intruder's centre.
@@ -52,7 +52,7 @@ pub struct Cells {
     head: Vec<u32>,
     /// CSR lists of intruder images reachable from each cell.
     wall_start: Vec<u32>,
-    wall_ids: Vec<WallImage>,
+    intruder_images: Vec<IntruderImage>,
     lx: f64,
     ly: f64,
 }
@@ -66,9 +66,9 @@ impl Cells {
         // An intruder image is listed in a cell if a grain centre in the
         // cell's rectangle can be at contact distance (D + d)/2 from it.
         let mut wall_start = Vec::with_capacity(nx * ny + 1);
-        let mut wall_ids = Vec::new();
+        let mut intruder_images = Vec::new();
         for c in 0..nx * ny {
-            wall_start.push(wall_ids.len() as u32);
+            wall_start.push(intruder_images.len() as u32);
             let (xc, yc) = (((c % nx) as f64 + 0.5) * wx, ((c / nx) as f64 + 0.5) * wy);
             for (k, w) in intruders.iter().enumerate() {
                 let reach = 0.5 * (w.diameter + 1.0) * (1.0 + 1e-12);
@@ -78,7 +78,7 @@ impl Cells {
                         let dx = rect_distance(w.x + shift.x - xc, 0.5 * wx);
                         let dy = rect_distance(w.y + shift.y - yc, 0.5 * wy);
                         if dx * dx + dy * dy <= reach * reach {
-                            wall_ids.push(WallImage {
+                            intruder_images.push(IntruderImage {
                                 id: k as u16,
                                 shift,
                             });
@@ -87,7 +87,7 @@ impl Cells {
                 }
             }
         }
-        wall_start.push(wall_ids.len() as u32);
+        wall_start.push(intruder_images.len() as u32);
         Cells {
             nx,
             ny,
@@ -95,7 +95,7 @@ impl Cells {
             wy,
             head: super::pages::build(nx * ny, |_| NONE),
             wall_start,
-            wall_ids,
+            intruder_images,
             lx,
             ly,
         }
@@ -104,7 +104,7 @@ impl Cells {
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
         4 * (self.head.capacity() + self.wall_start.capacity())
-            + std::mem::size_of::<WallImage>() * self.wall_ids.capacity()
+            + std::mem::size_of::<IntruderImage>() * self.intruder_images.capacity()
     }
 
     /// The cell containing point (x, y) in the box.
@@ -310,8 +310,8 @@ impl Cells {
 
     /// Intruder images a grain in cell `c` can touch.
     #[inline]
-    pub fn walls(&self, c: usize) -> &[WallImage] {
-        &self.wall_ids[self.wall_start[c] as usize..self.wall_start[c + 1] as usize]
+    pub fn intruders(&self, c: usize) -> &[IntruderImage] {
+        &self.intruder_images[self.wall_start[c] as usize..self.wall_start[c + 1] as usize]
     }
 }
 

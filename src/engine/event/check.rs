@@ -13,7 +13,7 @@ pub enum Physical {
     /// Grains i < j touch.
     Collision(usize, usize),
     /// Grain i touches intruder k.
-    Wall(usize, usize),
+    Intruder(usize, usize),
     /// Grain i is kicked.
     Kick(usize),
 }
@@ -90,7 +90,7 @@ pub fn brute_force_next(e: &EventEngine) -> Option<(f64, Physical)> {
         for (k, w) in e.intruders.iter().enumerate() {
             let r = p[i] - Vec2::new(w.x, w.y);
             if let Some(dt) = earliest(r, e.g[i].vel, 0.5 * (w.diameter + 1.0)) {
-                offer(e.t + dt, Physical::Wall(i, k));
+                offer(e.t + dt, Physical::Intruder(i, k));
             }
         }
         if e.bath.is_some() {
@@ -116,7 +116,7 @@ impl EventEngine {
                     let j = ev.other as usize;
                     Some(Physical::Collision(i.min(j), i.max(j)))
                 }
-                EventKind::Wall => Some(Physical::Wall(i, ev.other as usize)),
+                EventKind::Intruder => Some(Physical::Intruder(i, ev.other as usize)),
                 EventKind::Kick => Some(Physical::Kick(i)),
                 _ => None,
             };

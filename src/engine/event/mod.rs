@@ -60,7 +60,7 @@ pub enum EventKind {
     /// Contact with another grain.
     Collision,
     /// Contact with an intruder.
-    Wall,
+    Intruder,
     /// A bath kick.
     Kick,
     /// Leaving its cell through the +x side.
@@ -446,7 +446,11 @@ impl EventEngine {
         }
     }
 
-    fn event_loop<const BATH: bool, const WALLS: bool>(&mut self, until: f64, tally: &mut Tally) {
+    fn event_loop<const BATH: bool, const INTRUDERS: bool>(
+        &mut self,
+        until: f64,
+        tally: &mut Tally,
+    ) {
         let mut opened = i64::MIN;
         while let Some((te, i)) = self.queue.top(&self.s[..]) {
             if te > until {
@@ -456,7 +460,7 @@ impl EventEngine {
                 opened = self.queue.current();
                 self.prefetch_ahead();
             }
-            self.process::<BATH, WALLS>(te, i, tally);
+            self.process::<BATH, INTRUDERS>(te, i, tally);
         }
         tally.kinetic_time_integral += self.kinetic * (until - self.t);
         tally.momentum2_time_integral += self.momentum.norm2() * (until - self.t);
@@ -540,7 +544,7 @@ impl EventEngine {
 
     /// Executes grain `i`'s pending event at time `te`.
     #[inline]
-    fn process<const BATH: bool, const WALLS: bool>(
+    fn process<const BATH: bool, const INTRUDERS: bool>(
         &mut self,
         te: f64,
         i: usize,
@@ -560,7 +564,7 @@ impl EventEngine {
                 if self.g[j].count != ev.other_count {
                     self.counts.stale += 1;
                     self.drift(i, te);
-                    self.predict::<BATH, WALLS>(i);
+                    self.predict::<BATH, INTRUDERS>(i);
                     return;
                 }
                 self.drift(i, te);
@@ -592,17 +596,17 @@ impl EventEngine {
                 }
                 self.g[i].count = self.g[i].count.wrapping_add(1);
                 self.g[j].count = self.g[j].count.wrapping_add(1);
-                self.predict::<BATH, WALLS>(i);
-                self.predict::<BATH, WALLS>(j);
+                self.predict::<BATH, INTRUDERS>(i);
+                self.predict::<BATH, INTRUDERS>(j);
             }
-            EventKind::Wall => {
+            EventKind::Intruder => {
                 let k = ev.other as usize;
                 self.drift(i, te);
                 let w = self.intruders[k];
                 let r = self.min_image(self.g[i].pos - Vec2::new(w.x, w.y));
                 let n = r * (1.0 / r.norm2().sqrt());
                 if let Some(c) =
-                    contact::grain_wall(self.g[i].vel, n, self.alpha, self.collapse_speed)
+                    contact::grain_intruder(self.g[i].vel, n, self.alpha, self.collapse_speed)
                 {
                     self.g[i].vel += c.impulse;
                     self.kinetic -= c.dissipated;
@@ -617,7 +621,7 @@ impl EventEngine {
                     self.counts.guarded += c.guarded as u64;
                 }
                 self.g[i].count = self.g[i].count.wrapping_add(1);
-                self.predict::<BATH, WALLS>(i);
+                self.predict::<BATH, INTRUDERS>(i);
             }
             EventKind::Kick => {
                 let b = self.bath.expect("kicks are only scheduled with a bath");
@@ -636,13 +640,13 @@ impl EventEngine {
                 self.kick[i].count = k + 1;
                 self.s[i].next_kick = te + bath::kick(&self.streams, id, k + 1, b.tau, 0.0).wait;
                 self.g[i].count = self.g[i].count.wrapping_add(1);
-                self.predict::<BATH, WALLS>(i);
+                self.predict::<BATH, INTRUDERS>(i);
             }
             cross => {
                 self.drift(i, te);
                 self.cross(i, cross);
                 self.counts.bookkeeping += 1;
-                self.predict::<BATH, WALLS>(i);
+                self.predict::<BATH, INTRUDERS>(i);
             }
         }
     }

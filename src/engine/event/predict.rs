@@ -20,7 +20,7 @@ impl EventEngine {
     /// Computes grain `i`'s earliest event and files it in the queue. Grain
     /// `i` must be at the current time.
     #[inline]
-    pub(super) fn predict<const BATH: bool, const WALLS: bool>(&mut self, i: usize) {
+    pub(super) fn predict<const BATH: bool, const INTRUDERS: bool>(&mut self, i: usize) {
         let t = self.t;
         debug_assert_eq!(self.g[i].t, t);
         let p = self.g[i].pos;
@@ -68,8 +68,8 @@ impl EventEngine {
                 j = self.g[ju].next;
             }
         }
-        if WALLS {
-            for &wi in self.cells.walls(c) {
+        if INTRUDERS {
+            for &wi in self.cells.intruders(c) {
                 let k = wi.id;
                 let w = self.intruders[k as usize];
                 let r = p - (Vec2::new(w.x, w.y) + wi.shift);
@@ -78,7 +78,7 @@ impl EventEngine {
                 {
                     best = Event {
                         t: t + dt,
-                        kind: EventKind::Wall,
+                        kind: EventKind::Intruder,
                         other: k as u32,
                         other_count: 0,
                         side: 0,

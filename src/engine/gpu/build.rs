@@ -20,7 +20,7 @@ pub(super) struct Buffers {
     pub(super) params: wgpu::Buffer,
     pub(super) step: wgpu::Buffer,
     pub(super) clock: wgpu::Buffer,
-    pub(super) walls: wgpu::Buffer,
+    pub(super) intruder_discs: wgpu::Buffer,
     pub(super) state: [wgpu::Buffer; 2],
     pub(super) traj: wgpu::Buffer,
     pub(super) tloc: wgpu::Buffer,
@@ -41,7 +41,7 @@ impl Buffers {
             binding::PARAMS => (&self.params, "params"),
             binding::STEP => (&self.step, "step"),
             binding::CLOCK => (&self.clock, "clock"),
-            binding::WALLS => (&self.walls, "walls"),
+            binding::INTRUDERS => (&self.intruder_discs, "intruder discs"),
             binding::STATE => (&self.state[p], "state"),
             binding::STATE_OUT => (&self.state[q], "state"),
             binding::TRAJ => (&self.traj, "traj"),
@@ -109,12 +109,12 @@ impl GpuEngine {
     /// grains of every replica, the buffers, and each kernel's pipeline and
     /// bindings.
     pub(super) fn build(scene: &Scene, ctx: GpuContext) -> Result<Self> {
-        let (params, walls) = parameters(scene);
+        let (params, intruder_discs) = parameters(scene);
         let intruders = scene.intruders.len();
         let quantities = layout::quantities(intruders);
         let momentum = scene.bath.is_some() || intruders > 0;
         let (grains, kin) = initial_grains(scene, params.lx, params.ly)?;
-        let bufs = buffers(&ctx.device, &params, &walls, &grains, quantities);
+        let bufs = buffers(&ctx.device, &params, &intruder_discs, &grains, quantities);
         let spec = Specialisation {
             quantities: quantities as u32,
             intruders: intruders as u32,
@@ -134,14 +134,14 @@ impl GpuEngine {
             grains: params.grains,
             replicas: params.replicas,
             params,
-            walls,
+            intruder_discs,
             intruders,
             quantities,
             momentum,
             dt: scene.gpu.dt,
             bath: scene.bath,
             bath_mode: scene.gpu.bath_mode,
-            steps_per_submit: scene.gpu.steps_per_submit,
+            steps_per_command_buffer: scene.gpu.steps_per_command_buffer,
             time: 0.0,
             step: 0,
             kinetic: kin,
@@ -153,7 +153,7 @@ impl GpuEngine {
 }
 
 /// The kernels' constant parameters and intruders for `scene`.
-fn parameters(scene: &Scene) -> (Params, Walls) {
+fn parameters(scene: &Scene) -> (Params, IntruderDiscs) {
     let (n, k) = (scene.grains as u32, scene.replicas);
     let (lx, ly) = (scene.lx as f32, scene.ly as f32);
     let (nx, ny) = cell_grid(scene.lx, scene.ly);
@@ -181,14 +181,14 @@ fn parameters(scene: &Scene) -> (Params, Walls) {
         skin: SKIN as f32,
         _pad: [0; 3],
     };
-    let mut walls = Walls {
+    let mut intruder_discs = IntruderDiscs {
         w: [[0.0; 4]; MAX_INTRUDERS],
     };
-    for (w, i) in walls.w.iter_mut().zip(&scene.intruders) {
+    for (w, i) in intruder_discs.w.iter_mut().zip(&scene.intruders) {
         let s = 0.5 * (i.diameter + 1.0);
         *w = [i.x as f32, i.y as f32, s as f32, (s * s) as f32];
     }
-    (params, walls)
+    (params, intruder_discs)
 }
 
 /// Every replica's initial grains (replica-major) and kinetic energies.
@@ -210,7 +210,7 @@ fn initial_grains(scene: &Scene, lx: f32, ly: f32) -> Result<(Vec<Grain>, Vec<f6
 fn buffers(
     d: &wgpu::Device,
     params: &Params,
-    walls: &Walls,
+    intruder_discs: &IntruderDiscs,
     grains: &[Grain],
     quantities: usize,
 ) -> Buffers {
@@ -245,7 +245,11 @@ fn buffers(
         params: init_buf("params", bytemuck::bytes_of(params), uniform),
         step: init_buf("step", bytemuck::bytes_of(&empty_step), uniform),
         clock: zeroed("clock", std::mem::size_of::<Clock>() as u64),
-        walls: init_buf("walls", bytemuck::bytes_of(walls), uniform),
+        intruder_discs: init_buf(
+            "intruder discs",
+            bytemuck::bytes_of(intruder_discs),
+            uniform,
+        ),
         state: [
             init_buf("state0", bytemuck::cast_slice(grains), storage),
             zeroed("state1", ng * 16),

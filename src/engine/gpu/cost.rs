@@ -28,7 +28,9 @@
 //! [`super::GpuEngine::record`]), and that the table in docs/gpu-engine.md
 //! is [`markdown_table`]'s.
 
-use super::layout::{ACC_WORDS, Clock, GRAIN_WG, Params, StepUniform, Walls, cell_capacity};
+use super::layout::{
+    ACC_WORDS, Clock, GRAIN_WG, IntruderDiscs, Params, StepUniform, cell_capacity,
+};
 use super::pipelines::{Kernel, binding::*};
 use crate::scene::Scene;
 use std::collections::BTreeMap;
@@ -65,7 +67,7 @@ pub fn element(b: u32) -> (Per, u64) {
         PARAMS => fixed(std::mem::size_of::<Params>()),
         STEP => fixed(std::mem::size_of::<StepUniform>()),
         CLOCK => fixed(std::mem::size_of::<Clock>()),
-        WALLS => fixed(std::mem::size_of::<Walls>()),
+        INTRUDERS => fixed(std::mem::size_of::<IntruderDiscs>()),
         STATE | TRAJ | STATE_OUT => (Per::Grain, 16),
         TLOC | INFO | INFO_NEXT => (Per::Grain, 4),
         EARLIEST => (Per::Grain, 8),
@@ -173,14 +175,14 @@ pub fn accesses(kernel: Kernel) -> Vec<Access> {
                 uniform(PARAMS),
                 uniform(STEP),
                 uniform(CLOCK),
-                uniform(WALLS),
+                uniform(INTRUDERS),
             ]);
             v.extend(search(Always));
         }
         Resolve1 => v.extend([
             uniform(PARAMS),
             uniform(STEP),
-            uniform(WALLS),
+            uniform(INTRUDERS),
             a(EARLIEST, 1.0, 0.0, Grain, Always),
             // The grain's and its partner's state and the partner's earliest.
             a(STATE, 2.0, 0.0, Grain, Moved),
@@ -195,7 +197,7 @@ pub fn accesses(kernel: Kernel) -> Vec<Access> {
             v.extend([
                 uniform(PARAMS),
                 uniform(STEP),
-                uniform(WALLS),
+                uniform(INTRUDERS),
                 a(INFO, 1.0, 0.0, Grain, Always),
                 a(DIRTY, 1.0, 0.0, Cell, Always),
                 a(TRAJ, 1.0, 0.0, Grain, Near),
@@ -208,7 +210,7 @@ pub fn accesses(kernel: Kernel) -> Vec<Access> {
                 uniform(PARAMS),
                 uniform(STEP),
                 uniform(CLOCK),
-                uniform(WALLS),
+                uniform(INTRUDERS),
                 a(STATE, 1.0, 0.0, Grain, Always),
                 a(INFO, 1.0, 0.0, Grain, Always),
                 a(EARLIEST, 1.0, 0.0, Grain, Always),

@@ -44,7 +44,7 @@ pub fn device_bytes_per_cell(cap: u32) -> u64 {
 /// Flag of a grain's info word (its cell index otherwise): a contact of
 /// round 1 changed its line. Keep in sync with shaders/common.wgsl.
 pub const MOVED: u32 = 0x8000_0000;
-/// Most intruders a scene may have on the GPU (the size of [`Walls`]).
+/// Most intruders a scene may have on the GPU (the size of [`IntruderDiscs`]).
 /// Keep in sync with `MAX_INTRUDERS` in shaders/common.wgsl.
 pub const MAX_INTRUDERS: usize = 8;
 /// Most kicks a grain takes in one step in Poisson mode (keep in sync with
@@ -61,7 +61,7 @@ pub const Q_KE_END: usize = 1;
 /// Accumulated quantity: grain–grain collisions (integer).
 pub const Q_COLLISIONS: usize = 2;
 /// Accumulated quantity: grain–intruder collisions (integer).
-pub const Q_WALL_HITS: usize = 3;
+pub const Q_INTRUDER_HITS: usize = 3;
 /// Accumulated quantity: bath kicks (integer).
 pub const Q_KICKS: usize = 4;
 /// Accumulated quantity: contacts made elastic by the collapse guard (integer).
@@ -107,7 +107,7 @@ pub fn quantities(intruders: usize) -> usize {
 /// Whether quantity `q` is a count (added as an integer) rather than a
 /// fixed-point real.
 pub fn is_count(q: usize) -> bool {
-    matches!(q, Q_COLLISIONS | Q_WALL_HITS | Q_KICKS | Q_GUARDED)
+    matches!(q, Q_COLLISIONS | Q_INTRUDER_HITS | Q_KICKS | Q_GUARDED)
 }
 
 /// Constant parameters of a run (uniform, binding 0). Keep in sync with
@@ -195,11 +195,11 @@ impl Clock {
 }
 
 /// The intruders (uniform, binding 3): centre and contact distance
-/// σ = (D + d)/2 of each. Keep in sync with `struct Walls` in
+/// σ = (D + d)/2 of each. Keep in sync with `struct IntruderDiscs` in
 /// shaders/common.wgsl.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct Walls {
+pub struct IntruderDiscs {
     /// (x, y, σ, σ²) per intruder; unused entries are zero.
     pub w: [[f32; 4]; MAX_INTRUDERS],
 }

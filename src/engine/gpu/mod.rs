@@ -186,7 +186,7 @@ pub struct GpuEngine {
     record: RefCell<DispatchRecord>,
     spec: Specialisation,
     params: Params,
-    walls: Walls,
+    intruder_discs: IntruderDiscs,
     grains: u32,
     replicas: u32,
     intruders: usize,
@@ -195,7 +195,7 @@ pub struct GpuEngine {
     dt: f64,
     bath: Option<crate::scene::Bath>,
     bath_mode: BathMode,
-    steps_per_submit: u32,
+    steps_per_command_buffer: u32,
     time: f64,
     step: u64,
     kinetic: Vec<f64>,
@@ -236,8 +236,8 @@ impl GpuEngine {
     }
 
     /// The intruders, as the kernels see them.
-    pub fn walls(&self) -> &Walls {
-        &self.walls
+    pub fn intruder_discs(&self) -> &IntruderDiscs {
+        &self.intruder_discs
     }
 
     /// The override constants the kernels were compiled with.
@@ -269,7 +269,7 @@ impl GpuEngine {
             &b.params,
             &b.step,
             &b.clock,
-            &b.walls,
+            &b.intruder_discs,
             &b.state[0],
             &b.state[1],
             &b.traj,

@@ -52,8 +52,8 @@ pub mod binding {
     pub const STEP: u32 = 1;
     /// `Clock` storage.
     pub const CLOCK: u32 = 2;
-    /// `Walls` uniform.
-    pub const WALLS: u32 = 3;
+    /// `IntruderDiscs` uniform.
+    pub const INTRUDERS: u32 = 3;
     /// Grain state at the start of the step.
     pub const STATE: u32 = 4;
     /// Lines of the grains a contact of round 1 moved.
@@ -150,18 +150,20 @@ impl Kernel {
         use binding::*;
         match self {
             Bin => &[PARAMS, STEP, CLOCK, STATE, COUNTS, SLOTS, ACC, INFO],
-            Search1 => &[PARAMS, STEP, CLOCK, WALLS, STATE, COUNTS, SLOTS, EARLIEST],
+            Search1 => &[
+                PARAMS, STEP, CLOCK, INTRUDERS, STATE, COUNTS, SLOTS, EARLIEST,
+            ],
             Resolve1 => &[
-                PARAMS, STEP, WALLS, STATE, TRAJ, ACC, TLOC, EARLIEST, INFO, DIRTY,
+                PARAMS, STEP, INTRUDERS, STATE, TRAJ, ACC, TLOC, EARLIEST, INFO, DIRTY,
             ],
             Search2 => &[
-                PARAMS, STEP, WALLS, STATE, TRAJ, COUNTS, SLOTS, TLOC, EARLIEST, INFO, DIRTY,
+                PARAMS, STEP, INTRUDERS, STATE, TRAJ, COUNTS, SLOTS, TLOC, EARLIEST, INFO, DIRTY,
             ],
             FinishNext | Finish | FinishLast => &[
                 PARAMS,
                 STEP,
                 CLOCK,
-                WALLS,
+                INTRUDERS,
                 STATE,
                 TRAJ,
                 STATE_OUT,

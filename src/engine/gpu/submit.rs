@@ -50,7 +50,7 @@ impl GpuEngine {
     /// Submits `steps` steps of length `h` (one submission: [`Kernel::Bin`],
     /// each step's [`pipelines::step_kernels`], and [`Kernel::Momentum`]
     /// where the scene can change the total momentum) in command buffers of
-    /// `steps_per_submit` steps; the very last one sums the end energy if
+    /// `steps_per_command_buffer` steps; the very last one sums the end energy if
     /// `last`. Nothing is read back.
     pub(super) fn submit_steps(&mut self, steps: u64, h: f64, last: bool) {
         if steps == 0 {
@@ -62,7 +62,7 @@ impl GpuEngine {
             .write_buffer(&self.bufs.step, 0, bytemuck::bytes_of(&su));
         let mut done = 0u64;
         while done < steps {
-            let batch = (steps - done).min(self.steps_per_submit as u64);
+            let batch = (steps - done).min(self.steps_per_command_buffer as u64);
             let mut enc = self
                 .ctx
                 .device
@@ -143,14 +143,7 @@ impl GpuEngine {
         if span <= TIME_EPS * self.dt {
             return Ok(());
         }
-        let mut full = (span / self.dt).floor() as u64;
-        let mut rem = span - full as f64 * self.dt;
-        if rem > self.dt * (1.0 - TIME_EPS) {
-            full += 1;
-            rem = 0.0;
-        } else if rem < self.dt * TIME_EPS {
-            rem = 0.0;
-        }
+        let (full, rem) = self.split_span(span);
         self.clear_accumulators();
         // Reset the refusal counters only (the step counter is the GPU's).
         self.ctx.queue.write_buffer(&self.bufs.clock, 8, &[0u8; 8]);
@@ -161,12 +154,43 @@ impl GpuEngine {
         let steps = full + (rem > 0.0) as u64;
         let (acc, clock) = self.read_interval_end();
         debug_assert_eq!(clock.step(), self.step);
+        Self::check_refusals(&clock, until, self.dt, self.params.cap)?;
+        self.add_interval(&acc, until, tallies);
+        self.counts.bookkeeping += steps;
+        self.counts.total += steps * self.grains as u64 * self.replicas as u64;
+        self.time = until;
+        if self.bath.is_some_and(|b| b.remove_drift) {
+            // Needs the kinetic energies just read.
+            let ke = self.remove_drift(tallies);
+            for (r, t) in tallies.iter_mut().take(self.replicas as usize).enumerate() {
+                t.kinetic_end = ke[r];
+            }
+        }
+        Ok(())
+    }
+    /// A span as whole steps of dt and a remainder (0 where the span is a
+    /// whole number of steps to within rounding).
+    fn split_span(&self, span: f64) -> (u64, f64) {
+        let mut full = (span / self.dt).floor() as u64;
+        let mut rem = span - full as f64 * self.dt;
+        if rem > self.dt * (1.0 - TIME_EPS) {
+            full += 1;
+            rem = 0.0;
+        } else if rem < self.dt * TIME_EPS {
+            rem = 0.0;
+        }
+        (full, rem)
+    }
+
+    /// The interval's refusals: a grain too fast for the skin, or a cell's
+    /// slots all taken (both mean a contact may have been missed).
+    fn check_refusals(clock: &Clock, until: f64, dt: f64, cap: u32) -> Result<()> {
         if clock.too_fast > 0 {
             return Err(Error::Runtime(format!(
                 "{} grain-steps exceeded the speed {:.3} (a displacement of {SKIN} d per step) \
                  before t = {until}: contacts may have been missed; lower gpu.dt",
                 clock.too_fast,
-                SKIN / self.dt
+                SKIN / dt
             )));
         }
         if clock.overflow > 0 {
@@ -174,9 +198,15 @@ impl GpuEngine {
                 "{} times a grain found its cell's {} slots taken before t = {until} \
                  (grains overlapping by 0.14 d or more): contacts may have been missed; lower \
                  gpu.dt",
-                clock.overflow, self.params.cap
+                clock.overflow, cap
             )));
         }
+        Ok(())
+    }
+
+    /// Adds the interval's accumulated sums (fixed point) to each
+    /// replica's tally and to the engine's counts.
+    fn add_interval(&mut self, acc: &[i128], until: f64, tallies: &mut [Tally]) {
         let q = self.quantities;
         let fixed = |v: i128| v as f64 / FIXED_SCALE;
         for (r, tally) in tallies.iter_mut().take(self.replicas as usize).enumerate() {
@@ -186,7 +216,7 @@ impl GpuEngine {
             tally.momentum2_time_integral += fixed(a[Q_P2_INTEGRAL]) * self.grains as f64;
             tally.kinetic_end = fixed(a[Q_KE_END]);
             tally.collisions += a[Q_COLLISIONS] as u64;
-            tally.intruder_collisions += a[Q_WALL_HITS] as u64;
+            tally.intruder_collisions += a[Q_INTRUDER_HITS] as u64;
             tally.kicks += a[Q_KICKS] as u64;
             tally.guarded_contacts += a[Q_GUARDED] as u64;
             tally.virial += fixed(a[Q_VIRIAL]);
@@ -208,22 +238,12 @@ impl GpuEngine {
             }
             self.kinetic[r] = tally.kinetic_end;
             self.counts.collisions += a[Q_COLLISIONS] as u64;
-            self.counts.intruder_collisions += a[Q_WALL_HITS] as u64;
+            self.counts.intruder_collisions += a[Q_INTRUDER_HITS] as u64;
             self.counts.kicks += a[Q_KICKS] as u64;
             self.counts.guarded += a[Q_GUARDED] as u64;
         }
-        self.counts.bookkeeping += steps;
-        self.counts.total += steps * self.grains as u64 * self.replicas as u64;
-        self.time = until;
-        if self.bath.is_some_and(|b| b.remove_drift) {
-            // Needs the kinetic energies just read.
-            let ke = self.remove_drift(tallies);
-            for (r, t) in tallies.iter_mut().take(self.replicas as usize).enumerate() {
-                t.kinetic_end = ke[r];
-            }
-        }
-        Ok(())
     }
+
     /// Removes each replica's centre-of-mass velocity on the host, adding the
     /// energy it removes to the tallies; returns the new kinetic energies.
     pub(super) fn remove_drift(&mut self, tallies: &mut [Tally]) -> Vec<f64> {

@@ -179,7 +179,7 @@ pub fn cell_list(p: &Params, grains: &[Grain]) -> CellList {
 /// Partner id meaning "no contact in this step" (shaders/contacts.wgsl).
 pub const NO_PARTNER: u32 = u32::MAX;
 /// Flag marking an intruder as partner (shaders/contacts.wgsl).
-pub const WALL_FLAG: u32 = 0x8000_0000;
+pub const INTRUDER_FLAG: u32 = 0x8000_0000;
 
 /// Contact time of shaders/contacts.wgsl, or a negative value.
 fn contact_time(r: [f32; 2], v: [f32; 2], sigma2: f32, limit: f32) -> f32 {
@@ -218,7 +218,7 @@ pub fn start_trajectories(state: &[Grain]) -> (Vec<Grain>, Vec<f32>) {
 pub fn search(
     p: &Params,
     su: &StepUniform,
-    walls: &Walls,
+    intruder_discs: &IntruderDiscs,
     cfg: &TwinConfig,
     cells: &CellList,
     state: &[Grain],
@@ -262,7 +262,7 @@ pub fn search(
                     }
                 }
             }
-            for (m, w) in walls.w.iter().enumerate().take(cfg.intruders) {
+            for (m, w) in intruder_discs.w.iter().enumerate().take(cfg.intruders) {
                 let d = min_image(p, [me[0] - w[0], me[1] - w[1]]);
                 let rr = [d[0] + me[2] * ti, d[1] + me[3] * ti];
                 let tau = contact_time(rr, [me[2], me[3]], w[3], h - ti);
@@ -270,7 +270,7 @@ pub fn search(
                     continue;
                 }
                 let tc = ti + tau;
-                let id = WALL_FLAG | m as u32;
+                let id = INTRUDER_FLAG | m as u32;
                 if tc < best_t || (tc == best_t && id < best) {
                     best_t = tc;
                     best = id;
@@ -286,7 +286,7 @@ pub fn search(
 /// resolved; returns the new trajectories and updates the local times.
 pub fn resolve(
     p: &Params,
-    walls: &Walls,
+    intruder_discs: &IntruderDiscs,
     cfg: &TwinConfig,
     traj: &[Grain],
     tloc: &mut [f32],
@@ -302,9 +302,9 @@ pub fn resolve(
         if partner == NO_PARTNER {
             continue;
         }
-        if partner & WALL_FLAG != 0 {
+        if partner & INTRUDER_FLAG != 0 {
             let m = (partner & 0xFF) as usize;
-            let w = walls.w[m];
+            let w = intruder_discs.w[m];
             let d = min_image(p, [me[0] - w[0], me[1] - w[1]]);
             let rc = [d[0] + me[2] * tc, d[1] + me[3] * tc];
             let len = dot(rc, rc).sqrt();
@@ -321,7 +321,7 @@ pub fn resolve(
                     me[3] + imp[1],
                 ];
                 tloc[g] = tc;
-                acc.count(r, Q_WALL_HITS, 1);
+                acc.count(r, Q_INTRUDER_HITS, 1);
                 acc.fixed(r, Q_MOMENTUM + 2 * m, -imp[0]);
                 acc.fixed(r, Q_MOMENTUM + 2 * m + 1, -imp[1]);
                 if !cfg.elastic {
@@ -468,7 +468,7 @@ pub fn bin(
 pub fn end_step(
     p: &Params,
     su: &StepUniform,
-    walls: &Walls,
+    intruder_discs: &IntruderDiscs,
     cfg: &TwinConfig,
     bath: bool,
     step: u64,
@@ -481,7 +481,7 @@ pub fn end_step(
     next: bool,
 ) -> (u32, Option<CellList>) {
     let mut t = tloc.to_vec();
-    let traj = resolve(p, walls, cfg, lines, &mut t, earliest, acc);
+    let traj = resolve(p, intruder_discs, cfg, lines, &mut t, earliest, acc);
     let too_fast = finish(p, su, cfg, state, &traj, acc, last);
     if !next {
         return (too_fast, None);
@@ -499,7 +499,7 @@ pub fn end_step(
 pub fn step(
     p: &Params,
     su: &StepUniform,
-    walls: &Walls,
+    intruder_discs: &IntruderDiscs,
     cfg: &TwinConfig,
     bath: bool,
     rounds: usize,
@@ -514,8 +514,8 @@ pub fn step(
     let cells = cell_list(p, state);
     let (mut traj, mut tloc) = start_trajectories(state);
     for _ in 0..rounds {
-        let e = search(p, su, walls, cfg, &cells, state, &traj, &tloc);
-        traj = resolve(p, walls, cfg, &traj, &mut tloc, &e, acc);
+        let e = search(p, su, intruder_discs, cfg, &cells, state, &traj, &tloc);
+        traj = resolve(p, intruder_discs, cfg, &traj, &mut tloc, &e, acc);
     }
     let too_fast = finish(p, su, cfg, state, &traj, acc, last);
     if cfg.momentum {

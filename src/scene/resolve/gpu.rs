@@ -10,7 +10,7 @@ pub(super) struct Gpu {
     /// Absent: the engine's default for the scene ([`crate::engine::gpu::default_dt`]).
     pub(super) dt: Option<f64>,
     pub(super) bath_mode: BathMode,
-    pub(super) steps_per_submit: u32,
+    pub(super) steps_per_command_buffer: u32,
 }
 
 pub(super) fn resolve_gpu(g: &GpuSection) -> Result<Gpu> {
@@ -28,12 +28,18 @@ pub(super) fn resolve_gpu(g: &GpuSection) -> Result<Gpu> {
             ));
         }
     };
-    let steps_per_submit = match g.steps_per_submit {
+    if g.steps_per_submit.is_some() {
+        return Err(Error::input(
+            "gpu.steps_per_submit",
+            "was renamed gpu.steps_per_command_buffer (steps per GPU command buffer)",
+        ));
+    }
+    let steps_per_command_buffer = match g.steps_per_command_buffer {
         None => 256,
         Some(s) if s >= 1 => s,
         Some(s) => {
             return Err(Error::input(
-                "gpu.steps_per_submit",
+                "gpu.steps_per_command_buffer",
                 format!("must be >= 1, got {s}"),
             ));
         }
@@ -41,7 +47,7 @@ pub(super) fn resolve_gpu(g: &GpuSection) -> Result<Gpu> {
     Ok(Gpu {
         dt,
         bath_mode,
-        steps_per_submit,
+        steps_per_command_buffer,
     })
 }
 
@@ -56,7 +62,8 @@ impl Gpu {
                 }
                 .into(),
             ),
-            steps_per_submit: Some(self.steps_per_submit),
+            steps_per_command_buffer: Some(self.steps_per_command_buffer),
+            steps_per_submit: None,
         }
     }
 }

@@ -226,7 +226,7 @@ impl Sections {
             gpu: GpuSettings {
                 dt: self.gpu.dt.unwrap_or(f64::NAN) * u.time,
                 bath_mode: self.gpu.bath_mode,
-                steps_per_submit: self.gpu.steps_per_submit,
+                steps_per_command_buffer: self.gpu.steps_per_command_buffer,
             },
             snapshots: run.snapshots.map(|e| e * u.time),
             observe: Observe {

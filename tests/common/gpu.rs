@@ -1,18 +1,14 @@
-//! Helpers shared by the GPU tests (included with `mod gpu_support;`): small
-//! scenes and the device-or-skip rule.
-#![allow(dead_code)]
+//! Helpers shared by the GPU tests (`common::gpu`): small scenes and the
+//! device-or-skip rule.
 
 use casimir::engine::Engine;
 use casimir::engine::event::EventEngine;
 use casimir::engine::gpu::{GpuContext, GpuEngine, test_device};
 use casimir::observe::Tally;
-use casimir::scene::{self, Override, Scene};
+use casimir::scene::Scene;
 
 /// A scene from TOML text with `--set`-style overrides.
-pub fn scene(text: &str, sets: &[&str]) -> Scene {
-    let overrides: Vec<Override> = sets.iter().map(|s| s.parse().unwrap()).collect();
-    scene::parse(text, "test", &overrides).unwrap()
-}
+pub use super::scene_text as scene;
 
 /// An elastic gas without bath in an L × L box at density n.
 pub fn elastic(l: f64, n: f64, sets: &[&str]) -> Scene {
@@ -25,14 +21,14 @@ pub fn elastic(l: f64, n: f64, sets: &[&str]) -> Scene {
 
 /// A driven inelastic gas (Γ = 1, τ = 0.1) with optional intruders.
 pub fn driven(l: f64, n: f64, alpha: f64, intruders: bool, sets: &[&str]) -> Scene {
-    let walls = if intruders {
+    let intruders_section = if intruders {
         "[intruders]\ndiameter = 4.0\nseparation = 5.0\n"
     } else {
         ""
     };
     let text = format!(
         "version = 1\n[box]\nsize = {l}\n[grains]\ndensity = {n}\n[collisions]\nrestitution = {alpha}\n\
-         [bath]\ngamma = 1.0\ntau = 0.1\n{walls}[run]\nduration = 10.0\nseed = 5\nengine = \"gpu\"\n"
+         [bath]\ngamma = 1.0\ntau = 0.1\n{intruders_section}[run]\nduration = 10.0\nseed = 5\nengine = \"gpu\"\n"
     );
     scene(&text, sets)
 }
