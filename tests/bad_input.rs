@@ -57,8 +57,6 @@ fn bad_values_are_rejected_naming_the_key() {
     set("run.window=0", "run.window");
     set("run.duration=-5", "run.duration");
     set("run.engine=quantum", "run.engine");
-    // The old name of a renamed key is refused naming the new one.
-    set("gpu.steps_per_submit=64", "gpu.steps_per_command_buffer");
     set("box.size=0", "box.size");
     set("version=2", "version");
 }

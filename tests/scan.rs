@@ -281,6 +281,45 @@ fn scan_with_two_jobs_merges_to_the_table_of_one_job() {
     assert_ne!(one, merged(&a), "the replicas changed nothing");
 }
 
+/// A scan whose points were run by 0.1 still merges, to the same table:
+/// their summaries lack the fields added since (shear relaxation time,
+/// velocity shape, resumptions, this process's events) and their resolved
+/// scenes name `gpu.steps_per_command_buffer` by its old name.
+#[test]
+fn a_scan_run_by_0_1_merges_to_the_same_table() {
+    let (tmp, file) = setup();
+    let dir = tmp.path().join("s");
+    ok(&["scan", p(&file), "--out", p(&dir), "--quiet"]);
+    let now = merged(&dir);
+    let added = [
+        "shear_relaxation_time",
+        "velocity_kurtosis",
+        "a2",
+        "a2_local",
+        "resumed_at",
+        "events_this_process",
+    ];
+    for point in std::fs::read_dir(dir.join("points")).unwrap() {
+        let point = point.unwrap().path();
+        let path = point.join("summary.json");
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        for key in added {
+            v.as_object_mut().unwrap().remove(key);
+        }
+        std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+        let scene = point.join("scene.toml");
+        let text = std::fs::read_to_string(&scene).unwrap();
+        assert!(text.contains("steps_per_command_buffer"), "{text}");
+        std::fs::write(
+            &scene,
+            text.replace("steps_per_command_buffer", "steps_per_submit"),
+        )
+        .unwrap();
+    }
+    assert_eq!(merged(&dir), now);
+}
+
 /// Bad scan files and flags: exit status 2, one line naming the key, and
 /// no scan folder.
 #[test]

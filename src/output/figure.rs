@@ -6,9 +6,11 @@
 //! it), registered as "sans-serif" before anything is drawn.
 //!
 //! ```no_run
-//! use casimir::output::figure::{line_plot, Series};
-//! let s = Series::new("F·D/T0", vec![(10.0, 0.5), (20.0, 0.2)]);
-//! line_plot(std::path::Path::new("force.svg"), "force", "R / d", "F D / T0", &[s], false, false)
+//! use casimir::output::figure::{Legend, Plot, Series};
+//! let s = Series::new("F·D/T0", vec![(10.0, 0.5), (20.0, 0.2)]).with_errors(vec![0.1, 0.1]);
+//! Plot::new("force", "R (d)", "F D / T0")
+//!     .legend(Legend::UpperLeft)
+//!     .draw(std::path::Path::new("force.svg"), &[s.markers()])
 //!     .unwrap();
 //! ```
 

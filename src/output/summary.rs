@@ -51,7 +51,10 @@ pub struct Summary {
     pub temperature_mean_field: Option<f64>,
     /// Relaxation time of the box's slowest shear mode, L²/(4π²ν) with the
     /// Enskog kinematic viscosity (t0): the equilibration a driven box
-    /// needs is about twice this.
+    /// needs is about twice this. (Absent from the summaries of 0.1: read
+    /// back as NaN, as are the other fields added since, so that a scan
+    /// begun with 0.1 merges.)
+    #[serde(default = "not_recorded")]
     pub shear_relaxation_time: f64,
     /// Collisions per grain per unit time (1/t0).
     pub collision_frequency: f64,
@@ -89,20 +92,24 @@ pub struct Summary {
     pub sampled: Option<SampledSummary>,
     /// Excess kurtosis of one velocity component in the centre-of-mass
     /// frame (0 for a Maxwellian); null before the first measured interval.
+    #[serde(default)]
     pub velocity_kurtosis: Option<ShapeSummary>,
     /// The Sonine coefficient a₂ of the speeds in the same frame.
+    #[serde(default)]
     pub a2: Option<ShapeSummary>,
     /// a₂ in the local frames of `observe.local_shape` (absent when not
     /// asked for), the small-cell bias calibrated away.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub a2_local: Option<Vec<crate::observe::local_shape::LocalA2>>,
     /// Simulated times since the start (t0, equilibration included) at
     /// which the run was continued from a checkpoint; empty for a run made
     /// in one go.
+    #[serde(default)]
     pub resumed_at: Vec<f64>,
     /// Events (event engine) or grain-steps (GPU engine) this process
     /// computed: all of `events.total` for a run made in one go, the part
     /// after the last resumption otherwise.
+    #[serde(default)]
     pub events_this_process: u64,
     /// Wall-clock seconds.
     pub wall_seconds: f64,
@@ -516,4 +523,10 @@ impl Summary {
         );
         s
     }
+}
+
+/// The value read back for a number a summary of an earlier version did
+/// not record.
+fn not_recorded() -> f64 {
+    f64::NAN
 }

@@ -184,10 +184,8 @@ pub struct GpuSection {
     /// `"white"` or `"poisson"` bath kicks. Default `"poisson"`.
     pub bath_mode: Option<String>,
     /// Steps recorded into one GPU command buffer (at most; an interval
-    /// end closes one early). Default 256.
+    /// end closes one early). Default 256. Read also under its name in
+    /// 0.1, `steps_per_submit`, which the resolved scenes of 0.1 carry.
+    #[serde(alias = "steps_per_submit")]
     pub steps_per_command_buffer: Option<u32>,
-    /// The old name of `steps_per_command_buffer`: refused with a message
-    /// that names the new key, rather than as an unknown key.
-    #[serde(default, skip_serializing)]
-    pub steps_per_submit: Option<u32>,
 }

@@ -28,12 +28,6 @@ pub(super) fn resolve_gpu(g: &GpuSection) -> Result<Gpu> {
             ));
         }
     };
-    if g.steps_per_submit.is_some() {
-        return Err(Error::input(
-            "gpu.steps_per_submit",
-            "was renamed gpu.steps_per_command_buffer (steps per GPU command buffer)",
-        ));
-    }
     let steps_per_command_buffer = match g.steps_per_command_buffer {
         None => 256,
         Some(s) if s >= 1 => s,
@@ -63,7 +57,6 @@ impl Gpu {
                 .into(),
             ),
             steps_per_command_buffer: Some(self.steps_per_command_buffer),
-            steps_per_submit: None,
         }
     }
 }

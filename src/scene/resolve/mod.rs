@@ -372,6 +372,19 @@ mod tests {
         e.message
     }
 
+    /// A resolved scene of 0.1 still reads: its `gpu.steps_per_submit` is
+    /// the renamed `gpu.steps_per_command_buffer`.
+    #[test]
+    fn a_scene_of_0_1_reads_with_its_old_gpu_key() {
+        let s = scene("paper-l60", &[]).unwrap();
+        let old = s
+            .to_toml()
+            .replace("steps_per_command_buffer = 256", "steps_per_submit = 64");
+        assert!(old.contains("steps_per_submit = 64"), "{old}");
+        let again = parse(&old, "0.1", &[]).unwrap();
+        assert_eq!(again.gpu.steps_per_command_buffer, 64);
+    }
+
     /// Rerunning `scene.toml` repeats the scene: the resolved file resolves
     /// to the same scene.
     #[test]
