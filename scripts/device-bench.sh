@@ -22,7 +22,8 @@
 # 2. paper-l60 (bath, α = 0.8, two intruders) with 64, 256 and 1024
 #    replicas;
 # 3. the event engine on one CPU core of the same machine (collisions/s);
-# 4. the cost per grain per t0 of each effect, on both engines;
+# 4. the cost per grain per t0 of each effect, on both engines, and the
+#    event engine's replicas on 2 threads and on every core against one;
 # 5. the dt sweep of paper-l60 in both bath modes against 16 event seeds.
 # Knobs: CASIMIR_BENCH_SIZES (default 1e4,1e5,1e6,1e7), CASIMIR_BENCH_STEPS
 # (200), CASIMIR_BENCH_REPLICAS (64 256 1024), CASIMIR_SKIP_SWEEP=1 leaves
@@ -63,6 +64,12 @@ part() {
     done
     part 40 "event engine, one core" "$bin" bench --collisions 5000000
     part 45 "effects, event engine" "$bin" bench --effects --engine event
+    # The event engine on every core: R replicas of paper-l60 on R threads
+    # against one, for R = 2 and all cores (README, "Using every core").
+    for r in 2 "$(nproc)"; do
+        part 60 "event engine, $r replicas on $r threads" \
+            "$bin" bench --preset paper-l60 --replicas "$r"
+    done
     part 60 "effects, GPU engine, 256 replicas" \
         "$bin" bench --effects --engine gpu --set run.replicas=256
     # What accuracy costs on this GPU: the dt sweep of paper-l60 in both bath

@@ -320,6 +320,30 @@ fn a_scan_run_by_0_1_merges_to_the_same_table() {
     assert_eq!(merged(&dir), now);
 }
 
+/// A point of one window has no error for its force (summary.json writes
+/// the NaN as null): it merges, with an empty error cell, rather than
+/// failing the merge of the whole scan.
+#[test]
+fn a_point_of_one_window_merges_with_no_error() {
+    let (tmp, file) = setup();
+    let one = SCAN.replace("\"run.duration\" = 20.0", "\"run.duration\" = 2.0");
+    std::fs::write(&file, one).unwrap();
+    let dir = tmp.path().join("s");
+    ok(&["scan", p(&file), "--out", p(&dir), "--quiet"]);
+    let rows = merged(&dir);
+    let col = |name: &str| rows[0].iter().position(|h| h == name).unwrap();
+    let (f, e, w) = (
+        col("f_d_over_t0"),
+        col("f_d_over_t0_stderr"),
+        col("windows"),
+    );
+    for row in &rows[1..] {
+        assert_eq!(row[w], "1", "{row:?}");
+        assert!(row[f].parse::<f64>().unwrap().is_finite(), "{row:?}");
+        assert!(row[e].is_empty() || row[e] == "NaN", "{row:?}");
+    }
+}
+
 /// Bad scan files and flags: exit status 2, one line naming the key, and
 /// no scan folder.
 #[test]

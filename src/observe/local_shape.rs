@@ -32,6 +32,7 @@ use crate::physics::rng::{Stream, Streams, box_muller, unit_open0};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ShapeSeries {
     /// Cell side asked for (d).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub side: f64,
     /// Per configuration: [a₂ flow, Maxwellian a₂ flow, a₂ local,
     /// Maxwellian a₂ local].
@@ -61,21 +62,29 @@ pub struct LocalShape {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LocalA2 {
     /// Cell side asked for (d).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub cell: f64,
     /// Mean grains per cell.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub grains_per_cell: f64,
     /// a₂ about the cells' flow.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub flow: f64,
     /// Its standard error (block-averaged over configurations).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub flow_stderr: f64,
     /// The calibration subtracted (the estimator's mean on Maxwellian
     /// velocities at the same positions).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub flow_bias: f64,
     /// a₂ about the cells' flow, in units of their temperature.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub local: f64,
     /// Its standard error.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub local_stderr: f64,
     /// The calibration subtracted.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub local_bias: f64,
 }
 

@@ -451,3 +451,9 @@ impl Recorder {
             .collect()
     }
 }
+
+/// An f64 that was written as null (JSON has no NaN or infinity: a mean
+/// of no samples, the error of one window) reads back as NaN.
+pub fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}

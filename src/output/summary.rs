@@ -29,23 +29,31 @@ pub struct Summary {
     #[serde(rename = "box")]
     pub box_: [f64; 2],
     /// Number density over the free area (d⁻²).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub density: f64,
     /// Restitution α.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub restitution: f64,
     /// Measured simulated time per replica (t0).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub duration: f64,
     /// Planned measured time (t0).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub duration_planned: f64,
     /// Whether the run reached its planned duration.
     pub complete: bool,
     /// Time-averaged temperature (e0).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub temperature: f64,
     /// Its block-averaged standard error (e0).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub temperature_stderr: f64,
     /// Kinetic energy per grain of the centre-of-mass motion (e0), not
     /// counted in `temperature`.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub drift_energy: f64,
     /// Its standard error (e0).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub drift_energy_stderr: f64,
     /// Mean-field T0 (e0), null without a bath or with α = 1.
     pub temperature_mean_field: Option<f64>,
@@ -54,26 +62,38 @@ pub struct Summary {
     /// needs is about twice this. (Absent from the summaries of 0.1: read
     /// back as NaN, as are the other fields added since, so that a scan
     /// begun with 0.1 merges.)
-    #[serde(default = "not_recorded")]
+    #[serde(
+        default = "not_recorded",
+        deserialize_with = "crate::observe::nan_if_null"
+    )]
     pub shear_relaxation_time: f64,
     /// Collisions per grain per unit time (1/t0).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub collision_frequency: f64,
     /// Its standard error (1/t0).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub collision_frequency_stderr: f64,
     /// Enskog collision frequency at the measured temperature (1/t0).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub collision_frequency_enskog: f64,
     /// Virial pressure (e0/d²).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub pressure: f64,
     /// Its standard error (e0/d²).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub pressure_stderr: f64,
     /// p/(n T).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub pressure_reduced: f64,
     /// Its standard error.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub pressure_reduced_stderr: f64,
     /// Henderson's equilibrium value of p/(n T), 1 + 2φχ.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub pressure_reduced_henderson: f64,
     /// The Enskog value for inelastic disks, 1 + (1 + α)φχ (equal to
     /// Henderson's at α = 1).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub pressure_reduced_enskog: f64,
     /// The run averages whose block errors reached no plateau: their
     /// `_stderr` is a lower bound (run longer, or use more replicas).
@@ -112,10 +132,13 @@ pub struct Summary {
     #[serde(default)]
     pub events_this_process: u64,
     /// Wall-clock seconds.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub wall_seconds: f64,
     /// Grain–grain collisions per wall-clock second.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub collisions_per_second: f64,
     /// Events (of all kinds) per wall-clock second.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub events_per_second: f64,
     /// The unit of each field.
     pub units: Units,
@@ -125,10 +148,13 @@ pub struct Summary {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EnergySummary {
     /// Energy injected per grain per unit time.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub injection_rate: f64,
     /// Energy dissipated per grain per unit time.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub dissipation_rate: f64,
     /// (ΔE_kin − injected + dissipated) / injected (or / E_kin undriven).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub balance_relative: f64,
 }
 
@@ -155,10 +181,13 @@ pub struct EventSummary {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ForceSummary {
     /// Mean F (e0/d).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub mean: f64,
     /// Block-averaged standard error of the mean (e0/d).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub stderr: f64,
     /// Standard deviation of F12 over windows (e0/d).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub std: f64,
     /// Windows used.
     pub windows: usize,
@@ -168,17 +197,22 @@ pub struct ForceSummary {
     /// lower bound: too few windows for their correlation time).
     pub stderr_reliable: bool,
     /// Mean of the y analogue (e0/d); zero within error.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub mean_y: f64,
     /// Its standard error (e0/d).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub stderr_y: f64,
     /// F·D/T0 with the mean-field T0 when defined, else F·D/T with the
     /// measured temperature (`reduced_by` says which).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub mean_reduced: f64,
     /// `"T0"` (mean field) or `"T"` (measured).
     pub reduced_by: String,
     /// Standard error of F·D/T.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub stderr_reduced: f64,
     /// σ_F·D/T.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub std_reduced: f64,
 }
 
@@ -188,13 +222,17 @@ pub struct ForceSummary {
 pub struct ShapeSummary {
     /// The average with the per-configuration estimator's finite-N bias
     /// removed (`raw − finite_n_bias`).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub value: f64,
     /// Its block-averaged standard error (replicas pooled).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub stderr: f64,
     /// The average of the per-configuration estimates.
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub raw: f64,
     /// Their mean for Maxwellian velocities of this N (−3/N for the
     /// kurtosis, −1/N for a₂).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub finite_n_bias: f64,
     /// Configurations averaged (all replicas).
     pub samples: usize,
@@ -232,14 +270,19 @@ pub struct IntruderSummary {
     /// Centre (d).
     pub position: [f64; 2],
     /// Diameter (d).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub diameter: f64,
     /// Mean force in x (e0/d).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub force_x: f64,
     /// Its standard error (e0/d).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub force_x_stderr: f64,
     /// Mean force in y (e0/d).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub force_y: f64,
     /// Its standard error (e0/d).
+    #[serde(deserialize_with = "crate::observe::nan_if_null")]
     pub force_y_stderr: f64,
 }
 
