@@ -1,0 +1,147 @@
+"""The theory beside the measurements (docs/model.md): the homogeneous
+mean-field state with its Enskog transport coefficients, the structure
+factors of fluctuating hydrodynamics, and the predicted fluctuation-induced
+force between two intruders (Cattuto et al., PRL 96, 178001 (2006)).
+
+The same computations as ``casimir theory``, ``casimir theory force`` and
+``casimir theory structure``. Units: d = m = 1, energies in e0 and times in
+t0 of a bath of intensity Γ (Γ = 1 e0/t0 makes e0 = t0 = 1); α = 1 is the
+elastic equilibrium gas at T = 1 without bath. Bad arguments raise
+``casimir.SceneError`` naming the argument.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _casimir
+
+__all__ = ["ForcePrediction", "force", "mean_field", "structure"]
+
+
+def mean_field(
+    density: float,
+    restitution: float,
+    gamma: float = 1.0,
+    boxes: Sequence[float] = (),
+) -> dict[str, Any]:
+    """The homogeneous (mean-field) state of the driven fluid, as
+    ``casimir theory --json`` prints it.
+
+    Args:
+        density: number density n (d⁻²), in (0, 2/√3).
+        restitution: normal restitution α, in (0, 1].
+        gamma: bath intensity Γ (e0/t0), > 0.
+        boxes: box sides L (d) whose predicted temperature correction ΔT/T0
+            in an L × L box is added (``temperature_correction``).
+
+    Returns:
+        A dict with, among others:
+        ``temperature_mean_field`` T0 (e0), ``collision_frequency_mean_field``
+        ν0 = 2nχ√(πT0) (t0⁻¹), ``cooling_rate`` ζ0 (t0⁻¹),
+        ``mean_free_path`` l0 (d), ``pressure`` p0 = T0 H(n) (e0/d²),
+        ``area_fraction`` φ, ``contact_value`` χ, ``h`` H(n) (d⁻²), ``h1``
+        H'(n), ``h2`` H''(n)/2 (d²); ``transport``: ``shear_viscosity`` η and
+        ``bulk_viscosity`` γ ((m e0)^½/d), ``thermal_conductivity`` κ
+        ((e0/m)^½/d), ``mu`` μ of q = −κ∇T − μ∇n (e0^(3/2) d/m^½),
+        ``cooling_rate_divergence`` ζ_U; ``prefactors``: the small-k
+        limits S⁰_AB = k² S_AB(k) (``nn`` d⁻⁴, ``n_temp`` e0/d², ``temp_temp``
+        e0², ``long`` and ``trans`` e0); ``c_prefactor`` C = H1 S⁰_nT +
+        T0 H2 S⁰_nn (e0/d²) and ``c_sign_change_density`` (d⁻², None if
+        none), also with the Enskog kernel (``_enskog``);
+        ``cutoff_wavenumber`` k_c (d⁻¹); ``temperature_log_slope`` B of
+        T/T0 = A + B ln L and ``temperature_correction`` (one entry per box).
+    """
+    return json.loads(
+        _casimir.mean_field_json(float(density), float(restitution), float(gamma), [float(b) for b in boxes])
+    )
+
+
+class ForcePrediction(NamedTuple):
+    """The predicted reduced force F2·D/T0 between the intruders (positive:
+    repulsion), each an array shaped like the separations given."""
+
+    full: NDArray[np.float64]
+    """From the full structure factors S(k)."""
+    k2: NDArray[np.float64]
+    """From their k⁻² part alone (the long-range, Casimir-like part)."""
+
+
+def force(
+    box: float,
+    diameter: float,
+    separations: ArrayLike,
+    density: float = 0.366,
+    restitution: float = 0.8,
+    kernel: str = "elastic",
+    gamma: float = 1.0,
+    cutoff_scale: float = 1.0,
+) -> ForcePrediction:
+    """The predicted force F2·D/T0 between two intruders in an L × L box,
+    as ``casimir theory force`` computes it.
+
+    Args:
+        box: box side L (d), > 2D.
+        diameter: intruder diameter D (d).
+        separations: centre-to-centre separations R (d), each in (D, L − D);
+            a number or an array of any shape.
+        density: grain number density n (d⁻²).
+        restitution: normal restitution α, in (0, 1].
+        kernel: the pressure kernel, ``"elastic"`` (Henderson's T H(n), as
+            Cattuto et al.) or ``"enskog"`` (the inelastic Enskog pressure).
+        gamma: bath intensity Γ (e0/t0); F·D/T0 does not depend on it.
+        cutoff_scale: multiplies the cutoff k_c = 2π/max(d, l0).
+
+    Returns:
+        ``ForcePrediction(full, k2)``: F2·D/T0 (dimensionless, T0 the
+        mean-field temperature) from the full structure factors and from
+        their k⁻² part, float64 arrays shaped like ``separations``.
+    """
+    r = np.asarray(separations, dtype=np.float64)
+    flat = np.ascontiguousarray(r.reshape(-1))
+    full, k2 = _casimir.force(
+        float(box),
+        float(diameter),
+        flat,
+        float(density),
+        float(restitution),
+        str(kernel),
+        float(gamma),
+        float(cutoff_scale),
+    )
+    return ForcePrediction(full.reshape(r.shape), k2.reshape(r.shape))
+
+
+def structure(
+    k: ArrayLike,
+    density: float = 0.366,
+    restitution: float = 0.8,
+    gamma: float = 1.0,
+) -> dict[str, NDArray[np.float64]]:
+    """The equal-time structure factors of fluctuating hydrodynamics at |k|,
+    as ``casimir theory structure`` computes them.
+
+    Args:
+        k: wavenumbers |k| (d⁻¹), each > 0; a number or an array of any shape.
+        density: grain number density n (d⁻²).
+        restitution: normal restitution α, in (0, 1].
+        gamma: bath intensity Γ (e0/t0).
+
+    Returns:
+        {"k", "S_nn", "S_nT", "S_TT", "S_ll", "S_tt"}: float64 arrays shaped
+        like ``k``: k (d⁻¹), S_nn (d⁻²), S_nT (e0), S_TT (e0² d²), and the
+        longitudinal and transverse velocity structure factors S_ll, S_tt
+        (e0 d²/m), the columns of structure.csv's theory.
+    """
+    kk = np.asarray(k, dtype=np.float64)
+    flat = np.ascontiguousarray(kk.reshape(-1))
+    cols = _casimir.structure(flat, float(density), float(restitution), float(gamma))
+    names = ["S_nn", "S_nT", "S_TT", "S_ll", "S_tt"]
+    out = {"k": kk.copy()}
+    out.update({name: c.reshape(kk.shape) for name, c in zip(names, cols)})
+    return out

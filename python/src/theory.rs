@@ -1,0 +1,151 @@
+//! The theory as `casimir theory`, `casimir theory force` and `casimir
+//! theory structure` compute it, for arrays of separations and wavenumbers.
+
+use crate::{input_error, to_py};
+use casimir::cli::theory::{state_from_flags, summary_json};
+use casimir::error::{Error, InputError};
+use casimir::theory::force::{Geometry, KernelModel, PressureKernel};
+use casimir::theory::hydro::Hydrodynamics;
+use casimir::theory::ksum::{Cutoff, PressureModel, Regularisation, Spectrum};
+use casimir::theory::meanfield::HomogeneousState;
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+
+/// An input error about a command-line flag renamed to the Python
+/// argument it comes from (`--density` → `density`).
+fn renamed(err: Error, names: &[(&str, &str)]) -> PyErr {
+    match err {
+        Error::Input(InputError { key, message }) => {
+            let key = names
+                .iter()
+                .find(|(flag, _)| *flag == key)
+                .map_or(key.clone(), |(_, name)| name.to_string());
+            to_py(Error::Input(InputError { key, message }))
+        }
+        other => to_py(other),
+    }
+}
+
+const STATE_NAMES: [(&str, &str); 4] = [
+    ("--density", "density"),
+    ("--restitution", "restitution"),
+    ("--gamma", "gamma"),
+    ("--box", "boxes"),
+];
+
+/// The homogeneous state of (n, α, Γ), checked as `casimir theory` checks
+/// its flags: the driven state for α < 1, the elastic equilibrium at T = 1
+/// for α = 1.
+fn state(density: f64, restitution: f64, gamma: f64) -> PyResult<HomogeneousState> {
+    state_from_flags(density, restitution, gamma).map_err(|e| renamed(e, &STATE_NAMES))
+}
+
+/// `casimir theory --json [--box L,...]` as JSON text.
+#[pyfunction]
+#[pyo3(signature = (density, restitution, gamma = 1.0, boxes = Vec::new()))]
+pub fn mean_field_json(
+    density: f64,
+    restitution: f64,
+    gamma: f64,
+    boxes: Vec<f64>,
+) -> PyResult<String> {
+    let s = state(density, restitution, gamma)?;
+    let v = summary_json(&s, &boxes).map_err(|e| renamed(e, &STATE_NAMES))?;
+    Ok(v.to_string())
+}
+
+/// The predicted F2·D/T0 at each separation R (d) of `separations`, from
+/// the full structure factors and from their k⁻² part, as `casimir theory
+/// force` computes them.
+#[pyfunction]
+#[pyo3(signature = (box_size, diameter, separations, density, restitution, kernel, gamma, cutoff_scale))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub fn force<'py>(
+    py: Python<'py>,
+    box_size: f64,
+    diameter: f64,
+    separations: PyReadonlyArray1<'py, f64>,
+    density: f64,
+    restitution: f64,
+    kernel: &str,
+    gamma: f64,
+    cutoff_scale: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let state = state(density, restitution, gamma)?;
+    if !(cutoff_scale > 0.0 && cutoff_scale.is_finite()) {
+        return Err(input_error(
+            "cutoff_scale",
+            format!("must be in (0, ∞), got {cutoff_scale}"),
+        ));
+    }
+    let kernel = PressureKernel::from_name(kernel).ok_or_else(|| {
+        input_error(
+            "kernel",
+            format!("must be \"elastic\" or \"enskog\", got {kernel:?}"),
+        )
+    })?;
+    let names = [("separation", "separations")];
+    let geometry = Geometry::new(box_size, diameter).map_err(|e| renamed(e, &names))?;
+    let rs: Vec<f64> = separations.as_array().to_vec();
+    let result = py.detach(move || -> casimir::error::Result<(Vec<f64>, Vec<f64>)> {
+        for &r in &rs {
+            geometry.check_separation(r)?;
+        }
+        let hydro = Hydrodynamics::new(state);
+        let model = PressureModel::new(hydro, Cutoff::for_state(&hydro).scaled(cutoff_scale))?;
+        let model = KernelModel::new(model, kernel)?;
+        let reg = Regularisation::SubtractLargeK;
+        let mut full = Vec::with_capacity(rs.len());
+        let mut k2 = Vec::with_capacity(rs.len());
+        for &r in &rs {
+            full.push(model.reduced_force(&geometry, r, Spectrum::Full, reg)?);
+            k2.push(model.reduced_force(&geometry, r, Spectrum::InverseSquare, reg)?);
+        }
+        Ok((full, k2))
+    });
+    let (full, k2) = result.map_err(|e| renamed(e, &names))?;
+    Ok((full.into_pyarray(py), k2.into_pyarray(py)))
+}
+
+/// S_nn, S_nT, S_TT, S_ll, S_tt at each |k| (d⁻¹) of `k`, as `casimir
+/// theory structure` computes them.
+#[pyfunction]
+#[pyo3(signature = (k, density, restitution, gamma))]
+#[allow(clippy::type_complexity)]
+pub fn structure<'py>(
+    py: Python<'py>,
+    k: PyReadonlyArray1<'py, f64>,
+    density: f64,
+    restitution: f64,
+    gamma: f64,
+) -> PyResult<Vec<Bound<'py, PyArray1<f64>>>> {
+    let state = state(density, restitution, gamma)?;
+    let ks: Vec<f64> = k.as_array().to_vec();
+    if let Some(bad) = ks.iter().find(|k| !(**k > 0.0 && k.is_finite())) {
+        return Err(input_error(
+            "k",
+            format!("must be in (0, ∞) d⁻¹, got {bad}"),
+        ));
+    }
+    let columns = py.detach(move || -> casimir::error::Result<[Vec<f64>; 5]> {
+        let hydro = Hydrodynamics::new(state);
+        let mut cols: [Vec<f64>; 5] = Default::default();
+        for &k in &ks {
+            let s = hydro.structure(k).ok_or_else(|| {
+                Error::Runtime(format!("no stationary structure factor at k = {k}"))
+            })?;
+            for (c, v) in cols
+                .iter_mut()
+                .zip([s.nn, s.n_temp, s.temp_temp, s.long, s.trans])
+            {
+                c.push(v);
+            }
+        }
+        Ok(cols)
+    });
+    Ok(columns
+        .map_err(to_py)?
+        .into_iter()
+        .map(|c| c.into_pyarray(py))
+        .collect())
+}

@@ -1,0 +1,111 @@
+"""casimir.theory: the numbers of `casimir theory`, as arrays."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+
+import numpy as np
+import pytest
+from conftest import Cli
+
+from casimir import SceneError, theory
+
+
+def _csv(text: str) -> dict[str, np.ndarray]:
+    rows = list(csv.reader(io.StringIO(text)))
+    return {name: np.array([float(r[i]) for r in rows[1:]]) for i, name in enumerate(rows[0])}
+
+
+def test_mean_field_is_casimir_theory_json(cli: Cli) -> None:
+    for n, alpha, gamma in [(0.366, 0.8, 1.0), (0.5, 0.9, 2.0), (0.3, 1.0, 1.0)]:
+        got = theory.mean_field(n, alpha, gamma, boxes=[60])
+        want = json.loads(
+            cli("theory", "--json", "--density", n, "--restitution", alpha, "--gamma", gamma, "--box", 60).stdout
+        )
+        assert got == want
+    m = theory.mean_field(0.366, 0.8)
+    # T0 (e0) and ν0 (1/t0) of the paper's state; the Enskog transport.
+    assert m["temperature_mean_field"] == pytest.approx(1.8355, abs=1e-4)
+    assert m["collision_frequency_mean_field"] == pytest.approx(3.0267, abs=1e-4)
+    assert set(m["transport"]) >= {"shear_viscosity", "bulk_viscosity", "thermal_conductivity", "mu"}
+    assert m["state"] == "driven" and theory.mean_field(0.3, 1.0)["state"] == "equilibrium"
+
+
+def test_force_is_casimir_theory_force(cli: Cli) -> None:
+    for kernel in ("elastic", "enskog"):
+        want = _csv(
+            cli("theory", "force", "--box", 60, "--from", 12, "--to", 40, "--step", 4, "--kernel", kernel).stdout
+        )
+        got = theory.force(60, 8, want["separation"], kernel=kernel)
+        assert got.full.dtype == got.k2.dtype == np.float64
+        np.testing.assert_array_equal(got.full, want["force_full"])
+        np.testing.assert_array_equal(got.k2, want["force_k2"])
+    want = _csv(
+        cli(
+            "theory",
+            "--density",
+            0.5,
+            "--restitution",
+            0.9,
+            "force",
+            "--box",
+            40,
+            "--diameter",
+            4,
+            "--from",
+            6,
+            "--to",
+            20,
+            "--step",
+            7,
+            "--cutoff-scale",
+            0.5,
+        ).stdout
+    )
+    got = theory.force(40, 4, want["separation"], density=0.5, restitution=0.9, cutoff_scale=0.5)
+    np.testing.assert_array_equal(got.full, want["force_full"])
+
+
+def test_force_keeps_the_shape_of_the_separations() -> None:
+    full, k2 = theory.force(60, 8, 20.0)
+    assert full.shape == k2.shape == ()
+    r = np.array([[12.0, 16.0], [20.0, 24.0]])
+    f = theory.force(60, 8, r)
+    assert f.full.shape == f.k2.shape == (2, 2)
+    np.testing.assert_array_equal(f.full.ravel(), theory.force(60, 8, r.ravel()).full)
+    # Symmetric about R = L/2, where the force vanishes.
+    assert abs(theory.force(60, 8, 30.0).full) < 1e-12
+    assert theory.force(60, 8, [12.0]).full[0] > 0
+
+
+def test_structure_is_casimir_theory_structure(cli: Cli) -> None:
+    want = _csv(cli("theory", "structure", "--kmin", 0.1, "--kmax", 1, "--points", 7).stdout)
+    got = theory.structure(want["k"])
+    assert list(got) == ["k", "S_nn", "S_nT", "S_TT", "S_ll", "S_tt"]
+    for k, v in want.items():
+        np.testing.assert_array_equal(got[k], v)
+        assert got[k].dtype == np.float64 and got[k].shape == (7,)
+
+
+def test_bad_theory_arguments_name_the_argument() -> None:
+    cases = [
+        (lambda: theory.mean_field(2.0, 0.8), "density"),
+        (lambda: theory.mean_field(0.3, 1.5), "restitution"),
+        (lambda: theory.mean_field(0.3, 0.8, gamma=0), "gamma"),
+        (lambda: theory.mean_field(0.3, 0.8, boxes=[1]), "boxes"),
+        (lambda: theory.force(60, 8, [4.0]), "separations"),
+        (lambda: theory.force(60, 8, [56.0]), "separations"),
+        (lambda: theory.force(10, 8, [12.0]), "box"),
+        (lambda: theory.force(60, -1, [12.0]), "diameter"),
+        (lambda: theory.force(60, 8, [12.0], kernel="virial"), "kernel"),
+        (lambda: theory.force(60, 8, [12.0], cutoff_scale=0), "cutoff_scale"),
+        (lambda: theory.structure([0.0]), "k"),
+        (lambda: theory.structure([1.0], density=-1), "density"),
+    ]
+    for call, key in cases:
+        with pytest.raises(SceneError) as info:
+            call()
+        assert info.value.key == key, str(info.value)
+        assert str(info.value).startswith(f"{key}: ")
