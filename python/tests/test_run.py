@@ -6,6 +6,7 @@ from __future__ import annotations
 import _thread
 import gc
 import json
+import signal
 import sys
 import threading
 import time
@@ -227,6 +228,11 @@ def test_ctrl_c_stops_the_run_and_writes_what_was_measured(tmp_path: Path) -> No
     # planned, interrupted after 2.5 s (past the equilibration).
     scene = Scene.preset("paper-l60", {"run.equilibration": 10, "run.window": 5})
     out = tmp_path / "out"
+    # A process started in the background of a non-interactive shell (as CI
+    # may start this one) inherits SIGINT ignored, and then Python installs
+    # no handler and interrupt_main does nothing: install the handler that
+    # an interactive session has.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(2.5, _thread.interrupt_main)
     timer.start()
     try:
@@ -234,6 +240,7 @@ def test_ctrl_c_stops_the_run_and_writes_what_was_measured(tmp_path: Path) -> No
             casimir.run(scene, out=out, progress=False)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     s = _summary(out)
     assert s["complete"] is False
     assert s["duration"] < s["duration_planned"]
