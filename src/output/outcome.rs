@@ -21,7 +21,7 @@ pub struct RunOutcome {
     pub wall_seconds: f64,
     /// Whether the run reached its planned duration.
     pub complete: bool,
-    /// Checkpoints written to disk by this session.
+    /// Checkpoints written to disk by this process.
     pub checkpoints_written: u64,
     /// Simulated times since the run's start (t0, equilibration included)
     /// at which it was continued from a checkpoint, oldest first; empty
