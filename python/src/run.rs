@@ -1,20 +1,18 @@
-//! Runs on a thread of their own: [`start`] writes the run folder exactly
-//! as `casimir run --out DIR` does (the same library calls, so the same
-//! bytes), while Python polls the [`RunHandle`] for progress, asks it to
+//! Runs on a thread of their own: [`start`] writes the run folder with
+//! `casimir::simulation::run_in_folder`, as `casimir run --out DIR` does (so
+//! the same bytes), while Python polls the [`RunHandle`] for progress, asks it to
 //! stop, and waits for it without holding the GIL.
 
 use crate::scene::Scene;
 use crate::{input_error, to_py};
-use casimir::engine::{self, Engine, EventCounts, Snapshot};
+use casimir::engine;
 use casimir::error::{Error, InputError, Result};
-use casimir::observe::Tally;
-use casimir::output::{self, Summary};
+use casimir::output::Progress;
 use casimir::parallel;
-use casimir::physics::Vec2;
-use casimir::simulation::{self, CHECKPOINT_FILE, Checkpoint, DONE_FILE, Persistence, RunOptions};
+use casimir::simulation::{self, RunOptions};
 use pyo3::prelude::*;
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
@@ -45,11 +43,9 @@ impl Ended {
 /// What the run thread and Python share.
 #[derive(Debug)]
 struct Shared {
-    /// Simulated time done per replica, equilibration included (t0), as
-    /// f64 bits.
-    t0_done: AtomicU64,
-    /// Grain–grain collisions so far (all replicas).
-    collisions: AtomicU64,
+    /// A hidden display the run adds to: simulated time done per replica,
+    /// equilibration included (t0), and collisions (all replicas).
+    progress: Progress,
     /// Set to stop at the next interval boundary.
     stop: Arc<AtomicBool>,
     /// `None` while the run goes.
@@ -58,164 +54,10 @@ struct Shared {
 }
 
 impl Shared {
-    fn report(&self, t0: f64, collisions: u64) {
-        self.t0_done.store(t0.to_bits(), Ordering::Relaxed);
-        self.collisions.store(collisions, Ordering::Relaxed);
-    }
-
     fn end(&self, how: Ended) {
         *self.ended.lock().expect("no panic holds the lock") = Some(how);
         self.finished.notify_all();
     }
-}
-
-/// An engine that reports where it stands after every step the run loop
-/// makes, and otherwise is the engine it wraps (every method forwarded,
-/// so the trajectory and the outputs are those of the bare engine).
-struct Observed<'a> {
-    inner: &'a mut dyn Engine,
-    shared: &'a Shared,
-    /// Engine time at the start of the run (internal units).
-    begin: f64,
-    /// t0 in internal time units.
-    unit: f64,
-}
-
-impl Observed<'_> {
-    fn report(&self) {
-        self.shared.report(
-            (self.inner.time() - self.begin) / self.unit,
-            self.inner.counts().collisions,
-        );
-    }
-}
-
-impl Engine for Observed<'_> {
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-    fn time(&self) -> f64 {
-        self.inner.time()
-    }
-    fn replicas(&self) -> u32 {
-        self.inner.replicas()
-    }
-    fn advance(&mut self, until: f64, tallies: &mut [Tally]) -> Result<()> {
-        let r = self.inner.advance(until, tallies);
-        self.report();
-        r
-    }
-    fn kinetic_energy(&self) -> Vec<f64> {
-        self.inner.kinetic_energy()
-    }
-    fn velocities(&mut self) -> Vec<Vec<Vec2>> {
-        self.inner.velocities()
-    }
-    fn positions(&mut self) -> Vec<Vec<Vec2>> {
-        self.inner.positions()
-    }
-    fn counts(&self) -> EventCounts {
-        self.inner.counts()
-    }
-    fn snapshot(&mut self) -> Snapshot {
-        self.inner.snapshot()
-    }
-    fn restore(&mut self, snapshot: &Snapshot) -> Result<()> {
-        let r = self.inner.restore(snapshot);
-        self.report();
-        r
-    }
-}
-
-/// `casimir::simulation::run_in_folder` with the engine observed: the same
-/// steps in the same order (engine built and checkpoint checked before
-/// anything is written, stale files cleared, scene.toml, the run with its
-/// folder kept up to date, every output, the done marker).
-fn run_folder(
-    scene: &casimir::scene::Scene,
-    dir: &Path,
-    threads: usize,
-    checkpoint_every: Duration,
-    resume: bool,
-    shared: &Shared,
-) -> Result<bool> {
-    let mut engine = engine::build(scene, threads)?;
-    let checkpoint = if resume {
-        Checkpoint::read(&dir.join(CHECKPOINT_FILE))?
-    } else {
-        None
-    };
-    if let Some(c) = &checkpoint {
-        c.check_resumes(scene)?;
-    }
-    let written = if checkpoint.is_some() {
-        bytes_in(dir)
-    } else {
-        0.0
-    };
-    output::disk::check(scene, dir, written)?;
-    clear(dir, resume)?;
-    output::write_atomic(&dir.join("scene.toml"), scene.to_toml().as_bytes())?;
-    let persist = Persistence {
-        dir: dir.to_path_buf(),
-        checkpoint_every,
-    };
-    let begin = checkpoint
-        .as_ref()
-        .map_or_else(|| engine.time(), |c| c.cursor.begin);
-    let mut observed = Observed {
-        inner: engine.as_mut(),
-        shared,
-        begin,
-        unit: scene.units.time,
-    };
-    let opts = RunOptions {
-        progress: None,
-        threads: Some(threads),
-        stop: Some(shared.stop.clone()),
-    };
-    let outcome = simulation::run_with(scene, &mut observed, &opts, Some(&persist), checkpoint)?;
-    let summary = Summary::new(scene, &outcome);
-    output::write_run(dir, scene, &outcome, &summary)?;
-    if outcome.complete {
-        let text = format!(
-            "complete: {} t0 measured, {} windows\n",
-            summary.duration,
-            summary.force.as_ref().map_or(0, |f| f.windows)
-        );
-        output::write_atomic(&dir.join(DONE_FILE), text.as_bytes())?;
-    }
-    Ok(outcome.complete)
-}
-
-/// Bytes of the files in `dir` (0 where it cannot be read).
-fn bytes_in(dir: &Path) -> f64 {
-    std::fs::read_dir(dir).map_or(0.0, |files| {
-        files
-            .flatten()
-            .filter_map(|f| f.metadata().ok())
-            .map(|m| m.len() as f64)
-            .sum()
-    })
-}
-
-/// Creates `dir` and removes what an older run left that could be taken
-/// for this one's (as `casimir run` does).
-fn clear(dir: &Path, resume: bool) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let mut stale: Vec<&str> = vec![DONE_FILE];
-    if !resume {
-        stale.extend([CHECKPOINT_FILE, "summary.json"]);
-        stale.extend(output::SAMPLED_OUTPUTS);
-    }
-    for stale in stale {
-        let p = dir.join(stale);
-        match std::fs::remove_file(&p) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io(&p, e)),
-            _ => {}
-        }
-    }
-    Ok(())
 }
 
 /// A run going on a thread of its own (from `casimir._casimir.start`).
@@ -237,7 +79,7 @@ impl RunHandle {
     /// Simulated time done per replica, equilibration included (t0).
     #[getter]
     fn t0_done(&self) -> f64 {
-        f64::from_bits(self.shared.t0_done.load(Ordering::Relaxed))
+        self.shared.progress.done().0
     }
 
     /// Simulated time planned per replica, equilibration included (t0).
@@ -246,10 +88,11 @@ impl RunHandle {
         self.planned_t0
     }
 
-    /// Grain–grain collisions so far (all replicas).
+    /// Grain–grain collisions made by this run so far (all replicas; a
+    /// resumed run counts from where it resumed).
     #[getter]
     fn collisions(&self) -> u64 {
-        self.shared.collisions.load(Ordering::Relaxed)
+        self.shared.progress.done().1
     }
 
     /// Wall-clock seconds since the run started.
@@ -379,8 +222,7 @@ pub fn start(
     let scene = scene.get().inner.clone();
     engine::check(&scene).map_err(to_py)?;
     let shared = Arc::new(Shared {
-        t0_done: AtomicU64::new(0.0f64.to_bits()),
-        collisions: AtomicU64::new(0),
+        progress: Progress::hidden(),
         stop: Arc::new(AtomicBool::new(false)),
         ended: Mutex::new(None),
         finished: Condvar::new(),
@@ -392,7 +234,13 @@ pub fn start(
         .name("casimir-run".into())
         .spawn(move || {
             let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                run_folder(&scene, &dir, threads, every, resume, &s)
+                let opts = RunOptions {
+                    progress: Some(s.progress.clone()),
+                    threads: Some(threads),
+                    stop: Some(s.stop.clone()),
+                };
+                simulation::run_in_folder(&scene, &dir, &opts, every, resume)
+                    .map(|(outcome, _)| outcome.complete)
             }));
             let ended = match r {
                 Ok(r) => Ended::of(r),

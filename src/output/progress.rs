@@ -62,17 +62,18 @@ impl Progress {
         self.bar.is_hidden()
     }
 
-    /// Adds `t0` of simulated time done and `collisions` made.
+    /// Adds `t0` of simulated time done and `collisions` made (counted
+    /// also when hidden, for [`Progress::done`]).
     pub fn add(&self, t0: f64, collisions: u64) {
-        if self.is_hidden() {
-            return;
-        }
         let (t, c) = {
             let mut d = self.done.lock().expect("no panic holds the counts");
             d.0 += t0;
             d.1 += collisions;
             *d
         };
+        if self.is_hidden() {
+            return;
+        }
         self.bar.set_position((t * STEPS_PER_T0) as u64);
         let secs = self.start.elapsed().as_secs_f64().max(1e-9);
         let note = self.note.lock().expect("no panic holds the note").clone();
@@ -81,6 +82,13 @@ impl Progress {
             self.bar.length().unwrap_or(0) as f64 / STEPS_PER_T0,
             c as f64 / secs
         ));
+    }
+
+    /// Simulated time done (t0, a resumed run's earlier part included) and
+    /// collisions made by this process, as added so far: what a caller
+    /// with a display of its own (the Python package's) shows.
+    pub fn done(&self) -> (f64, u64) {
+        *self.done.lock().expect("no panic holds the counts")
     }
 
     /// Sets the words shown after the rates.
