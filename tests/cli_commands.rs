@@ -25,10 +25,20 @@ fn refused(args: &[&str], key: &str, out: &Path) {
     assert!(!out.exists(), "{args:?}: {} written", out.display());
 }
 
-/// The header of a CSV file.
-fn header(path: &Path) -> Vec<String> {
+/// The header of the CSV file at `path`, asserted to hold every one of
+/// `columns`.
+fn header_with(path: &Path, columns: &[&str]) -> Vec<String> {
     let mut r = csv::Reader::from_path(path).unwrap();
-    r.headers().unwrap().iter().map(String::from).collect()
+    let h: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    for c in columns {
+        assert!(h.iter().any(|x| x == c), "{c} missing from {h:?}");
+    }
+    h
+}
+
+/// The JSON file at `path`.
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 /// A small driven box with two intruders (L = 16 d, D = 3 d, 70 grains),
@@ -123,17 +133,17 @@ fn event_accuracy_writes_the_tau_sweep() {
     ]);
     let o = casimir(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let h = header(&out.join("accuracy.csv"));
-    for c in [
-        "engine",
-        "bath_tau",
-        "observable",
-        "relative_error",
-        "relative_error_stderr",
-        "event_seconds_per_grain_t0",
-    ] {
-        assert!(h.iter().any(|x| x == c), "{c} missing from {h:?}");
-    }
+    let h = header_with(
+        &out.join("accuracy.csv"),
+        &[
+            "engine",
+            "bath_tau",
+            "observable",
+            "relative_error",
+            "relative_error_stderr",
+            "event_seconds_per_grain_t0",
+        ],
+    );
     let mut r = csv::Reader::from_path(out.join("accuracy.csv")).unwrap();
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
     let col = |n: &str| h.iter().position(|x| x == n).unwrap();
@@ -151,8 +161,7 @@ fn event_accuracy_writes_the_tau_sweep() {
     ] {
         assert!(rows.iter().any(|x| &x[col("observable")] == obs), "{obs}");
     }
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("accuracy.json")).unwrap()).unwrap();
+    let v: serde_json::Value = json(&out.join("accuracy.json"));
     assert_eq!(v["knob"], "bath_tau");
     assert!(
         v["recommended"]
@@ -190,21 +199,20 @@ fn gpu_accuracy_writes_the_dt_sweep() {
     ]);
     let o = casimir(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let h = header(&out.join("accuracy.csv"));
-    for c in [
-        "engine",
-        "bath_mode",
-        "dt",
-        "observable",
-        "relative_error",
-        "gpu_seconds_per_grain_t0",
-        "event_seconds_per_grain_t0",
-        "adapter",
-    ] {
-        assert!(h.iter().any(|x| x == c), "{c} missing from {h:?}");
-    }
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("accuracy.json")).unwrap()).unwrap();
+    header_with(
+        &out.join("accuracy.csv"),
+        &[
+            "engine",
+            "bath_mode",
+            "dt",
+            "observable",
+            "relative_error",
+            "gpu_seconds_per_grain_t0",
+            "event_seconds_per_grain_t0",
+            "adapter",
+        ],
+    );
+    let v: serde_json::Value = json(&out.join("accuracy.json"));
     assert_eq!(v["knob"], "dt");
     assert_eq!(v["values"], serde_json::json!([0.004, 0.002]));
 }
@@ -253,16 +261,16 @@ fn merge_refuses_what_is_not_a_scan_naming_it() {
     );
     let o = casimir(&["merge", dir.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success());
-    let h = header(&dir.join("merged.csv"));
-    for c in [
-        "intruders.separation",
-        "status",
-        "f_d_over_t0",
-        "temperature_e0",
-        "wall_seconds",
-    ] {
-        assert!(h.iter().any(|x| x == c), "{c} missing from {h:?}");
-    }
+    header_with(
+        &dir.join("merged.csv"),
+        &[
+            "intruders.separation",
+            "status",
+            "f_d_over_t0",
+            "temperature_e0",
+            "wall_seconds",
+        ],
+    );
 }
 
 /// `casimir bench`: bad flags exit 2 naming them; the replica benchmark

@@ -18,6 +18,16 @@ fn small() -> String {
     )
 }
 
+/// The line of validate.json that compares observable `name`.
+fn line<'a>(v: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    v["observables"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["name"] == name)
+        .unwrap()
+}
+
 fn validate(dir: &Path, extra: &[&str]) -> (i32, serde_json::Value) {
     let scene = dir.join("small.toml");
     std::fs::write(&scene, small()).unwrap();
@@ -89,12 +99,7 @@ fn validate_exits_zero_on_agreement_and_three_on_a_scene_changed_for_one_engine(
     let (code, v) = validate(tmp.path(), &["--gpu-set", "collisions.restitution=0.5"]);
     assert_eq!(code, 3, "{v:#}");
     assert_eq!(v["agree"], false);
-    let t = v["observables"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|l| l["name"] == "temperature")
-        .unwrap();
+    let t = line(&v, "temperature");
     assert_eq!(t["agree"], false);
     assert!(t["gpu"].as_f64().unwrap() < 0.8 * t["event"].as_f64().unwrap());
 }
@@ -123,12 +128,7 @@ fn validate_exits_four_when_the_errors_cannot_decide() {
     );
     assert_eq!(code, 4, "{v:#}");
     assert_eq!(v["verdict"], "undecided");
-    let t = v["observables"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|l| l["name"] == "temperature")
-        .unwrap();
+    let t = line(&v, "temperature");
     assert_eq!(t["verdict"], "undecided", "{t:#}");
     assert_eq!(t["errors_reliable"], false);
 }
