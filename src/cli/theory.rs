@@ -8,6 +8,8 @@ use std::path::PathBuf;
 
 use crate::error::{Error, Result};
 use crate::output::figure::{Plot, Series};
+use crate::parallel;
+use crate::theory::boundary;
 use crate::theory::force::{self, Geometry, KernelModel, PressureKernel};
 use crate::theory::hydro::{self, Hydrodynamics};
 use crate::theory::ksum::{Cutoff, PressureModel, Regularisation, Spectrum};
@@ -102,6 +104,19 @@ pub struct ForceArgs {
     /// al.), `enskog` the inelastic Enskog pressure n T [1 + (1 + α)φχ].
     #[arg(long, default_value = "elastic", value_parser = ["elastic", "enskog"])]
     pub kernel: String,
+    /// `ksum`: the k-sum over two independent rectangles (seconds);
+    /// `boundary`: adds `force_boundary`, the linearised hydrodynamics
+    /// solved with the intruders as no-slip, no-flux discs in the box
+    /// (docs/model.md; about a core-minute a point at L = 60 d, h = 1 d).
+    #[arg(long, default_value = "ksum", value_parser = ["ksum", "boundary"])]
+    pub method: String,
+    /// Grid spacing h (d) of `--method boundary`; L and R must be whole
+    /// numbers of it.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub spacing: f64,
+    /// Threads of `--method boundary` (default: every core the process may use).
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 /// Flags of `casimir theory structure`.
@@ -493,28 +508,62 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     })?;
     let model = KernelModel::new(model, kernel)?;
     let reg = Regularisation::SubtractLargeK;
+    let boundary_settings = match args.method.as_str() {
+        "ksum" => None,
+        "boundary" => Some(boundary::Settings {
+            spacing: args.spacing,
+            threads: parallel::threads_flag(args.threads, "--threads")?,
+            ..Default::default()
+        }),
+        other => {
+            return Err(Error::input(
+                "--method",
+                format!("must be ksum or boundary, got {other}"),
+            ));
+        }
+    };
     let several = geometries.len() > 1;
     let mut writer = csv_writer(&args.out)?;
-    let header: &[&str] = if several {
-        &["box", "separation", "force_full", "force_k2"]
+    let mut header: Vec<&str> = if several {
+        vec!["box", "separation", "force_full", "force_k2"]
     } else {
-        &["separation", "force_full", "force_k2"]
+        vec!["separation", "force_full", "force_k2"]
     };
+    if boundary_settings.is_some() {
+        header.push("force_boundary");
+    }
     writer
-        .write_record(header)
+        .write_record(&header)
         .map_err(|e| csv_error(&args.out, e))?;
     let mut series = Vec::new();
     for g in &geometries {
         let mut full = Vec::with_capacity(rs.len());
         let mut k2 = Vec::with_capacity(rs.len());
+        let mut walls = Vec::with_capacity(rs.len());
         for &r in &rs {
             let f = model.reduced_force(g, r, Spectrum::Full, reg)?;
             let f2 = model.reduced_force(g, r, Spectrum::InverseSquare, reg)?;
-            let mut record = Vec::with_capacity(4);
+            let mut record = Vec::with_capacity(5);
             if several {
                 record.push(g.box_size.to_string());
             }
             record.extend([r.to_string(), f.to_string(), f2.to_string()]);
+            if let Some(settings) = &boundary_settings {
+                let setup = boundary::Setup {
+                    box_size: g.box_size,
+                    diameter: d,
+                    separation: r,
+                    shape: boundary::Shape::Discs,
+                };
+                let b = boundary::force(&hydro, &setup, settings)?;
+                let fb = b.of(kernel);
+                eprintln!(
+                    "boundary theory: L = {} d, R = {r} d: F·D/T0 = {fb:.4} ({:.1} s)",
+                    g.box_size, b.cost.seconds
+                );
+                record.push(fb.to_string());
+                walls.push((r, fb));
+            }
             writer
                 .write_record(&record)
                 .map_err(|e| csv_error(&args.out, e))?;
@@ -523,6 +572,9 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         }
         series.push(Series::new(format!("full S(k), L = {}", g.box_size), full));
         series.push(Series::new(format!("k⁻² part, L = {}", g.box_size), k2));
+        if !walls.is_empty() {
+            series.push(Series::new(format!("boundary, L = {}", g.box_size), walls));
+        }
     }
     writer
         .flush()

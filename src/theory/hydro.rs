@@ -142,7 +142,7 @@ impl Hydrodynamics {
     }
 
     /// Coefficient of k·v in the δT equation: (p0 + n0T0ζ_U)/n0 (e0).
-    fn heating_by_compression(&self) -> f64 {
+    pub fn heating_by_compression(&self) -> f64 {
         let s = &self.state;
         (self.pressure + s.density * s.temperature * self.transport.cooling_rate_divergence)
             / s.density

@@ -3,6 +3,7 @@
 //! fluctuation-induced force. Independent of the engines. Physics:
 //! `docs/model.md`.
 
+pub mod boundary;
 pub mod eos;
 pub mod force;
 pub mod hydro;

@@ -1,0 +1,258 @@
+//! The staggered (marker-and-cell) grid of the boundary theory: δn and δT
+//! at cell centres, u_x on the cells' left faces and u_y on their bottom
+//! faces, periodic in both directions, with solid cells where the
+//! intruders are.
+//!
+//! Why staggered: with the divergence D on cells and the gradient G = −Dᵀ
+//! on faces, D G is the compact five-point Laplacian, so no grid-scale
+//! (checkerboard) density mode escapes the pressure; a collocated grid
+//! leaves such a mode undamped next to walls. A face between a fluid and a
+//! solid cell carries no velocity: that is the no-flux condition, and it
+//! makes Σ δn conserved exactly.
+
+use crate::error::{Error, Result};
+
+/// A solid obstacle: grain centres cannot enter it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Obstacle {
+    /// A disc of radius `radius` (d) centred at (x, y).
+    Disc {
+        /// Centre x (d).
+        x: f64,
+        /// Centre y (d).
+        y: f64,
+        /// Radius (d): the distance of closest approach of a grain's centre.
+        radius: f64,
+    },
+    /// An axis-aligned square of half side `half` (d) centred at (x, y).
+    Square {
+        /// Centre x (d).
+        x: f64,
+        /// Centre y (d).
+        y: f64,
+        /// Half the side (d).
+        half: f64,
+    },
+}
+
+impl Obstacle {
+    /// Whether the point (px, py) lies inside, in a periodic box lx × ly.
+    fn contains(&self, px: f64, py: f64, lx: f64, ly: f64) -> bool {
+        let wrap = |d: f64, l: f64| d - l * (d / l).round();
+        match *self {
+            Obstacle::Disc { x, y, radius } => {
+                let (dx, dy) = (wrap(px - x, lx), wrap(py - y, ly));
+                dx * dx + dy * dy < radius * radius
+            }
+            Obstacle::Square { x, y, half } => {
+                wrap(px - x, lx).abs() < half && wrap(py - y, ly).abs() < half
+            }
+        }
+    }
+}
+
+/// One face between a fluid cell and a solid one, across which the
+/// obstacle feels the fluid's pressure along x.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WallFace {
+    /// The fluid cell.
+    pub cell: usize,
+    /// +1 when the solid cell is to its right (the pressure pushes the
+    /// obstacle along +x), −1 when to its left.
+    pub sign: i8,
+    /// Which obstacle the solid cell belongs to.
+    pub obstacle: usize,
+}
+
+/// A periodic nx × ny grid of spacing h with solid cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    /// Cells along x.
+    pub nx: usize,
+    /// Cells along y.
+    pub ny: usize,
+    /// Spacing (d).
+    pub h: f64,
+    /// Which obstacle each cell belongs to (`None`: fluid).
+    pub solid: Vec<Option<usize>>,
+    /// Whether the left face of each cell carries u_x (both sides fluid).
+    pub open_x: Vec<bool>,
+    /// Whether the bottom face of each cell carries u_y.
+    pub open_y: Vec<bool>,
+    /// The x-facing fluid–solid faces.
+    pub walls: Vec<WallFace>,
+    /// Each cell's neighbours [left, right, down, up], precomputed for the
+    /// integrator's inner loops.
+    pub nbrs: Vec<[usize; 4]>,
+}
+
+impl Grid {
+    /// A box lx × ly (d) of spacing `h` with `obstacles`; lx/h and ly/h
+    /// must be whole numbers (to 10⁻⁹).
+    pub fn new(lx: f64, ly: f64, h: f64, obstacles: &[Obstacle]) -> Result<Self> {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(Error::input(
+                "spacing",
+                format!("must be in (0, ∞) d, got {h}"),
+            ));
+        }
+        let count = |l: f64, key: &str| -> Result<usize> {
+            let n = (l / h).round();
+            if (n * h - l).abs() > 1e-9 * l.max(1.0) || n < 4.0 {
+                return Err(Error::input(
+                    key,
+                    format!("{l} d must be a whole number (at least 4) of grid spacings h = {h} d"),
+                ));
+            }
+            Ok(n as usize)
+        };
+        let (nx, ny) = (count(lx, "box")?, count(ly, "box")?);
+        let mut solid = vec![None; nx * ny];
+        for j in 0..ny {
+            for i in 0..nx {
+                let (px, py) = ((i as f64 + 0.5) * h, (j as f64 + 0.5) * h);
+                solid[j * nx + i] = obstacles.iter().position(|o| o.contains(px, py, lx, ly));
+            }
+        }
+        let mut grid = Grid {
+            nx,
+            ny,
+            h,
+            solid,
+            open_x: Vec::new(),
+            open_y: Vec::new(),
+            walls: Vec::new(),
+            nbrs: Vec::new(),
+        };
+        let cells = nx * ny;
+        grid.nbrs = (0..cells)
+            .map(|c| [grid.left(c), grid.right(c), grid.down(c), grid.up(c)])
+            .collect();
+        grid.open_x = (0..cells)
+            .map(|c| grid.is_fluid(c) && grid.is_fluid(grid.left(c)))
+            .collect();
+        grid.open_y = (0..cells)
+            .map(|c| grid.is_fluid(c) && grid.is_fluid(grid.down(c)))
+            .collect();
+        for c in 0..cells {
+            if !grid.is_fluid(c) {
+                continue;
+            }
+            if let Some(o) = grid.solid[grid.right(c)] {
+                grid.walls.push(WallFace {
+                    cell: c,
+                    sign: 1,
+                    obstacle: o,
+                });
+            }
+            if let Some(o) = grid.solid[grid.left(c)] {
+                grid.walls.push(WallFace {
+                    cell: c,
+                    sign: -1,
+                    obstacle: o,
+                });
+            }
+        }
+        if grid.fluid_cells() == 0 {
+            return Err(Error::input("obstacles", "leave no fluid cell"));
+        }
+        Ok(grid)
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    /// Number of fluid cells.
+    pub fn fluid_cells(&self) -> usize {
+        self.solid.iter().filter(|s| s.is_none()).count()
+    }
+
+    /// Whether cell `c` is fluid.
+    #[inline]
+    pub fn is_fluid(&self, c: usize) -> bool {
+        self.solid[c].is_none()
+    }
+
+    /// The cell to the left of `c` (periodic).
+    #[inline]
+    pub fn left(&self, c: usize) -> usize {
+        if c % self.nx == 0 {
+            c + self.nx - 1
+        } else {
+            c - 1
+        }
+    }
+
+    /// The cell to the right of `c`.
+    #[inline]
+    pub fn right(&self, c: usize) -> usize {
+        if c % self.nx == self.nx - 1 {
+            c + 1 - self.nx
+        } else {
+            c + 1
+        }
+    }
+
+    /// The cell below `c`.
+    #[inline]
+    pub fn down(&self, c: usize) -> usize {
+        if c < self.nx {
+            c + self.cells() - self.nx
+        } else {
+            c - self.nx
+        }
+    }
+
+    /// The cell above `c`.
+    #[inline]
+    pub fn up(&self, c: usize) -> usize {
+        if c + self.nx >= self.cells() {
+            c + self.nx - self.cells()
+        } else {
+            c + self.nx
+        }
+    }
+
+    /// The centre (x, y) of cell `c` (d).
+    pub fn centre(&self, c: usize) -> (f64, f64) {
+        let (i, j) = (c % self.nx, c / self.nx);
+        ((i as f64 + 0.5) * self.h, (j as f64 + 0.5) * self.h)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A disc's fluid–solid faces along x come in pairs mirrored about its
+    /// vertical axis when its centre sits on a grid line: the uniform part
+    /// of the pressure then cancels exactly (Σ sign = 0 per obstacle).
+    #[test]
+    fn wall_faces_of_a_centred_disc_cancel_under_uniform_pressure() {
+        let disc = Obstacle::Disc {
+            x: 10.0,
+            y: 10.0,
+            radius: 4.5,
+        };
+        let g = Grid::new(20.0, 20.0, 0.5, &[disc]).unwrap();
+        let net: i32 = g.walls.iter().map(|w| w.sign as i32).sum();
+        assert_eq!(net, 0);
+        let right = g.walls.iter().filter(|w| w.sign > 0).count();
+        // Each row crossing the disc has one face on either side: 2·4.5/h rows.
+        assert_eq!(right, 18);
+        // No open face touches a solid cell.
+        for c in 0..g.cells() {
+            if g.open_x[c] {
+                assert!(g.is_fluid(c) && g.is_fluid(g.left(c)));
+            }
+        }
+    }
+
+    #[test]
+    fn a_box_that_is_not_a_whole_number_of_spacings_is_refused() {
+        let e = Grid::new(20.3, 20.0, 0.5, &[]).unwrap_err().to_string();
+        assert!(e.contains("box") && e.contains("whole number"), "{e}");
+    }
+}

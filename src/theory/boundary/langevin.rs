@@ -1,0 +1,335 @@
+//! The linear stochastic equations of [`super::super::hydro`] on the
+//! staggered grid of [`super::grid`], integrated in time.
+//!
+//! Equations (fluid cells and open faces only; m = d = 1):
+//!
+//! - ∂t δn = −n0 D u;
+//! - ∂t u = [−G(p_n δn + p_T δT) + η Δ_u u + γ G D u]/n0 + ξ_u;
+//! - ∂t δT = −w D u + (κ/n0) Δ_N δT + (μ/n0) Δ_N δn − a δn − b δT + ξ_T,
+//!
+//! with w = (p0 + n0T0ζ_U)/n0, a = ∂(ζT)/∂n and b = ∂(ζT)/∂T, exactly the
+//! drift M(k) of the Fourier theory with k replaced by the grid's
+//! difference symbols. Δ_N is the cell Laplacian without flux through
+//! walls (adiabatic intruders, and no mass or heat through them); Δ_u the
+//! face Laplacian with u = 0 on the wall (no-slip) or, with
+//! [`Wall::Slip`], with the tangential velocity free and only the normal
+//! one zero.
+//!
+//! Noise, white in time, each term built as Lᵀw from the same difference
+//! operator L as its dissipation (−Δ = LᵀL, −G D = DᵀD), so that the grid
+//! keeps the fluctuation–dissipation pairing of the continuum:
+//!
+//! - bath: Γ/n0 per velocity component, independent on every face;
+//! - internal: 2T0η/n0² LᵀL and 2T0γ/n0² DᵀD on u, 2κT0²/n0² LᵀL on δT;
+//! - bath energy (optional): 2ΓT0/n0 on δT.
+//!
+//! For a linear system the stationary second moments depend on the noise
+//! only through its covariance, so each increment is a uniform variate of
+//! the right variance (cheaper than a Gaussian, same answer).
+//!
+//! Time stepping: Heun's predictor–corrector with the same noise in both
+//! stages, whose stationary covariance is off by O(dt²) (for one mode of
+//! rate λ, by −(λ dt)²/4), and which is stable for sound (|ω dt| small)
+//! and for diffusion up to λ dt = 2.
+
+use super::grid::Grid;
+use super::operator::{Fields, Operator, Scratch, drift};
+use crate::theory::hydro::{Hydrodynamics, NoiseModel};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The velocity condition on an obstacle's surface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Wall {
+    /// u = 0: the grains' mean velocity vanishes at an immobile intruder.
+    #[default]
+    NoSlip,
+    /// Only u·n = 0: a wall that does not hold the fluid back.
+    Slip,
+}
+
+/// The coefficients of the equations above for one homogeneous state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients {
+    /// n0 (d⁻²).
+    pub n0: f64,
+    /// T0 (e0).
+    pub t0: f64,
+    /// (∂p/∂n)_T (e0).
+    pub p_n: f64,
+    /// (∂p/∂T)_n (d⁻²).
+    pub p_t: f64,
+    /// w = (p0 + n0T0ζ_U)/n0 (e0).
+    pub w: f64,
+    /// Shear viscosity η.
+    pub eta: f64,
+    /// Bulk term γ of the longitudinal viscosity η + γ.
+    pub bulk: f64,
+    /// Thermal conductivity κ.
+    pub kappa: f64,
+    /// The δn-gradient heat-flux coefficient μ.
+    pub mu: f64,
+    /// a = ∂(ζT)/∂n.
+    pub a: f64,
+    /// b = ∂(ζT)/∂T.
+    pub b: f64,
+    /// Bath intensity Γ.
+    pub gamma: f64,
+    /// Which noises act.
+    pub noise: NoiseModel,
+    /// The wall condition.
+    pub wall: Wall,
+}
+
+impl Coefficients {
+    /// The coefficients of `hydro` with `wall`.
+    pub fn of(hydro: &Hydrodynamics, wall: Wall) -> Self {
+        let s = &hydro.state;
+        let tr = &hydro.transport;
+        Coefficients {
+            n0: s.density,
+            t0: s.temperature,
+            p_n: hydro.pressure_dn,
+            p_t: hydro.pressure_dt,
+            w: hydro.heating_by_compression(),
+            eta: tr.shear_viscosity,
+            bulk: tr.bulk_viscosity,
+            kappa: tr.thermal_conductivity,
+            mu: tr.mu,
+            a: s.cooling_dn(),
+            b: s.cooling_dt(),
+            gamma: s.gamma,
+            noise: hydro.noise,
+            wall,
+        }
+    }
+
+    /// A time step (t0) with every diffusive rate below 0.7 of Heun's
+    /// limit λ dt = 2 on spacing `h`: the fastest rate is about
+    /// 8 D/h² + b with D the largest diffusivity.
+    pub fn stable_time_step(&self, h: f64) -> f64 {
+        let d = (self.kappa / self.n0)
+            .max((self.eta + self.bulk) / self.n0)
+            .max(self.mu.abs() / self.n0);
+        let rate = 8.0 * d / (h * h) + self.b.abs() + self.a.abs();
+        0.7 * 2.0 / rate
+    }
+}
+
+/// The grid, its coefficients, the fields and the noise stream of one
+/// replica.
+#[derive(Debug, Clone)]
+pub struct Integrator {
+    /// The grid.
+    pub grid: Grid,
+    /// The coefficients.
+    pub coef: Coefficients,
+    /// Time step (t0).
+    pub dt: f64,
+    /// The present fields.
+    pub fields: Fields,
+    rng: ChaCha8Rng,
+    noise: Fields,
+    rate: Fields,
+    predicted: Fields,
+    op: Operator,
+    scratch: Scratch,
+}
+
+/// √3: the half width of the uniform variate of unit variance.
+const SQRT3: f64 = 1.732_050_807_568_877_2;
+
+impl Integrator {
+    /// Fields at rest on `grid`, noise from (`seed`, `replica`).
+    pub fn new(grid: Grid, coef: Coefficients, dt: f64, seed: u64, replica: u64) -> Self {
+        let cells = grid.cells();
+        Integrator {
+            grid,
+            coef,
+            dt,
+            fields: Fields::zeros(cells),
+            rng: ChaCha8Rng::seed_from_u64(seed ^ replica.wrapping_mul(0x9E37_79B9_7F4A_7C15)),
+            noise: Fields::zeros(cells),
+            rate: Fields::zeros(cells),
+            predicted: Fields::zeros(cells),
+            op: Operator::forward(&coef),
+            scratch: Scratch::new(cells),
+        }
+    }
+
+    /// One uniform variate of unit variance.
+    #[inline]
+    fn unit(rng: &mut ChaCha8Rng) -> f64 {
+        let u: u32 = rng.random();
+        ((u as f64 + 0.5) * (1.0 / 4_294_967_296.0) - 0.5) * (2.0 * SQRT3)
+    }
+
+    /// Draws the noise increments of one step into `self.noise`.
+    fn draw_noise(&mut self) {
+        let g = &self.grid;
+        let c = &self.coef;
+        let (h, dt) = (g.h, self.dt);
+        let nz = &mut self.noise;
+        let rng = &mut self.rng;
+        for v in [&mut nz.n, &mut nz.t, &mut nz.ux, &mut nz.uy] {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+        let cells = g.cells();
+        if c.noise.bath_momentum {
+            let s = (c.gamma / c.n0 * dt).sqrt() / h;
+            for k in 0..cells {
+                if g.open_x[k] {
+                    nz.ux[k] += s * Self::unit(rng);
+                }
+                if g.open_y[k] {
+                    nz.uy[k] += s * Self::unit(rng);
+                }
+            }
+        }
+        if c.noise.bath_energy {
+            let s = (2.0 * c.gamma * c.t0 / c.n0 * dt).sqrt() / h;
+            for k in 0..cells {
+                if g.is_fluid(k) {
+                    nz.t[k] += s * Self::unit(rng);
+                }
+            }
+        }
+        if !c.noise.internal {
+            return;
+        }
+        let no_slip = c.wall == Wall::NoSlip;
+        // Shear stress noise on the links of the face Laplacian: a link
+        // between two open faces takes −w from one and +w to the other, a
+        // link to a wall (where Δ_u sets u = 0) acts on its face alone.
+        let s = (2.0 * c.t0 * c.eta * dt).sqrt() / (c.n0 * h * h);
+        for k in 0..cells {
+            let [left, right, down, up] = g.nbrs[k];
+            if g.open_x[k] {
+                let ox = &g.open_x;
+                link_noise(&mut nz.ux, k, left, ox[left], true, s, rng, false);
+                link_noise(&mut nz.ux, k, right, ox[right], true, s, rng, true);
+                link_noise(&mut nz.ux, k, down, ox[down], no_slip, s, rng, false);
+                link_noise(&mut nz.ux, k, up, ox[up], no_slip, s, rng, true);
+            }
+            if g.open_y[k] {
+                let oy = &g.open_y;
+                link_noise(&mut nz.uy, k, down, oy[down], true, s, rng, false);
+                link_noise(&mut nz.uy, k, up, oy[up], true, s, rng, true);
+                link_noise(&mut nz.uy, k, left, oy[left], no_slip, s, rng, false);
+                link_noise(&mut nz.uy, k, right, oy[right], no_slip, s, rng, true);
+            }
+        }
+        // Bulk stress noise G w, w white on fluid cells: 2T0γ/n0² DᵀD.
+        let s = (2.0 * c.t0 * c.bulk * dt).sqrt() / (c.n0 * h * h);
+        for k in 0..cells {
+            if g.is_fluid(k) {
+                let w = s * Self::unit(rng);
+                // G w on the left/bottom faces of k gets +w, on the faces of
+                // its right/upper neighbours −w (closed faces stay silent).
+                if g.open_x[k] {
+                    nz.ux[k] += w;
+                }
+                let [_, right, _, up] = g.nbrs[k];
+                if g.open_x[right] {
+                    nz.ux[right] -= w;
+                }
+                if g.open_y[k] {
+                    nz.uy[k] += w;
+                }
+                if g.open_y[up] {
+                    nz.uy[up] -= w;
+                }
+            }
+        }
+        // Heat-flux noise on the links between fluid cells (none through
+        // walls: the intruders are adiabatic).
+        let s = (2.0 * c.kappa * dt).sqrt() * c.t0 / (c.n0 * h * h);
+        for k in 0..cells {
+            if !g.is_fluid(k) {
+                continue;
+            }
+            let [_, right, _, up] = g.nbrs[k];
+            for m in [right, up] {
+                if g.is_fluid(m) {
+                    let w = s * Self::unit(rng);
+                    nz.t[k] -= w;
+                    nz.t[m] += w;
+                }
+            }
+        }
+    }
+
+    /// One Heun step: predictor ψ* = ψ + dt f(ψ) + ΔW, corrector
+    /// ψ' = ψ + dt/2 [f(ψ) + f(ψ*)] + ΔW.
+    pub fn step(&mut self) {
+        self.draw_noise();
+        let dt = self.dt;
+        drift(
+            &self.grid,
+            &self.op,
+            &self.fields,
+            &mut self.rate,
+            &mut self.scratch,
+        );
+        let parts = self.predicted.parts_mut().into_iter().zip(
+            self.fields
+                .parts()
+                .into_iter()
+                .zip(self.rate.parts().into_iter().zip(self.noise.parts())),
+        );
+        for (p, (f, (r, z))) in parts {
+            for k in 0..p.len() {
+                p[k] = f[k] + dt * r[k] + z[k];
+            }
+        }
+        // ψ + dt/2 f(ψ) goes into the fields while f(ψ*) is computed.
+        for (f, r) in self.fields.parts_mut().into_iter().zip(self.rate.parts()) {
+            f.iter_mut().zip(r).for_each(|(f, r)| *f += 0.5 * dt * r);
+        }
+        drift(
+            &self.grid,
+            &self.op,
+            &self.predicted,
+            &mut self.rate,
+            &mut self.scratch,
+        );
+        let parts = self
+            .fields
+            .parts_mut()
+            .into_iter()
+            .zip(self.rate.parts().into_iter().zip(self.noise.parts()));
+        for (f, (r, z)) in parts {
+            for k in 0..f.len() {
+                f[k] += 0.5 * dt * r[k] + z[k];
+            }
+        }
+    }
+}
+
+/// The noise of one link of the face Laplacian at face `k` towards face
+/// `m`. Links between two open faces are drawn once, from the face on the
+/// lower side (`forward` true means m is k's right or upper neighbour); a
+/// link to a closed face is a wall link when `dirichlet` (Δ_u sets u = 0
+/// there) and absent otherwise.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn link_noise(
+    z: &mut [f64],
+    k: usize,
+    m: usize,
+    open: bool,
+    dirichlet: bool,
+    s: f64,
+    rng: &mut ChaCha8Rng,
+    forward: bool,
+) {
+    if open {
+        if forward {
+            let w = s * Integrator::unit(rng);
+            z[k] -= w;
+            z[m] += w;
+        }
+    } else if dirichlet {
+        z[k] -= s * Integrator::unit(rng);
+    }
+}

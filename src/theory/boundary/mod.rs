@@ -1,0 +1,495 @@
+//! The force with the intruders as real boundaries (docs/model.md,
+//! section "The boundary theory").
+//!
+//! The k-sum of [`super::force`] treats the gap between the intruders and
+//! the fluid outside as two independent periodic rectangles. Here the same
+//! linearised fluctuating hydrodynamics (the drift and noise of
+//! [`super::hydro`]) is solved in the real geometry: the periodic L × L box
+//! on a staggered grid ([`grid`]), with the intruders as solid discs whose
+//! surface carries no flux of mass or heat and, by default, no slip
+//! ([`langevin::Wall`]). The stochastic equations are integrated in time
+//! ([`langevin`]) and the force on each intruder is the sum over its
+//! surface of the mean second-order pressure,
+//!
+//!   F_x = ∮ [p0 + ½ p_nn ⟨δn²⟩ + p_nT ⟨δn δT⟩] n_x dS,
+//!
+//! (p_TT = 0 for both kernels of [`super::force::PressureKernel`]; the
+//! uniform p0 cancels on a closed surface), read off the grid as the
+//! pressure of each fluid cell on its faces to the solid.
+//!
+//! Estimate and error: R independent replicas (their own noise streams
+//! from one seed) equilibrate, then sample every [`Settings::sample_every`];
+//! each replica's samples are cut into [`Settings::batches`] batches, and
+//! the error is the standard error of the R × batches batch means.
+
+pub mod adjoint;
+pub mod discrete;
+pub mod grid;
+pub mod langevin;
+pub mod operator;
+
+use self::grid::{Grid, Obstacle};
+use self::langevin::{Coefficients, Integrator, Wall};
+use super::force::PressureKernel;
+use super::hydro::{self, Hydrodynamics};
+use crate::error::{Error, Result};
+
+/// How the theory is solved. The defaults give F·D/T0 to about ±0.02 at
+/// L = 60 d in a few core-minutes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Grid spacing h (d). The grid's shortest wave, 2h, is the k-sum's
+    /// cutoff 2π/k_c at h = 0.5 d; the force converges well before
+    /// (docs/model.md).
+    pub spacing: f64,
+    /// Time step (t0); `None`: [`Coefficients::stable_time_step`] for
+    /// the sampled solution, [`ADJOINT_STEP`] times it for the adjoint.
+    pub time_step: Option<f64>,
+    /// Equilibration of each replica from rest (t0); `None`: four times
+    /// the slowest shear relaxation time of the box, L²/(4π²ν_s).
+    pub equilibration: Option<f64>,
+    /// Sampled time of each replica after equilibration (t0).
+    pub duration: f64,
+    /// Interval between samples (t0).
+    pub sample_every: f64,
+    /// Independent replicas.
+    pub replicas: usize,
+    /// Batches each replica's samples are cut into for the error.
+    pub batches: usize,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Velocity condition on the intruders.
+    pub wall: Wall,
+    /// Horizon of the adjoint integrals (t0); `None`:
+    /// [`HORIZON_RELAXATION_TIMES`] slowest shear relaxation times.
+    pub horizon: Option<f64>,
+    /// Threads the replicas run on.
+    pub threads: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            spacing: 1.0,
+            time_step: None,
+            equilibration: None,
+            duration: 3000.0,
+            sample_every: 0.5,
+            replicas: 4,
+            batches: 8,
+            seed: 2026,
+            wall: Wall::NoSlip,
+            horizon: None,
+            threads: 1,
+        }
+    }
+}
+
+/// The intruders' shape in the boundary theory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Shape {
+    /// Discs that exclude grain centres within (D + d)/2: the simulated
+    /// intruders.
+    #[default]
+    Discs,
+    /// Squares of side D: the plates of height b = D that the k-sum's
+    /// rectangles stand for.
+    Squares,
+}
+
+/// Two intruders of diameter D, centres R apart along x, in an L × L box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Setup {
+    /// Box side L (d).
+    pub box_size: f64,
+    /// Intruder diameter D (d).
+    pub diameter: f64,
+    /// Centre separation R (d).
+    pub separation: f64,
+    /// Their shape.
+    pub shape: Shape,
+}
+
+impl Setup {
+    /// The two obstacles, left one first, centred on the box's midline.
+    pub fn obstacles(&self) -> [Obstacle; 2] {
+        let (l, r, d) = (self.box_size, self.separation, self.diameter);
+        let y = 0.5 * l;
+        let xs = [0.5 * (l - r), 0.5 * (l + r)];
+        xs.map(|x| match self.shape {
+            Shape::Discs => Obstacle::Disc {
+                x,
+                y,
+                radius: 0.5 * (d + 1.0),
+            },
+            Shape::Squares => Obstacle::Square {
+                x,
+                y,
+                half: 0.5 * d,
+            },
+        })
+    }
+
+    /// Checks the geometry against the grid: the intruders must not touch
+    /// and their centres must sit on grid lines or cell centres (R/h and
+    /// L/h whole numbers), so that each is mirror-symmetric on the grid
+    /// and the grid's local fluctuations cancel on its two sides.
+    fn check(&self, h: f64) -> Result<()> {
+        let (l, r, d) = (self.box_size, self.separation, self.diameter);
+        let reach = match self.shape {
+            Shape::Discs => d + 1.0,
+            Shape::Squares => d,
+        };
+        if !(r > reach && r < l - reach) {
+            return Err(Error::input(
+                "separation",
+                format!(
+                    "must leave fluid between the intruders on both sides: in ({reach}, {}) d, got {r}",
+                    l - reach
+                ),
+            ));
+        }
+        let whole = |x: f64| (x / h - (x / h).round()).abs() < 1e-9;
+        if !whole(r) || !whole(l) {
+            return Err(Error::input(
+                "separation",
+                format!("R = {r} d and L = {l} d must be whole numbers of grid spacings h = {h} d"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A mean and its standard error.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Estimate {
+    /// Mean.
+    pub mean: f64,
+    /// Standard error.
+    pub stderr: f64,
+}
+
+impl Estimate {
+    /// Mean and standard error of independent values.
+    pub fn of(values: &[f64]) -> Self {
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        Estimate {
+            mean,
+            stderr: (var / n).sqrt(),
+        }
+    }
+}
+
+/// What one batch of samples averaged.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Batch {
+    /// h Σ sign δn² over the wall faces, right intruder minus left, halved.
+    pub wall_nn: f64,
+    /// The same of δn δT.
+    pub wall_nt: f64,
+    /// ⟨δn²⟩ over the fluid cells.
+    pub cell_nn: f64,
+    /// ⟨δn δT⟩ over the fluid cells.
+    pub cell_nt: f64,
+    /// |δn_k|²/V of the box's mode k = (2π/lx, 0), averaged with (0, 2π/ly).
+    pub lowest_mode_nn: f64,
+}
+
+/// The cost of a solution.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Cost {
+    /// Grid cells.
+    pub cells: usize,
+    /// Time step (t0).
+    pub time_step: f64,
+    /// Steps of each replica, equilibration included.
+    pub steps: usize,
+    /// Wall-clock seconds of the whole solution.
+    pub seconds: f64,
+}
+
+/// The batches of every replica of one grid, and the cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Samples {
+    /// Batch means, replica by replica.
+    pub batches: Vec<Batch>,
+    /// What it cost.
+    pub cost: Cost,
+}
+
+/// Runs `settings.replicas` replicas on `grid` for the box lx × ly.
+pub fn simulate(hydro: &Hydrodynamics, grid: &Grid, settings: &Settings) -> Result<Samples> {
+    let start = std::time::Instant::now();
+    let coef = Coefficients::of(hydro, settings.wall);
+    let dt = settings
+        .time_step
+        .unwrap_or_else(|| coef.stable_time_step(grid.h));
+    let (lx, ly) = (grid.nx as f64 * grid.h, grid.ny as f64 * grid.h);
+    let equilibration = settings
+        .equilibration
+        .unwrap_or_else(|| 4.0 * hydro::shear_relaxation_time(&hydro.state, lx.max(ly)));
+    for (key, v) in [
+        ("duration", settings.duration),
+        ("sample_every", settings.sample_every),
+        ("time_step", dt),
+    ] {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(Error::input(key, format!("must be in (0, ∞) t0, got {v}")));
+        }
+    }
+    if settings.replicas == 0 || settings.batches == 0 || settings.replicas * settings.batches < 2 {
+        return Err(Error::input(
+            "replicas",
+            "replicas × batches must be at least 2 (the error needs two batches)",
+        ));
+    }
+    let every = (settings.sample_every / dt).round().max(1.0) as usize;
+    let samples = (settings.duration / (every as f64 * dt)).round() as usize;
+    let per_batch = samples / settings.batches;
+    if per_batch == 0 {
+        return Err(Error::input(
+            "duration",
+            format!(
+                "{} t0 holds fewer samples than the {} batches",
+                settings.duration, settings.batches
+            ),
+        ));
+    }
+    let warm = (equilibration / dt).round() as usize;
+    let mut results: Vec<Result<Vec<Batch>>> =
+        (0..settings.replicas).map(|_| Ok(Vec::new())).collect();
+    let replica = |r: usize| -> Result<Vec<Batch>> {
+        let mut it = Integrator::new(grid.clone(), coef, dt, settings.seed, r as u64);
+        for _ in 0..warm {
+            it.step();
+        }
+        let mut out = Vec::with_capacity(settings.batches);
+        for _ in 0..settings.batches {
+            let mut acc = Batch::default();
+            for _ in 0..per_batch {
+                for _ in 0..every {
+                    it.step();
+                }
+                let b = sample(&it, lx, ly);
+                acc.wall_nn += b.wall_nn;
+                acc.wall_nt += b.wall_nt;
+                acc.cell_nn += b.cell_nn;
+                acc.cell_nt += b.cell_nt;
+                acc.lowest_mode_nn += b.lowest_mode_nn;
+            }
+            let x = 1.0 / per_batch as f64;
+            let mean = Batch {
+                wall_nn: acc.wall_nn * x,
+                wall_nt: acc.wall_nt * x,
+                cell_nn: acc.cell_nn * x,
+                cell_nt: acc.cell_nt * x,
+                lowest_mode_nn: acc.lowest_mode_nn * x,
+            };
+            if ![mean.wall_nn, mean.cell_nn, mean.cell_nt]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                return Err(Error::Runtime(format!(
+                    "the grid equations diverged at dt = {dt} t0, h = {} d: take a smaller time step",
+                    grid.h
+                )));
+            }
+            out.push(mean);
+        }
+        Ok(out)
+    };
+    let threads = settings.threads.max(1).min(settings.replicas);
+    std::thread::scope(|s| {
+        let chunks: Vec<_> = results
+            .chunks_mut(settings.replicas.div_ceil(threads))
+            .enumerate()
+            .collect();
+        let size = settings.replicas.div_ceil(threads);
+        for (c, chunk) in chunks {
+            let replica = &replica;
+            s.spawn(move || {
+                for (k, slot) in chunk.iter_mut().enumerate() {
+                    *slot = replica(c * size + k);
+                }
+            });
+        }
+    });
+    let mut batches = Vec::new();
+    for r in results {
+        batches.extend(r?);
+    }
+    Ok(Samples {
+        batches,
+        cost: Cost {
+            cells: grid.cells(),
+            time_step: dt,
+            steps: warm + samples * every,
+            seconds: start.elapsed().as_secs_f64(),
+        },
+    })
+}
+
+/// One sample of the present fields.
+fn sample(it: &Integrator, lx: f64, ly: f64) -> Batch {
+    let g = &it.grid;
+    let f = &it.fields;
+    let mut b = Batch::default();
+    for w in &g.walls {
+        // Obstacle 1 is the right intruder; F12 = (F2 − F1)/2.
+        let side = if w.obstacle == 1 { 0.5 } else { -0.5 };
+        let x = side * w.sign as f64 * g.h;
+        b.wall_nn += x * f.n[w.cell] * f.n[w.cell];
+        b.wall_nt += x * f.n[w.cell] * f.t[w.cell];
+    }
+    let fluid = g.fluid_cells() as f64;
+    let (mut cos_x, mut sin_x, mut cos_y, mut sin_y) = (0.0, 0.0, 0.0, 0.0);
+    let (kx, ky) = (std::f64::consts::TAU / lx, std::f64::consts::TAU / ly);
+    for c in 0..g.cells() {
+        if g.is_fluid(c) {
+            let n = f.n[c];
+            b.cell_nn += n * n;
+            b.cell_nt += n * f.t[c];
+            let (x, y) = g.centre(c);
+            let (s, co) = (kx * x).sin_cos();
+            cos_x += n * co;
+            sin_x += n * s;
+            let (s, co) = (ky * y).sin_cos();
+            cos_y += n * co;
+            sin_y += n * s;
+        }
+    }
+    b.cell_nn /= fluid;
+    b.cell_nt /= fluid;
+    let area = g.h * g.h;
+    let v = lx * ly;
+    b.lowest_mode_nn =
+        0.5 * area * area * (cos_x * cos_x + sin_x * sin_x + cos_y * cos_y + sin_y * sin_y) / v;
+    b
+}
+
+/// F·D/T0 of the boundary theory for both pressure kernels, and its two
+/// parts (elastic, Enskog).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct BoundaryForce {
+    /// With Henderson's elastic kernel.
+    pub elastic: f64,
+    /// With the Enskog kernel.
+    pub enskog: f64,
+    /// The part of the bath's noise.
+    pub bath: [f64; 2],
+    /// The part of the internal (Landau–Lifshitz) noise.
+    pub internal: [f64; 2],
+    /// What it cost (steps: of each adjoint integral).
+    pub cost: Cost,
+    /// Wall cells integrated (the upper half of one intruder's).
+    pub wall_cells: usize,
+}
+
+impl BoundaryForce {
+    /// F·D/T0 of `kernel`.
+    pub fn of(&self, kernel: PressureKernel) -> f64 {
+        match kernel {
+            PressureKernel::Elastic => self.elastic,
+            PressureKernel::Enskog => self.enskog,
+        }
+    }
+}
+
+/// The reduced force F·D/T0 of each kernel, K_nn S_nn + K_nT S_nT with
+/// K_nn = T0 𝓗2 and K_nT = 𝓗1, from wall sums (S_nn, S_nT) (d⁻³, e0 d⁻¹).
+fn reduced(hydro: &Hydrodynamics, diameter: f64, nn: f64, nt: f64) -> [f64; 2] {
+    let st = &hydro.state;
+    let (n, a, t0) = (st.density, st.restitution, st.temperature);
+    PressureKernel::ALL.map(|k| (t0 * k.h2(n, a) * nn + k.h1(n, a) * nt) * diameter / t0)
+}
+
+/// Horizon of the adjoint integrals in units of the slowest shear
+/// relaxation time L²/(4π²ν_s): the bath's covariance is built by the
+/// box's slowest modes, whose share left beyond 6 of those times is
+/// e^{−12} ≈ 6·10⁻⁶ of it. The internal noise's part has converged to
+/// 10⁻⁶ by 10 t0 (docs/model.md).
+pub const HORIZON_RELAXATION_TIMES: f64 = 6.0;
+
+/// The boundary theory's force between the two intruders of `setup`.
+///
+/// The covariance at each fluid cell next to the right intruder is
+/// integrated exactly by the adjoint equations ([`adjoint`]); the left
+/// intruder is the mirror image of the right one across x = L/2 (so
+/// F12 = F2), and each is symmetric about y = L/2, so the upper half's
+/// cells are counted twice. The covariance is linear in the noise, so the
+/// parts of the bath and of the internal noise come out of the same
+/// integrals.
+pub fn force(hydro: &Hydrodynamics, setup: &Setup, settings: &Settings) -> Result<BoundaryForce> {
+    setup.check(settings.spacing)?;
+    let l = setup.box_size;
+    let grid = Grid::new(l, l, settings.spacing, &setup.obstacles())?;
+    let start = std::time::Instant::now();
+    let coef = Coefficients::of(hydro, settings.wall);
+    let dt = settings
+        .time_step
+        .unwrap_or_else(|| ADJOINT_STEP * coef.stable_time_step(grid.h));
+    let horizon = settings.horizon.unwrap_or_else(|| {
+        HORIZON_RELAXATION_TIMES * hydro::shear_relaxation_time(&hydro.state, l)
+    });
+    let only = |bath: bool| hydro::NoiseModel {
+        bath_momentum: bath && hydro.noise.bath_momentum,
+        bath_energy: bath && hydro.noise.bath_energy,
+        internal: !bath && hydro.noise.internal,
+    };
+    let noises = [
+        adjoint::NoiseForm::with(coef, only(true)),
+        adjoint::NoiseForm::with(coef, only(false)),
+    ];
+    let mid = 0.5 * grid.ny as f64 * grid.h;
+    let walls: Vec<_> = grid
+        .walls
+        .iter()
+        .filter(|w| w.obstacle == 1 && grid.centre(w.cell).1 > mid - 1e-9 * grid.h)
+        .copied()
+        .collect();
+    let mut sums: Vec<[(f64, f64); 2]> = vec![[(0.0, 0.0); 2]; walls.len()];
+    let threads = settings.threads.max(1).min(walls.len().max(1));
+    let size = walls.len().div_ceil(threads).max(1);
+    std::thread::scope(|s| {
+        for (chunk, ws) in sums.chunks_mut(size).zip(walls.chunks(size)) {
+            let (coef, noises, grid) = (&coef, &noises, &grid);
+            s.spawn(move || {
+                for (slot, w) in chunk.iter_mut().zip(ws) {
+                    let m = adjoint::cell_moments(grid, coef, noises, w.cell, horizon, dt);
+                    // A cell on the midline is its own mirror image.
+                    let on_midline = (grid.centre(w.cell).1 - mid).abs() < 1e-9 * grid.h;
+                    let copies = if on_midline { 1.0 } else { 2.0 };
+                    let x = copies * w.sign as f64 * grid.h;
+                    *slot = [(x * m[0].nn, x * m[0].nt), (x * m[1].nn, x * m[1].nt)];
+                }
+            });
+        }
+    });
+    let total = |i: usize| {
+        sums.iter()
+            .fold((0.0, 0.0), |a, b| (a.0 + b[i].0, a.1 + b[i].1))
+    };
+    let (bath, internal) = (total(0), total(1));
+    let bath = reduced(hydro, setup.diameter, bath.0, bath.1);
+    let internal = reduced(hydro, setup.diameter, internal.0, internal.1);
+    Ok(BoundaryForce {
+        elastic: bath[0] + internal[0],
+        enskog: bath[1] + internal[1],
+        bath,
+        internal,
+        cost: Cost {
+            cells: grid.cells(),
+            time_step: dt,
+            steps: (horizon / dt).ceil() as usize,
+            seconds: start.elapsed().as_secs_f64(),
+        },
+        wall_cells: walls.len(),
+    })
+}
+
+/// The adjoint's largest step as a multiple of
+/// [`Coefficients::stable_time_step`] (which keeps Heun's rates below 1.4;
+/// classical Runge–Kutta is stable to 2.78).
+pub const ADJOINT_STEP: f64 = 1.4;

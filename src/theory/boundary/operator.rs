@@ -1,0 +1,282 @@
+//! The grid's linear drift J = −M, written once for the forward equations
+//! and for their transpose Jᵀ, which the adjoint solution
+//! ([`super::adjoint`]) integrates.
+//!
+//! Every term of the equations of [`super::langevin`] is one of a few grid
+//! operators: the divergence D (faces → cells), the gradient G = −Dᵀ, the
+//! cell Laplacian Δ_N and the face Laplacian Δ_u (both symmetric), and
+//! local couplings. The general form
+//!
+//!   ∂t δn = c_nd D u + (c_nn' Δ_N δn + c_nt' Δ_N δT) + c_nn δn + c_nt δT,
+//!   ∂t δT = c_td D u + (c_tn' Δ_N δn + c_tt' Δ_N δT) + c_tn δn + c_tt δT,
+//!   ∂t u  = −G(c_un δn + c_ut δT) + ν Δ_u u + ν_b G D u,
+//!
+//! is closed under transposition: Jᵀ swaps c_nd ↔ c_un, c_td ↔ c_ut,
+//! c_nt' ↔ c_tn' and c_nt ↔ c_tn (because Dᵀ = −G and the Laplacians are
+//! symmetric), so both directions share this code.
+
+use super::grid::Grid;
+use super::langevin::{Coefficients, Wall};
+
+/// The fields: δn and δT on cells, u_x and u_y on faces (zero on closed
+/// faces and in solid cells, always).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fields {
+    /// δn (d⁻²).
+    pub n: Vec<f64>,
+    /// δT (e0).
+    pub t: Vec<f64>,
+    /// u_x on left faces (d/t0).
+    pub ux: Vec<f64>,
+    /// u_y on bottom faces (d/t0).
+    pub uy: Vec<f64>,
+}
+
+impl Fields {
+    /// All zero on `cells` cells.
+    pub fn zeros(cells: usize) -> Self {
+        Fields {
+            n: vec![0.0; cells],
+            t: vec![0.0; cells],
+            ux: vec![0.0; cells],
+            uy: vec![0.0; cells],
+        }
+    }
+
+    /// δn, δT, u_x, u_y.
+    pub fn parts(&self) -> [&Vec<f64>; 4] {
+        [&self.n, &self.t, &self.ux, &self.uy]
+    }
+
+    /// δn, δT, u_x, u_y, mutable.
+    pub fn parts_mut(&mut self) -> [&mut Vec<f64>; 4] {
+        [&mut self.n, &mut self.t, &mut self.ux, &mut self.uy]
+    }
+}
+
+/// The couplings of the general form above.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Operator {
+    /// c_nd, c_td: D u into δn and δT.
+    pub div: [f64; 2],
+    /// c_nn', c_nt', c_tn', c_tt': Laplacians, row by row.
+    pub lap: [[f64; 2]; 2],
+    /// c_nn, c_nt, c_tn, c_tt: local terms, row by row.
+    pub local: [[f64; 2]; 2],
+    /// c_un, c_ut: the "pressure" whose gradient drives u.
+    pub grad: [f64; 2],
+    /// ν = η/n0 on Δ_u.
+    pub shear: f64,
+    /// ν_b = γ/n0 on G D.
+    pub bulk: f64,
+    /// Whether Δ_u holds the tangential velocity at walls (no-slip).
+    pub no_slip: bool,
+}
+
+impl Operator {
+    /// The forward drift of the linearised hydrodynamics.
+    pub fn forward(c: &Coefficients) -> Self {
+        Operator {
+            div: [-c.n0, -c.w],
+            lap: [[0.0, 0.0], [c.mu / c.n0, c.kappa / c.n0]],
+            local: [[0.0, 0.0], [-c.a, -c.b]],
+            grad: [c.p_n / c.n0, c.p_t / c.n0],
+            shear: c.eta / c.n0,
+            bulk: c.bulk / c.n0,
+            no_slip: c.wall == Wall::NoSlip,
+        }
+    }
+
+    /// Jᵀ of this operator.
+    pub fn transposed(&self) -> Self {
+        Operator {
+            div: self.grad,
+            grad: self.div,
+            lap: [
+                [self.lap[0][0], self.lap[1][0]],
+                [self.lap[0][1], self.lap[1][1]],
+            ],
+            local: [
+                [self.local[0][0], self.local[1][0]],
+                [self.local[0][1], self.local[1][1]],
+            ],
+            ..*self
+        }
+    }
+}
+
+/// Work arrays of [`drift`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scratch {
+    div: Vec<f64>,
+    pressure: Vec<f64>,
+}
+
+impl Scratch {
+    /// For `cells` cells.
+    pub fn new(cells: usize) -> Self {
+        Scratch {
+            div: vec![0.0; cells],
+            pressure: vec![0.0; cells],
+        }
+    }
+}
+
+/// `out` = J f on `grid`.
+pub fn drift(grid: &Grid, op: &Operator, f: &Fields, out: &mut Fields, scratch: &mut Scratch) {
+    let g = grid;
+    let (ih, ih2) = (1.0 / g.h, 1.0 / (g.h * g.h));
+    let (div, pressure) = (&mut scratch.div, &mut scratch.pressure);
+    for k in 0..g.cells() {
+        if g.is_fluid(k) {
+            let [_, right, _, up] = g.nbrs[k];
+            div[k] = (f.ux[right] - f.ux[k] + f.uy[up] - f.uy[k]) * ih;
+            pressure[k] = op.grad[0] * f.n[k] + op.grad[1] * f.t[k];
+        } else {
+            div[k] = 0.0;
+            pressure[k] = 0.0;
+        }
+    }
+    let [[lnn, lnt], [ltn, ltt]] = op.lap;
+    let [[cnn, cnt], [ctn, ctt]] = op.local;
+    for k in 0..g.cells() {
+        let [left, right, down, up] = g.nbrs[k];
+        if g.is_fluid(k) {
+            let (mut lap_n, mut lap_t) = (0.0, 0.0);
+            for m in [left, right, down, up] {
+                if g.is_fluid(m) {
+                    lap_n += f.n[m] - f.n[k];
+                    lap_t += f.t[m] - f.t[k];
+                }
+            }
+            let (n, t) = (f.n[k], f.t[k]);
+            out.n[k] = op.div[0] * div[k] + (lnn * lap_n + lnt * lap_t) * ih2 + cnn * n + cnt * t;
+            out.t[k] = op.div[1] * div[k] + (ltn * lap_n + ltt * lap_t) * ih2 + ctn * n + ctt * t;
+        } else {
+            out.n[k] = 0.0;
+            out.t[k] = 0.0;
+        }
+        // u_x on the left face of k: its normal neighbours are the faces to
+        // the left and right, its tangential ones those below and above.
+        out.ux[k] = if g.open_x[k] {
+            let lap = face_laplacian(
+                f.ux[k],
+                [(g.open_x[left], f.ux[left]), (g.open_x[right], f.ux[right])],
+                [(g.open_x[down], f.ux[down]), (g.open_x[up], f.ux[up])],
+                op.no_slip,
+            );
+            -(pressure[k] - pressure[left]) * ih
+                + op.shear * lap * ih2
+                + op.bulk * (div[k] - div[left]) * ih
+        } else {
+            0.0
+        };
+        out.uy[k] = if g.open_y[k] {
+            let lap = face_laplacian(
+                f.uy[k],
+                [(g.open_y[down], f.uy[down]), (g.open_y[up], f.uy[up])],
+                [(g.open_y[left], f.uy[left]), (g.open_y[right], f.uy[right])],
+                op.no_slip,
+            );
+            -(pressure[k] - pressure[down]) * ih
+                + op.shear * lap * ih2
+                + op.bulk * (div[k] - div[down]) * ih
+        } else {
+            0.0
+        };
+    }
+}
+
+/// Δ_u u·h² at a face from its two normal neighbours (a closed one is the
+/// wall itself, u = 0) and two tangential ones (closed: u = 0 with
+/// no-slip, no link with slip).
+#[inline]
+pub fn face_laplacian(
+    u: f64,
+    normal: [(bool, f64); 2],
+    tangential: [(bool, f64); 2],
+    no_slip: bool,
+) -> f64 {
+    let mut lap = 0.0;
+    for (open, v) in normal {
+        lap += if open { v - u } else { -u };
+    }
+    for (open, v) in tangential {
+        if open {
+            lap += v - u;
+        } else if no_slip {
+            lap -= u;
+        }
+    }
+    lap
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::theory::boundary::grid::Obstacle;
+    use crate::theory::hydro::Hydrodynamics;
+    use crate::theory::meanfield::HomogeneousState;
+
+    fn pseudo_random(cells: usize, seed: u64, grid: &Grid) -> Fields {
+        let mut x = seed;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut f = Fields::zeros(cells);
+        for k in 0..cells {
+            if grid.is_fluid(k) {
+                f.n[k] = next();
+                f.t[k] = next();
+            }
+            if grid.open_x[k] {
+                f.ux[k] = next();
+            }
+            if grid.open_y[k] {
+                f.uy[k] = next();
+            }
+        }
+        f
+    }
+
+    fn dot(a: &Fields, b: &Fields) -> f64 {
+        a.parts()
+            .into_iter()
+            .zip(b.parts())
+            .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>())
+            .sum()
+    }
+
+    /// ⟨y, J x⟩ = ⟨Jᵀ y, x⟩ for random x, y on a grid with a disc and both
+    /// wall conditions: the transposed operator is the adjoint of the
+    /// forward one to rounding (10⁻¹² relative), walls included.
+    #[test]
+    fn transposed_drift_is_the_adjoint_of_the_forward_drift() {
+        let disc = Obstacle::Disc {
+            x: 6.0,
+            y: 6.0,
+            radius: 2.5,
+        };
+        let g = Grid::new(12.0, 12.0, 1.0, &[disc]).unwrap();
+        let hydro = Hydrodynamics::new(HomogeneousState::driven(0.366, 0.8, 1.0));
+        for wall in [Wall::NoSlip, Wall::Slip] {
+            let op = Operator::forward(&Coefficients::of(&hydro, wall));
+            let (x, y) = (
+                pseudo_random(g.cells(), 1, &g),
+                pseudo_random(g.cells(), 2, &g),
+            );
+            let mut s = Scratch::new(g.cells());
+            let (mut jx, mut jty) = (Fields::zeros(g.cells()), Fields::zeros(g.cells()));
+            drift(&g, &op, &x, &mut jx, &mut s);
+            drift(&g, &op.transposed(), &y, &mut jty, &mut s);
+            let (a, b) = (dot(&y, &jx), dot(&jty, &x));
+            assert!(
+                (a - b).abs() < 1e-12 * a.abs().max(1.0),
+                "{wall:?}: {a} vs {b}"
+            );
+        }
+    }
+}
