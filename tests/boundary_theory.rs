@@ -256,3 +256,181 @@ fn boundary_theory_refuses_an_off_grid_separation() {
         "{e}"
     );
 }
+
+/// `casimir theory force --method boundary` writes the k-sum's columns
+/// and `force_boundary`, the library's value for the same geometry, and
+/// refuses a bad method or spacing naming the flag.
+#[test]
+fn theory_force_method_boundary_writes_the_library_value() {
+    use casimir::cli::theory::{self, TheoryArgs};
+    use casimir::error::Error;
+    use clap::Parser;
+    #[derive(Parser, Debug)]
+    struct Cli {
+        #[command(flatten)]
+        args: TheoryArgs,
+    }
+    let parse = |args: &[&str]| {
+        let mut all = vec!["casimir-theory"];
+        all.extend_from_slice(args);
+        Cli::try_parse_from(all).map(|c| c.args)
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("f.csv");
+    let out = path.to_str().unwrap();
+    // A small box (24 d, intruders of 4 d) keeps it to a second.
+    let flags = [
+        "force",
+        "--method",
+        "boundary",
+        "--box",
+        "24",
+        "--diameter",
+        "4",
+        "--from",
+        "8",
+        "--to",
+        "8",
+        "--step",
+        "2",
+        "--threads",
+        "2",
+        "--out",
+        out,
+    ];
+    theory::run(&parse(&flags).unwrap()).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("separation,force_full,force_k2,force_boundary")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 1);
+    for row in &rows {
+        let setup = boundary::Setup {
+            box_size: 24.0,
+            diameter: 4.0,
+            separation: row[0],
+            shape: boundary::Shape::Discs,
+        };
+        let want = boundary::force(&hydro(), &setup, &Settings::default())
+            .unwrap()
+            .elastic;
+        assert!(
+            (row[3] - want).abs() <= 1e-12 * want.abs().max(1e-9),
+            "{row:?} vs {want}"
+        );
+    }
+    let svg = std::fs::read_to_string(dir.path().join("f.svg")).unwrap();
+    assert!(svg.contains("boundary, L = 24"));
+    let key = |args: &[&str]| match parse(args).map(|a| theory::run(&a)) {
+        Ok(Err(Error::Input(e))) => e.key,
+        other => panic!("{args:?}: expected an input error, got {other:?}"),
+    };
+    let mut bad = flags;
+    bad[14] = "0";
+    assert_eq!(key(&bad), "--threads");
+    let with = |extra: &[&'static str]| {
+        let mut v: Vec<&str> = flags.to_vec();
+        v.extend_from_slice(extra);
+        v
+    };
+    assert_eq!(key(&with(&["--spacing", "0.7"])), "--spacing");
+    assert_eq!(key(&with(&["--spacing", "-1"])), "--spacing");
+    assert!(parse(&with(&["--method", "fourier"])).is_err());
+}
+
+/// The rows of docs/force-table.md: (L, R, measured, error, boundary).
+fn documented_table() -> Vec<[f64; 5]> {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/force-table.md"))
+        .expect("docs/force-table.md");
+    let number = |s: &str| s.trim().replace('−', "-").parse::<f64>().unwrap();
+    text.lines()
+        .filter(|l| l.starts_with("| 60 |") || l.starts_with("| 80 |"))
+        .map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            let (m, e) = cells[4].split_once('±').unwrap();
+            [
+                number(cells[1]),
+                number(cells[2]),
+                number(m),
+                number(e),
+                number(cells[7]),
+            ]
+        })
+        .collect()
+}
+
+fn boundary_at(l: f64, r: f64, spacing: f64) -> f64 {
+    let setup = boundary::Setup {
+        box_size: l,
+        diameter: 8.0,
+        separation: r,
+        shape: boundary::Shape::Discs,
+    };
+    let settings = Settings {
+        spacing,
+        threads: 2,
+        ..Default::default()
+    };
+    boundary::force(&hydro(), &setup, &settings)
+        .unwrap()
+        .elastic
+}
+
+/// The measured table and the theory meet in CI: the boundary-theory
+/// column of docs/force-table.md at L = 60 d, R = 20 d is what the code
+/// computes (to the 3 printed decimals), and the documented verdict holds
+/// there: the theory is more than 3 measured errors below the measured
+/// force. (Every row: the ignored test below.)
+#[test]
+fn documented_boundary_column_is_what_the_theory_computes() {
+    let rows = documented_table();
+    assert_eq!(rows.len(), 6, "six measured points");
+    let row = rows.iter().find(|r| r[0] == 60.0 && r[1] == 20.0).unwrap();
+    let f = boundary_at(60.0, 20.0, 1.0);
+    assert!(
+        (f - row[4]).abs() < 6e-4,
+        "computed {f} against documented {}",
+        row[4]
+    );
+    assert!(
+        row[2] - f > 3.0 * row[3],
+        "measured {} ± {} against {f}",
+        row[2],
+        row[3]
+    );
+}
+
+/// Every row of the boundary-theory column of docs/force-table.md (about
+/// 10 minutes on 2 cores).
+#[test]
+#[ignore]
+fn documented_boundary_column_holds_at_every_point() {
+    for row in documented_table() {
+        let f = boundary_at(row[0], row[1], 1.0);
+        assert!(
+            (f - row[4]).abs() < 6e-4,
+            "L = {}, R = {}: computed {f} against documented {}",
+            row[0],
+            row[1],
+            row[4]
+        );
+    }
+}
+
+/// Grid convergence of the boundary force at L = 30 d, R = 12 d (docs/model.md,
+/// section 11): halving h from 1 to 0.5 d keeps the sign and moves the
+/// force by less than a quarter of its value (measured −0.294 and −0.351:
+/// 19%), as a first-order staircase wall allows. About 4 minutes.
+#[test]
+#[ignore]
+fn boundary_force_converges_with_the_grid() {
+    let coarse = boundary_at(30.0, 12.0, 1.0);
+    let fine = boundary_at(30.0, 12.0, 0.5);
+    assert!(coarse < 0.0 && fine < 0.0, "{coarse} {fine}");
+    assert!((coarse - fine).abs() < 0.25 * fine.abs(), "{coarse} {fine}");
+}

@@ -511,7 +511,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     let boundary_settings = match args.method.as_str() {
         "ksum" => None,
         "boundary" => Some(boundary::Settings {
-            spacing: args.spacing,
+            spacing: spacing_flag(args.spacing, &args.boxes, &rs)?,
             threads: parallel::threads_flag(args.threads, "--threads")?,
             ..Default::default()
         }),
@@ -589,6 +589,25 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         Plot::new(&title, "R / d", "F D / T0").draw(&path, &series)?;
     }
     Ok(())
+}
+
+/// Checks `--spacing` h: positive, and every box side and separation a
+/// whole number of it (the grid must hold each intruder symmetrically).
+fn spacing_flag(h: f64, boxes: &[f64], separations: &[f64]) -> Result<f64> {
+    if !(h > 0.0 && h.is_finite()) {
+        return Err(Error::input(
+            "--spacing",
+            format!("must be in (0, ∞) d, got {h}"),
+        ));
+    }
+    let whole = |x: f64| (x / h - (x / h).round()).abs() < 1e-9;
+    if let Some(x) = boxes.iter().chain(separations).find(|&&x| !whole(x)) {
+        return Err(Error::input(
+            "--spacing",
+            format!("every --box and separation must be a whole number of h = {h} d; {x} d is not"),
+        ));
+    }
+    Ok(h)
 }
 
 fn structure_command(state: &HomogeneousState, args: &StructureArgs) -> Result<()> {
