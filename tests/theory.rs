@@ -737,6 +737,48 @@ mod command {
         assert!(eq["c_sign_change_density"].is_null());
     }
 
+    /// `--measured` puts a merged scan's F·D/T0 of the same box, with its
+    /// errors, into the figure; a table without the merge's columns is
+    /// refused naming the flag and the column.
+    #[test]
+    fn force_figure_shows_a_measured_table() {
+        let dir = tempfile::tempdir().unwrap();
+        let table = dir.path().join("merged.csv");
+        std::fs::write(
+            &table,
+            "status,lx_d,separation_d,f_d_over_t0,f_d_over_t0_stderr\n\
+             done,60,12,0.514,0.057\ndone,80,20,0.174,0.065\n",
+        )
+        .unwrap();
+        let svg = dir.path().join("f.svg");
+        let m = table.to_str().unwrap();
+        let flags = [
+            "force",
+            "--box",
+            "60",
+            "--from",
+            "12",
+            "--to",
+            "20",
+            "--step",
+            "4",
+            "--figure",
+            svg.to_str().unwrap(),
+            "--measured",
+            m,
+        ];
+        theory::run(&parse(&flags)).unwrap();
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(text.contains("measured, L = 60"), "no measured series");
+        std::fs::write(&table, "lx_d,separation_d,force\n60,12,0.5\n").unwrap();
+        let e = theory::run(&parse(&flags)).unwrap_err();
+        assert!(
+            matches!(&e, Error::Input(i) if i.key == "--measured"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("f_d_over_t0"), "{e}");
+    }
+
     #[test]
     fn force_and_structure_write_csv_and_svg() {
         let dir = tempfile::tempdir().unwrap();

@@ -188,5 +188,18 @@ def force(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """F2·D/T0 from the full structure factors and their k⁻² part."""
 
+def force_boundary(
+    box_size: float,
+    diameter: float,
+    separations: NDArray[np.float64],
+    density: float,
+    restitution: float,
+    kernel: str,
+    gamma: float,
+    spacing: float,
+    threads: int | None,
+) -> NDArray[np.float64]:
+    """F2·D/T0 of the boundary theory (no-slip discs on a grid of ``spacing``)."""
+
 def structure(k: NDArray[np.float64], density: float, restitution: float, gamma: float) -> list[NDArray[np.float64]]:
     """S_nn (d⁻²), S_nT (e0), S_TT (e0² d²), S_ll, S_tt (e0 d²/m) at |k| (d⁻¹)."""

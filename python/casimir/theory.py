@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _casimir
 
-__all__ = ["ForcePrediction", "force", "mean_field", "structure"]
+__all__ = ["ForcePrediction", "force", "force_boundary", "mean_field", "structure"]
 
 
 def mean_field(
@@ -115,6 +115,54 @@ def force(
         float(cutoff_scale),
     )
     return ForcePrediction(full.reshape(r.shape), k2.reshape(r.shape))
+
+
+def force_boundary(
+    box: float,
+    diameter: float,
+    separations: ArrayLike,
+    density: float = 0.366,
+    restitution: float = 0.8,
+    kernel: str = "elastic",
+    gamma: float = 1.0,
+    spacing: float = 1.0,
+    threads: int | None = None,
+) -> NDArray[np.float64]:
+    """The boundary theory's force F2·D/T0: the linearised hydrodynamics
+    solved on a grid of the box with the intruders as no-flux, no-slip
+    discs, as ``casimir theory force --method boundary`` computes it
+    (docs/model.md, section 11). About a core-minute a separation at
+    L = 60 d and spacing 1 d.
+
+    Args:
+        box: box side L (d), > 2D, a whole number of ``spacing``.
+        diameter: intruder diameter D (d).
+        separations: centre-to-centre separations R (d), each in (D, L − D)
+            and a whole number of ``spacing``; a number or an array.
+        density: grain number density n (d⁻²).
+        restitution: normal restitution α, in (0, 1].
+        kernel: ``"elastic"`` or ``"enskog"`` (as in :func:`force`).
+        gamma: bath intensity Γ (e0/t0); F·D/T0 does not depend on it.
+        spacing: grid spacing h (d).
+        threads: threads to use (default: every core the process may use).
+
+    Returns:
+        F2·D/T0 (dimensionless), a float64 array shaped like ``separations``.
+    """
+    r = np.asarray(separations, dtype=np.float64)
+    flat = np.ascontiguousarray(r.reshape(-1))
+    out = _casimir.force_boundary(
+        float(box),
+        float(diameter),
+        flat,
+        float(density),
+        float(restitution),
+        str(kernel),
+        float(gamma),
+        float(spacing),
+        None if threads is None else int(threads),
+    )
+    return out.reshape(r.shape)
 
 
 def structure(

@@ -2,8 +2,9 @@
 //! theory structure` compute it, for arrays of separations and wavenumbers.
 
 use crate::{input_error, to_py};
-use casimir::cli::theory::{state_from_flags, summary_json};
+use casimir::cli::theory::{spacing_flag, state_from_flags, summary_json};
 use casimir::error::{Error, InputError};
+use casimir::theory::boundary;
 use casimir::theory::force::{Geometry, KernelModel, PressureKernel};
 use casimir::theory::hydro::Hydrodynamics;
 use casimir::theory::ksum::{Cutoff, PressureModel, Regularisation, Spectrum};
@@ -105,6 +106,58 @@ pub fn force<'py>(
     });
     let (full, k2) = result.map_err(|e| renamed(e, &names))?;
     Ok((full.into_pyarray(py), k2.into_pyarray(py)))
+}
+
+/// The boundary theory's F2·D/T0 at each separation R (d) of
+/// `separations`, as `casimir theory force --method boundary` computes it
+/// (no-slip discs on a grid of spacing `spacing`, `threads` threads).
+#[pyfunction]
+#[pyo3(signature = (box_size, diameter, separations, density, restitution, kernel, gamma, spacing, threads))]
+#[allow(clippy::too_many_arguments)]
+pub fn force_boundary<'py>(
+    py: Python<'py>,
+    box_size: f64,
+    diameter: f64,
+    separations: PyReadonlyArray1<'py, f64>,
+    density: f64,
+    restitution: f64,
+    kernel: &str,
+    gamma: f64,
+    spacing: f64,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let state = state(density, restitution, gamma)?;
+    let kernel = PressureKernel::from_name(kernel).ok_or_else(|| {
+        input_error(
+            "kernel",
+            format!("must be \"elastic\" or \"enskog\", got {kernel:?}"),
+        )
+    })?;
+    let threads = casimir::parallel::threads_flag(threads, "threads").map_err(to_py)?;
+    let names = [("separation", "separations"), ("--spacing", "spacing")];
+    let geometry = Geometry::new(box_size, diameter).map_err(|e| renamed(e, &names))?;
+    let rs: Vec<f64> = separations.as_array().to_vec();
+    let result = py.detach(move || -> casimir::error::Result<Vec<f64>> {
+        let settings = boundary::Settings {
+            spacing: spacing_flag(spacing, &[box_size], &rs)?,
+            threads,
+            ..Default::default()
+        };
+        let hydro = Hydrodynamics::new(state);
+        rs.iter()
+            .map(|&r| {
+                geometry.check_separation(r)?;
+                let setup = boundary::Setup {
+                    box_size,
+                    diameter,
+                    separation: r,
+                    shape: boundary::Shape::Discs,
+                };
+                Ok(boundary::force(&hydro, &setup, &settings)?.of(kernel))
+            })
+            .collect()
+    });
+    Ok(result.map_err(|e| renamed(e, &names))?.into_pyarray(py))
 }
 
 /// S_nn, S_nT, S_TT, S_ll, S_tt at each |k| (d⁻¹) of `k`, as `casimir

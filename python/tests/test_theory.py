@@ -68,6 +68,21 @@ def test_force_is_casimir_theory_force(cli: Cli) -> None:
     np.testing.assert_array_equal(got.full, want["force_full"])
 
 
+def test_force_boundary_is_casimir_theory_force_method_boundary(cli: Cli) -> None:
+    # A small box (24 d, intruders of 4 d) keeps it to a few seconds.
+    want = _csv(
+        cli(
+            "theory", "force", "--method", "boundary", "--box", 24, "--diameter", 4,
+            "--from", 8, "--to", 10, "--step", 2, "--kernel", "enskog",
+        ).stdout
+    )
+    got = theory.force_boundary(24, 4, want["separation"], kernel="enskog", threads=2)
+    assert got.dtype == np.float64
+    np.testing.assert_array_equal(got, want["force_boundary"])
+    with pytest.raises(SceneError, match="spacing"):
+        theory.force_boundary(24, 4, [8.0], spacing=0.7)
+
+
 def test_force_keeps_the_shape_of_the_separations() -> None:
     full, k2 = theory.force(60, 8, 20.0)
     assert full.shape == k2.shape == ()

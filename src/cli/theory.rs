@@ -117,6 +117,11 @@ pub struct ForceArgs {
     /// Threads of `--method boundary` (default: every core the process may use).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// A merged scan table (`casimir merge`'s CSV) whose measured F·D/T0,
+    /// with its errors, the figure shows beside the predictions (rows of
+    /// the same box side).
+    #[arg(long)]
+    pub measured: Option<PathBuf>,
 }
 
 /// Flags of `casimir theory structure`.
@@ -579,6 +584,18 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     writer
         .flush()
         .map_err(|e| Error::io(args.out.clone().unwrap_or_default(), e))?;
+    if let Some(path) = &args.measured {
+        for g in &geometries {
+            let rows = measured_force(path, g.box_size)?;
+            let errors = rows.iter().map(|r| r.2).collect();
+            let points = rows.iter().map(|r| (r.0, r.1)).collect();
+            series.push(
+                Series::new(format!("measured, L = {}", g.box_size), points)
+                    .with_errors(errors)
+                    .markers(),
+            );
+        }
+    }
     if let Some(path) = figure_path(&args.out, &args.figure) {
         let title = format!(
             "Predicted force ({} kernel), n = {}, α = {}, D = {d}",
@@ -591,9 +608,43 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     Ok(())
 }
 
+/// (R, F·D/T0, its error) of the rows of box side `box_size` in a merged
+/// scan table, sorted by R.
+fn measured_force(path: &std::path::Path, box_size: f64) -> Result<Vec<(f64, f64, f64)>> {
+    let bad = |m: String| Error::input("--measured", format!("{}: {m}", path.display()));
+    let mut reader = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
+    let headers = reader.headers().map_err(|e| bad(e.to_string()))?.clone();
+    let column = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| bad(format!("no column `{name}` (a table of `casimir merge`?)")))
+    };
+    let cols = [
+        column("lx_d")?,
+        column("separation_d")?,
+        column("f_d_over_t0")?,
+        column("f_d_over_t0_stderr")?,
+    ];
+    let mut rows = Vec::new();
+    for (line, record) in reader.records().enumerate() {
+        let record = record.map_err(|e| bad(e.to_string()))?;
+        let value = |i: usize| -> Result<f64> {
+            let text = record.get(cols[i]).unwrap_or("");
+            text.parse::<f64>()
+                .map_err(|_| bad(format!("row {}: `{text}` is not a number", line + 2)))
+        };
+        if (value(0)? - box_size).abs() < 1e-9 {
+            rows.push((value(1)?, value(2)?, value(3)?));
+        }
+    }
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(rows)
+}
+
 /// Checks `--spacing` h: positive, and every box side and separation a
 /// whole number of it (the grid must hold each intruder symmetrically).
-fn spacing_flag(h: f64, boxes: &[f64], separations: &[f64]) -> Result<f64> {
+pub fn spacing_flag(h: f64, boxes: &[f64], separations: &[f64]) -> Result<f64> {
     if !(h > 0.0 && h.is_finite()) {
         return Err(Error::input(
             "--spacing",
