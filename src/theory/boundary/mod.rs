@@ -1,15 +1,14 @@
 //! The force with the intruders as real boundaries (docs/model.md,
-//! section "The boundary theory").
+//! section 11).
 //!
 //! The k-sum of [`super::force`] treats the gap between the intruders and
 //! the fluid outside as two independent periodic rectangles. Here the same
 //! linearised fluctuating hydrodynamics (the drift and noise of
 //! [`super::hydro`]) is solved in the real geometry: the periodic L × L box
-//! on a staggered grid ([`grid`]), with the intruders as solid discs whose
-//! surface carries no flux of mass or heat and, by default, no slip
-//! ([`langevin::Wall`]). The stochastic equations are integrated in time
-//! ([`langevin`]) and the force on each intruder is the sum over its
-//! surface of the mean second-order pressure,
+//! on a staggered grid ([`grid`], [`operator`]), with the intruders as
+//! solid discs whose surface carries no flux of mass or heat and, by
+//! default, no slip ([`langevin::Wall`]). The force on each intruder is
+//! the sum over its surface of the mean second-order pressure,
 //!
 //!   F_x = ∮ [p0 + ½ p_nn ⟨δn²⟩ + p_nT ⟨δn δT⟩] n_x dS,
 //!
@@ -17,30 +16,36 @@
 //! uniform p0 cancels on a closed surface), read off the grid as the
 //! pressure of each fluid cell on its faces to the solid.
 //!
-//! Estimate and error: R independent replicas (their own noise streams
-//! from one seed) equilibrate, then sample every [`Settings::sample_every`];
-//! each replica's samples are cut into [`Settings::batches`] batches, and
-//! the error is the standard error of the R × batches batch means.
+//! The covariances at the wall cells come from the adjoint integrals of
+//! [`adjoint`], exact up to quadrature ([`force`]). The sampled solution
+//! ([`sampled`], integrating the stochastic equations of [`langevin`]) and
+//! the exact sum over the modes of a grid without walls ([`discrete`]) are
+//! their twins in the tests.
 
 pub mod adjoint;
 pub mod discrete;
 pub mod grid;
 pub mod langevin;
 pub mod operator;
+pub mod sampled;
+
+pub use sampled::{Batch, Estimate, Samples, simulate};
 
 use self::grid::{Grid, Obstacle};
-use self::langevin::{Coefficients, Integrator, Wall};
+use self::langevin::{Coefficients, Wall};
 use super::force::PressureKernel;
 use super::hydro::{self, Hydrodynamics};
 use crate::error::{Error, Result};
 
-/// How the theory is solved. The defaults give F·D/T0 to about ±0.02 at
-/// L = 60 d in a few core-minutes.
+/// How the theory is solved. Spacing, wall, horizon, time step and
+/// threads serve both solutions; equilibration, duration, sampling,
+/// replicas, batches and seed only the sampled one ([`simulate`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
     /// Grid spacing h (d). The grid's shortest wave, 2h, is the k-sum's
-    /// cutoff 2π/k_c at h = 0.5 d; the force converges well before
-    /// (docs/model.md).
+    /// cutoff 2π/k_c at h = 0.5 d. The staircase wall makes the force
+    /// converge to first order in h (20% from h = 1 to 0.5 d at R = 12 d,
+    /// docs/model.md).
     pub spacing: f64,
     /// Time step (t0); `None`: [`Coefficients::stable_time_step`] for
     /// the sampled solution, [`ADJOINT_STEP`] times it for the adjoint.
@@ -63,7 +68,7 @@ pub struct Settings {
     /// Horizon of the adjoint integrals (t0); `None`:
     /// [`HORIZON_RELAXATION_TIMES`] slowest shear relaxation times.
     pub horizon: Option<f64>,
-    /// Threads the replicas run on.
+    /// Threads the wall cells (adjoint) or the replicas (sampled) run on.
     pub threads: usize,
 }
 
@@ -160,43 +165,6 @@ impl Setup {
     }
 }
 
-/// A mean and its standard error.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Estimate {
-    /// Mean.
-    pub mean: f64,
-    /// Standard error.
-    pub stderr: f64,
-}
-
-impl Estimate {
-    /// Mean and standard error of independent values.
-    pub fn of(values: &[f64]) -> Self {
-        let n = values.len() as f64;
-        let mean = values.iter().sum::<f64>() / n;
-        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
-        Estimate {
-            mean,
-            stderr: (var / n).sqrt(),
-        }
-    }
-}
-
-/// What one batch of samples averaged.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Batch {
-    /// h Σ sign δn² over the wall faces, right intruder minus left, halved.
-    pub wall_nn: f64,
-    /// The same of δn δT.
-    pub wall_nt: f64,
-    /// ⟨δn²⟩ over the fluid cells.
-    pub cell_nn: f64,
-    /// ⟨δn δT⟩ over the fluid cells.
-    pub cell_nt: f64,
-    /// |δn_k|²/V of the box's mode k = (2π/lx, 0), averaged with (0, 2π/ly).
-    pub lowest_mode_nn: f64,
-}
-
 /// The cost of a solution.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Cost {
@@ -208,165 +176,6 @@ pub struct Cost {
     pub steps: usize,
     /// Wall-clock seconds of the whole solution.
     pub seconds: f64,
-}
-
-/// The batches of every replica of one grid, and the cost.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Samples {
-    /// Batch means, replica by replica.
-    pub batches: Vec<Batch>,
-    /// What it cost.
-    pub cost: Cost,
-}
-
-/// Runs `settings.replicas` replicas on `grid` for the box lx × ly.
-pub fn simulate(hydro: &Hydrodynamics, grid: &Grid, settings: &Settings) -> Result<Samples> {
-    let start = std::time::Instant::now();
-    let coef = Coefficients::of(hydro, settings.wall);
-    let dt = settings
-        .time_step
-        .unwrap_or_else(|| coef.stable_time_step(grid.h));
-    let (lx, ly) = (grid.nx as f64 * grid.h, grid.ny as f64 * grid.h);
-    let equilibration = settings
-        .equilibration
-        .unwrap_or_else(|| 4.0 * hydro::shear_relaxation_time(&hydro.state, lx.max(ly)));
-    for (key, v) in [
-        ("duration", settings.duration),
-        ("sample_every", settings.sample_every),
-        ("time_step", dt),
-    ] {
-        if !(v > 0.0 && v.is_finite()) {
-            return Err(Error::input(key, format!("must be in (0, ∞) t0, got {v}")));
-        }
-    }
-    if settings.replicas == 0 || settings.batches == 0 || settings.replicas * settings.batches < 2 {
-        return Err(Error::input(
-            "replicas",
-            "replicas × batches must be at least 2 (the error needs two batches)",
-        ));
-    }
-    let every = (settings.sample_every / dt).round().max(1.0) as usize;
-    let samples = (settings.duration / (every as f64 * dt)).round() as usize;
-    let per_batch = samples / settings.batches;
-    if per_batch == 0 {
-        return Err(Error::input(
-            "duration",
-            format!(
-                "{} t0 holds fewer samples than the {} batches",
-                settings.duration, settings.batches
-            ),
-        ));
-    }
-    let warm = (equilibration / dt).round() as usize;
-    let mut results: Vec<Result<Vec<Batch>>> =
-        (0..settings.replicas).map(|_| Ok(Vec::new())).collect();
-    let replica = |r: usize| -> Result<Vec<Batch>> {
-        let mut it = Integrator::new(grid.clone(), coef, dt, settings.seed, r as u64);
-        for _ in 0..warm {
-            it.step();
-        }
-        let mut out = Vec::with_capacity(settings.batches);
-        for _ in 0..settings.batches {
-            let mut acc = Batch::default();
-            for _ in 0..per_batch {
-                for _ in 0..every {
-                    it.step();
-                }
-                let b = sample(&it, lx, ly);
-                acc.wall_nn += b.wall_nn;
-                acc.wall_nt += b.wall_nt;
-                acc.cell_nn += b.cell_nn;
-                acc.cell_nt += b.cell_nt;
-                acc.lowest_mode_nn += b.lowest_mode_nn;
-            }
-            let x = 1.0 / per_batch as f64;
-            let mean = Batch {
-                wall_nn: acc.wall_nn * x,
-                wall_nt: acc.wall_nt * x,
-                cell_nn: acc.cell_nn * x,
-                cell_nt: acc.cell_nt * x,
-                lowest_mode_nn: acc.lowest_mode_nn * x,
-            };
-            if ![mean.wall_nn, mean.cell_nn, mean.cell_nt]
-                .iter()
-                .all(|v| v.is_finite())
-            {
-                return Err(Error::Runtime(format!(
-                    "the grid equations diverged at dt = {dt} t0, h = {} d: take a smaller time step",
-                    grid.h
-                )));
-            }
-            out.push(mean);
-        }
-        Ok(out)
-    };
-    let threads = settings.threads.max(1).min(settings.replicas);
-    std::thread::scope(|s| {
-        let chunks: Vec<_> = results
-            .chunks_mut(settings.replicas.div_ceil(threads))
-            .enumerate()
-            .collect();
-        let size = settings.replicas.div_ceil(threads);
-        for (c, chunk) in chunks {
-            let replica = &replica;
-            s.spawn(move || {
-                for (k, slot) in chunk.iter_mut().enumerate() {
-                    *slot = replica(c * size + k);
-                }
-            });
-        }
-    });
-    let mut batches = Vec::new();
-    for r in results {
-        batches.extend(r?);
-    }
-    Ok(Samples {
-        batches,
-        cost: Cost {
-            cells: grid.cells(),
-            time_step: dt,
-            steps: warm + samples * every,
-            seconds: start.elapsed().as_secs_f64(),
-        },
-    })
-}
-
-/// One sample of the present fields.
-fn sample(it: &Integrator, lx: f64, ly: f64) -> Batch {
-    let g = &it.grid;
-    let f = &it.fields;
-    let mut b = Batch::default();
-    for w in &g.walls {
-        // Obstacle 1 is the right intruder; F12 = (F2 − F1)/2.
-        let side = if w.obstacle == 1 { 0.5 } else { -0.5 };
-        let x = side * w.sign as f64 * g.h;
-        b.wall_nn += x * f.n[w.cell] * f.n[w.cell];
-        b.wall_nt += x * f.n[w.cell] * f.t[w.cell];
-    }
-    let fluid = g.fluid_cells() as f64;
-    let (mut cos_x, mut sin_x, mut cos_y, mut sin_y) = (0.0, 0.0, 0.0, 0.0);
-    let (kx, ky) = (std::f64::consts::TAU / lx, std::f64::consts::TAU / ly);
-    for c in 0..g.cells() {
-        if g.is_fluid(c) {
-            let n = f.n[c];
-            b.cell_nn += n * n;
-            b.cell_nt += n * f.t[c];
-            let (x, y) = g.centre(c);
-            let (s, co) = (kx * x).sin_cos();
-            cos_x += n * co;
-            sin_x += n * s;
-            let (s, co) = (ky * y).sin_cos();
-            cos_y += n * co;
-            sin_y += n * s;
-        }
-    }
-    b.cell_nn /= fluid;
-    b.cell_nt /= fluid;
-    let area = g.h * g.h;
-    let v = lx * ly;
-    b.lowest_mode_nn =
-        0.5 * area * area * (cos_x * cos_x + sin_x * sin_x + cos_y * cos_y + sin_y * sin_y) / v;
-    b
 }
 
 /// F·D/T0 of the boundary theory for both pressure kernels, and its two
