@@ -172,3 +172,59 @@ fn single_inelastic_grain_loses_to_the_intruders_what_the_contact_rule_says() {
     );
     assert!(rel.abs() < 1e-9, "relative residual {rel}");
 }
+
+/// `intruders.restitution` sets the wall contacts apart from the grains':
+/// one grain (so no grain–grain contact) with grains at α = 0.7 and
+/// elastic walls keeps its energy exactly over 500 t0 of wall contacts;
+/// with elastic grains and walls at 0.7 it loses what is booked, as the
+/// inelastic test above. The key is refused out of (0, 1] and without
+/// intruders, naming it, and the GPU engine, whose contacts share one
+/// restitution, refuses a different one before opening an adapter.
+#[test]
+fn intruder_restitution_acts_on_wall_contacts_alone() {
+    let with = |alpha: f64, wall: &str| {
+        let s = scene(alpha, "");
+        let text = s.to_toml();
+        common::scene_text(&text, &[&format!("intruders.restitution={wall}")])
+    };
+    let v0 = Vec2::new(0.8, 0.6);
+    let s = with(0.7, "1.0");
+    assert_eq!((s.restitution, s.intruder_restitution), (0.7, 1.0));
+    let mut e = engine_with(&s, START, v0);
+    let (t, _) = run(&mut e, 500.0, 10.0);
+    assert!(
+        t.intruder_collisions >= 5,
+        "{} contacts",
+        t.intruder_collisions
+    );
+    assert_eq!(t.energy_dissipated, 0.0);
+    assert!((t.kinetic_end - 0.5).abs() < 1e-12, "{}", t.kinetic_end);
+
+    let s = with(1.0, "0.7");
+    let mut e = engine_with(&s, START, v0);
+    let (t, _) = run(&mut e, 500.0, 10.0);
+    let lost = 0.5 - t.kinetic_end;
+    assert!(lost > 0.1, "lost {lost}");
+    assert!((lost - t.energy_dissipated).abs() < 1e-12);
+
+    for bad in ["0", "1.5", "nan"] {
+        let text = scene(0.7, "").to_toml();
+        let e = casimir::scene::parse(
+            &text,
+            "test",
+            &common::overrides(&[&format!("intruders.restitution={bad}")]),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("intruders.restitution"), "{e}");
+    }
+    let bare = "version = 1\n[box]\nsize = 10.0\n[grains]\ncount = 10\n[collisions]\nrestitution = 0.8\n\
+                [intruders]\nrestitution = 1.0\n[run]\nduration = 1.0\n";
+    let e = casimir::scene::parse(bare, "test", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("intruders"), "{e}");
+    let e = casimir::engine::gpu::GpuEngine::check(&with(0.7, "1.0"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("intruders.restitution"), "{e}");
+}

@@ -92,6 +92,9 @@ pub struct IntrudersSection {
     pub separation: Option<f64>,
     /// Explicit intruders, any number.
     pub list: Option<Vec<IntruderEntry>>,
+    /// Normal restitution of grain–intruder contacts, in (0, 1]; absent:
+    /// `collisions.restitution`, the grains' own.
+    pub restitution: Option<f64>,
 }
 
 /// One explicit intruder.

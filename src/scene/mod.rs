@@ -41,6 +41,9 @@ pub struct Scene {
     pub density: f64,
     /// Normal restitution α.
     pub restitution: f64,
+    /// Normal restitution of grain–intruder contacts (`intruders.restitution`,
+    /// default α).
+    pub intruder_restitution: f64,
     /// Relative normal speed below which contacts are elastic (internal units).
     pub collapse_speed: f64,
     /// The bath, if any.

@@ -191,6 +191,8 @@ pub struct EventEngine {
     lx: f64,
     ly: f64,
     alpha: f64,
+    /// Restitution of grain–intruder contacts.
+    alpha_intruder: f64,
     collapse_speed: f64,
     bath: Option<Bath>,
     intruders: Vec<Intruder>,
@@ -256,6 +258,7 @@ impl EventEngine {
             lx: scene.lx,
             ly: scene.ly,
             alpha: scene.restitution,
+            alpha_intruder: scene.intruder_restitution,
             collapse_speed: scene.collapse_speed,
             bath: scene.bath,
             intruders: scene.intruders.clone(),
@@ -605,9 +608,12 @@ impl EventEngine {
                 let w = self.intruders[k];
                 let r = self.min_image(self.g[i].pos - Vec2::new(w.x, w.y));
                 let n = r * (1.0 / r.norm2().sqrt());
-                if let Some(c) =
-                    contact::grain_intruder(self.g[i].vel, n, self.alpha, self.collapse_speed)
-                {
+                if let Some(c) = contact::grain_intruder(
+                    self.g[i].vel,
+                    n,
+                    self.alpha_intruder,
+                    self.collapse_speed,
+                ) {
                     self.g[i].vel += c.impulse;
                     self.kinetic -= c.dissipated;
                     tally.intruder_collisions += 1;

@@ -12,6 +12,16 @@ impl GpuEngine {
     /// scene::timestep, the kicks per step, the intruders, the box, the
     /// grains and replicas, and its 32-bit cell and slot indices).
     pub fn check(scene: &Scene) -> Result<()> {
+        if scene.intruder_restitution != scene.restitution {
+            return Err(Error::input(
+                "intruders.restitution",
+                format!(
+                    "{} differs from collisions.restitution = {}: the GPU engine's contacts have one \
+                     restitution; run this scene on the event engine",
+                    scene.intruder_restitution, scene.restitution
+                ),
+            ));
+        }
         check_step(scene)?;
         check_geometry(scene)?;
         check_indices(scene)

@@ -186,9 +186,36 @@ pub(super) fn check_intruders_fit(list: &[Intruder], lx: f64, ly: f64) -> Result
     Ok(())
 }
 
-/// The intruders as an explicit list (none: no section).
-pub(super) fn intruders_section(intruders: &[Intruder]) -> Option<IntrudersSection> {
+/// `intruders.restitution`: in (0, 1], and only with intruders; `None`
+/// when absent (the grains' restitution applies).
+pub(super) fn resolve_intruder_restitution(
+    section: Option<&IntrudersSection>,
+    intruders: &[Intruder],
+) -> Result<Option<f64>> {
+    let Some(a) = section.and_then(|s| s.restitution) else {
+        return Ok(None);
+    };
+    let key = "intruders.restitution";
+    if !(a.is_finite() && a > 0.0 && a <= 1.0) {
+        return Err(Error::input(
+            key,
+            format!("must be in (0, 1], got {}", Num(a)),
+        ));
+    }
+    if intruders.is_empty() {
+        return Err(Error::input(key, "given, but the scene has no intruders"));
+    }
+    Ok(Some(a))
+}
+
+/// The intruders as an explicit list (none: no section), with their own
+/// restitution when one was given.
+pub(super) fn intruders_section(
+    intruders: &[Intruder],
+    restitution: Option<f64>,
+) -> Option<IntrudersSection> {
     (!intruders.is_empty()).then(|| IntrudersSection {
+        restitution,
         diameter: None,
         separation: None,
         list: Some(

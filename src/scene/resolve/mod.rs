@@ -117,6 +117,7 @@ pub fn resolve(f: &SceneFile) -> Result<Scene> {
 struct Sections {
     bx: BoxDims,
     intruders: Vec<Intruder>,
+    intruder_restitution: Option<f64>,
     grains: Grains,
     collisions: Collisions,
     bath: Option<BathE0>,
@@ -136,6 +137,7 @@ impl Sections {
         check_version(f.version)?;
         let bx = resolve_box(&f.box_.clone().unwrap_or_default())?;
         let intruders = resolve_intruders(f.intruders.as_ref(), bx.lx, bx.ly)?;
+        let intruder_restitution = resolve_intruder_restitution(f.intruders.as_ref(), &intruders)?;
         let grains = resolve_grains(&f.grains.clone().unwrap_or_default(), &bx, &intruders)?;
         let collisions = resolve_collisions(&f.collisions.clone().unwrap_or_default())?;
         let bath = resolve_bath(f.bath.as_ref())?;
@@ -171,6 +173,7 @@ impl Sections {
         Ok(Sections {
             bx,
             intruders,
+            intruder_restitution,
             grains,
             collisions,
             bath,
@@ -192,7 +195,7 @@ impl Sections {
             grains: Some(self.grains.section()),
             collisions: Some(self.collisions.section()),
             bath: self.bath.as_ref().map(BathE0::section),
-            intruders: intruders_section(&self.intruders),
+            intruders: intruders_section(&self.intruders, self.intruder_restitution),
             initial: Some(self.initial.section()),
             run: Some(self.run.section()),
             gpu: Some(self.gpu.section()),
@@ -209,6 +212,9 @@ impl Sections {
             grains: self.grains.count,
             density: self.grains.density,
             restitution: self.collisions.restitution,
+            intruder_restitution: self
+                .intruder_restitution
+                .unwrap_or(self.collisions.restitution),
             collapse_speed: self.collisions.collapse_speed * u.speed(),
             bath: self.bath.as_ref().map(|b| Bath {
                 gamma: b.gamma,
