@@ -41,6 +41,16 @@ fn state(density: f64, restitution: f64, gamma: f64) -> PyResult<HomogeneousStat
     state_from_flags(density, restitution, gamma).map_err(|e| renamed(e, &STATE_NAMES))
 }
 
+/// The pressure kernel called `name`.
+fn kernel_named(name: &str) -> PyResult<PressureKernel> {
+    PressureKernel::from_name(name).ok_or_else(|| {
+        input_error(
+            "kernel",
+            format!("must be \"elastic\" or \"enskog\", got {name:?}"),
+        )
+    })
+}
+
 /// `casimir theory --json [--box L,...]` as JSON text.
 #[pyfunction]
 #[pyo3(signature = (density, restitution, gamma = 1.0, boxes = Vec::new()))]
@@ -79,12 +89,7 @@ pub fn force<'py>(
             format!("must be in (0, ∞), got {cutoff_scale}"),
         ));
     }
-    let kernel = PressureKernel::from_name(kernel).ok_or_else(|| {
-        input_error(
-            "kernel",
-            format!("must be \"elastic\" or \"enskog\", got {kernel:?}"),
-        )
-    })?;
+    let kernel = kernel_named(kernel)?;
     let names = [("separation", "separations")];
     let geometry = Geometry::new(box_size, diameter).map_err(|e| renamed(e, &names))?;
     let rs: Vec<f64> = separations.as_array().to_vec();
@@ -127,12 +132,7 @@ pub fn force_boundary<'py>(
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let state = state(density, restitution, gamma)?;
-    let kernel = PressureKernel::from_name(kernel).ok_or_else(|| {
-        input_error(
-            "kernel",
-            format!("must be \"elastic\" or \"enskog\", got {kernel:?}"),
-        )
-    })?;
+    let kernel = kernel_named(kernel)?;
     let threads = casimir::parallel::threads_flag(threads, "threads").map_err(to_py)?;
     let names = [("separation", "separations"), ("--spacing", "spacing")];
     let geometry = Geometry::new(box_size, diameter).map_err(|e| renamed(e, &names))?;

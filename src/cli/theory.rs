@@ -651,8 +651,11 @@ pub fn spacing_flag(h: f64, boxes: &[f64], separations: &[f64]) -> Result<f64> {
             format!("must be in (0, ∞) d, got {h}"),
         ));
     }
-    let whole = |x: f64| (x / h - (x / h).round()).abs() < 1e-9;
-    if let Some(x) = boxes.iter().chain(separations).find(|&&x| !whole(x)) {
+    if let Some(x) = boxes
+        .iter()
+        .chain(separations)
+        .find(|&&x| !boundary::on_grid(x, h))
+    {
         return Err(Error::input(
             "--spacing",
             format!("every --box and separation must be a whole number of h = {h} d; {x} d is not"),

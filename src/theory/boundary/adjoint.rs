@@ -68,16 +68,15 @@ impl NoiseForm {
         let (mut shear, mut bulk, mut heat) = (0.0, 0.0, 0.0);
         for k in 0..cells {
             let [left, right, down, up] = g.nbrs[k];
-            for (open, yv, zv) in [(&g.open_x, &y.ux, &z.ux), (&g.open_y, &y.uy, &z.uy)] {
+            // Each component with its normal and tangential neighbours.
+            let components = [
+                (&g.open_x, &y.ux, &z.ux, [left, right], [down, up]),
+                (&g.open_y, &y.uy, &z.uy, [down, up], [left, right]),
+            ];
+            for (open, yv, zv, normal, tangential) in components {
                 if !open[k] {
                     continue;
                 }
-                // Normal and tangential neighbours of this component.
-                let (normal, tangential) = if std::ptr::eq(open, &g.open_x) {
-                    ([left, right], [down, up])
-                } else {
-                    ([down, up], [left, right])
-                };
                 for (m, forward, dirichlet) in [
                     (normal[0], false, true),
                     (normal[1], true, true),

@@ -154,8 +154,7 @@ impl Setup {
                 ),
             ));
         }
-        let whole = |x: f64| (x / h - (x / h).round()).abs() < 1e-9;
-        if !whole(r) || !whole(l) {
+        if !on_grid(r, h) || !on_grid(l, h) {
             return Err(Error::input(
                 "separation",
                 format!("R = {r} d and L = {l} d must be whole numbers of grid spacings h = {h} d"),
@@ -163,6 +162,36 @@ impl Setup {
         }
         Ok(())
     }
+}
+
+/// `f(k, &items[k])` for every item, on up to `threads` scoped threads
+/// each taking a contiguous run of items; results in item order, so they
+/// do not depend on the thread count. (The theory sits beside
+/// crate::parallel, not above it, so it keeps this small map of its own.)
+fn map_on_threads<T: Sync, R: Send + Default>(
+    threads: usize,
+    items: &[T],
+    f: impl Fn(usize, &T) -> R + Sync,
+) -> Vec<R> {
+    let mut out: Vec<R> = items.iter().map(|_| R::default()).collect();
+    let size = items.len().div_ceil(threads.max(1)).max(1);
+    std::thread::scope(|s| {
+        for (c, (slots, chunk)) in out.chunks_mut(size).zip(items.chunks(size)).enumerate() {
+            let f = &f;
+            s.spawn(move || {
+                for (i, (slot, item)) in slots.iter_mut().zip(chunk).enumerate() {
+                    *slot = f(c * size + i, item);
+                }
+            });
+        }
+    });
+    out
+}
+
+/// Whether `x` (d) is a whole number of grid spacings `h` (to 10⁻⁹ of a
+/// spacing): what box sides and separations must be.
+pub fn on_grid(x: f64, h: f64) -> bool {
+    (x / h - (x / h).round()).abs() < 1e-9
 }
 
 /// The cost of a solution.
@@ -258,23 +287,13 @@ pub fn force(hydro: &Hydrodynamics, setup: &Setup, settings: &Settings) -> Resul
         .filter(|w| w.obstacle == 1 && grid.centre(w.cell).1 > mid - 1e-9 * grid.h)
         .copied()
         .collect();
-    let mut sums: Vec<[(f64, f64); 2]> = vec![[(0.0, 0.0); 2]; walls.len()];
-    let threads = settings.threads.max(1).min(walls.len().max(1));
-    let size = walls.len().div_ceil(threads).max(1);
-    std::thread::scope(|s| {
-        for (chunk, ws) in sums.chunks_mut(size).zip(walls.chunks(size)) {
-            let (coef, noises, grid) = (&coef, &noises, &grid);
-            s.spawn(move || {
-                for (slot, w) in chunk.iter_mut().zip(ws) {
-                    let m = adjoint::cell_moments(grid, coef, noises, w.cell, horizon, dt);
-                    // A cell on the midline is its own mirror image.
-                    let on_midline = (grid.centre(w.cell).1 - mid).abs() < 1e-9 * grid.h;
-                    let copies = if on_midline { 1.0 } else { 2.0 };
-                    let x = copies * w.sign as f64 * grid.h;
-                    *slot = [(x * m[0].nn, x * m[0].nt), (x * m[1].nn, x * m[1].nt)];
-                }
-            });
-        }
+    let sums: Vec<[(f64, f64); 2]> = map_on_threads(settings.threads, &walls, |_, w| {
+        let m = adjoint::cell_moments(&grid, &coef, &noises, w.cell, horizon, dt);
+        // A cell on the midline is its own mirror image.
+        let on_midline = (grid.centre(w.cell).1 - mid).abs() < 1e-9 * grid.h;
+        let copies = if on_midline { 1.0 } else { 2.0 };
+        let x = copies * w.sign as f64 * grid.h;
+        [(x * m[0].nn, x * m[0].nt), (x * m[1].nn, x * m[1].nt)]
     });
     let total = |i: usize| {
         sums.iter()

@@ -157,33 +157,22 @@ pub fn drift(grid: &Grid, op: &Operator, f: &Fields, out: &mut Fields, scratch: 
             out.t[k] = 0.0;
         }
         // u_x on the left face of k: its normal neighbours are the faces to
-        // the left and right, its tangential ones those below and above.
-        out.ux[k] = if g.open_x[k] {
-            let lap = face_laplacian(
-                f.ux[k],
-                [(g.open_x[left], f.ux[left]), (g.open_x[right], f.ux[right])],
-                [(g.open_x[down], f.ux[down]), (g.open_x[up], f.ux[up])],
-                op.no_slip,
-            );
-            -(pressure[k] - pressure[left]) * ih
+        // the left and right, its tangential ones those below and above;
+        // u_y on the bottom face likewise with the axes swapped.
+        let rate = |open: &[bool], u: &[f64], normal: [usize; 2], tangential: [usize; 2]| {
+            if !open[k] {
+                return 0.0;
+            }
+            let pick = |m: usize| (open[m], u[m]);
+            let lap = face_laplacian(u[k], normal.map(pick), tangential.map(pick), op.no_slip);
+            // The face lies between cell k and this neighbour.
+            let back = normal[0];
+            -(pressure[k] - pressure[back]) * ih
                 + op.shear * lap * ih2
-                + op.bulk * (div[k] - div[left]) * ih
-        } else {
-            0.0
+                + op.bulk * (div[k] - div[back]) * ih
         };
-        out.uy[k] = if g.open_y[k] {
-            let lap = face_laplacian(
-                f.uy[k],
-                [(g.open_y[down], f.uy[down]), (g.open_y[up], f.uy[up])],
-                [(g.open_y[left], f.uy[left]), (g.open_y[right], f.uy[right])],
-                op.no_slip,
-            );
-            -(pressure[k] - pressure[down]) * ih
-                + op.shear * lap * ih2
-                + op.bulk * (div[k] - div[down]) * ih
-        } else {
-            0.0
-        };
+        out.ux[k] = rate(&g.open_x, &f.ux, [left, right], [down, up]);
+        out.uy[k] = rate(&g.open_y, &f.uy, [down, up], [left, right]);
     }
 }
 

@@ -5,7 +5,7 @@
 
 use super::grid::Grid;
 use super::langevin::{Coefficients, Integrator};
-use super::{Cost, Settings};
+use super::{Cost, Settings, map_on_threads};
 use crate::error::{Error, Result};
 use crate::theory::hydro::{self, Hydrodynamics};
 
@@ -44,6 +44,30 @@ pub struct Batch {
     pub cell_nt: f64,
     /// |δn_k|²/V of the box's mode k = (2π/lx, 0), averaged with (0, 2π/ly).
     pub lowest_mode_nn: f64,
+}
+
+impl Batch {
+    /// The fields in declaration order.
+    fn values(&self) -> [f64; 5] {
+        [
+            self.wall_nn,
+            self.wall_nt,
+            self.cell_nn,
+            self.cell_nt,
+            self.lowest_mode_nn,
+        ]
+    }
+
+    /// A batch from [`Batch::values`].
+    fn from_values([wall_nn, wall_nt, cell_nn, cell_nt, lowest_mode_nn]: [f64; 5]) -> Self {
+        Batch {
+            wall_nn,
+            wall_nt,
+            cell_nn,
+            cell_nt,
+            lowest_mode_nn,
+        }
+    }
 }
 
 /// The batches of every replica of one grid, and the cost.
@@ -94,8 +118,6 @@ pub fn simulate(hydro: &Hydrodynamics, grid: &Grid, settings: &Settings) -> Resu
         ));
     }
     let warm = (equilibration / dt).round() as usize;
-    let mut results: Vec<Result<Vec<Batch>>> =
-        (0..settings.replicas).map(|_| Ok(Vec::new())).collect();
     let replica = |r: usize| -> Result<Vec<Batch>> {
         let mut it = Integrator::new(grid.clone(), coef, dt, settings.seed, r as u64);
         for _ in 0..warm {
@@ -103,26 +125,15 @@ pub fn simulate(hydro: &Hydrodynamics, grid: &Grid, settings: &Settings) -> Resu
         }
         let mut out = Vec::with_capacity(settings.batches);
         for _ in 0..settings.batches {
-            let mut acc = Batch::default();
+            let mut sum = [0.0; 5];
             for _ in 0..per_batch {
                 for _ in 0..every {
                     it.step();
                 }
-                let b = sample(&it, lx, ly);
-                acc.wall_nn += b.wall_nn;
-                acc.wall_nt += b.wall_nt;
-                acc.cell_nn += b.cell_nn;
-                acc.cell_nt += b.cell_nt;
-                acc.lowest_mode_nn += b.lowest_mode_nn;
+                let b = sample(&it, lx, ly).values();
+                sum.iter_mut().zip(b).for_each(|(s, v)| *s += v);
             }
-            let x = 1.0 / per_batch as f64;
-            let mean = Batch {
-                wall_nn: acc.wall_nn * x,
-                wall_nt: acc.wall_nt * x,
-                cell_nn: acc.cell_nn * x,
-                cell_nt: acc.cell_nt * x,
-                lowest_mode_nn: acc.lowest_mode_nn * x,
-            };
+            let mean = Batch::from_values(sum.map(|s| s / per_batch as f64));
             if ![mean.wall_nn, mean.cell_nn, mean.cell_nt]
                 .iter()
                 .all(|v| v.is_finite())
@@ -136,24 +147,10 @@ pub fn simulate(hydro: &Hydrodynamics, grid: &Grid, settings: &Settings) -> Resu
         }
         Ok(out)
     };
-    let threads = settings.threads.max(1).min(settings.replicas);
-    std::thread::scope(|s| {
-        let chunks: Vec<_> = results
-            .chunks_mut(settings.replicas.div_ceil(threads))
-            .enumerate()
-            .collect();
-        let size = settings.replicas.div_ceil(threads);
-        for (c, chunk) in chunks {
-            let replica = &replica;
-            s.spawn(move || {
-                for (k, slot) in chunk.iter_mut().enumerate() {
-                    *slot = replica(c * size + k);
-                }
-            });
-        }
-    });
+    let replicas: Vec<usize> = (0..settings.replicas).collect();
+    let results = map_on_threads(settings.threads, &replicas, |_, &r| Some(replica(r)));
     let mut batches = Vec::new();
-    for r in results {
+    for r in results.into_iter().flatten() {
         batches.extend(r?);
     }
     Ok(Samples {
