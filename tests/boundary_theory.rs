@@ -343,6 +343,92 @@ fn theory_force_method_boundary_writes_the_library_value() {
     assert!(parse(&with(&["--method", "fourier"])).is_err());
 }
 
+/// `casimir theory force --method momentum` adds `force_momentum` and its
+/// error, the library's `mean::reynolds_force` for the same settings (the
+/// bath's part on 4 replicas of --duration, the internal part on 2 of
+/// half of it), bit for bit since both are seeded alike, and refuses a
+/// duration that is not positive naming the flag.
+#[test]
+fn theory_force_method_momentum_writes_the_library_value() {
+    use casimir::cli::theory::{self, TheoryArgs};
+    use casimir::error::Error;
+    use casimir::theory::boundary::mean;
+    use clap::Parser;
+    #[derive(Parser, Debug)]
+    struct Cli {
+        #[command(flatten)]
+        args: TheoryArgs,
+    }
+    let parse = |args: &[&str]| {
+        let mut all = vec!["casimir-theory"];
+        all.extend_from_slice(args);
+        Cli::try_parse_from(all).map(|c| c.args)
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.csv");
+    let out = path.to_str().unwrap();
+    let mut flags = vec![
+        "force",
+        "--method",
+        "momentum",
+        "--box",
+        "16",
+        "--diameter",
+        "4",
+        "--from",
+        "8",
+        "--to",
+        "8",
+        "--step",
+        "2",
+        "--threads",
+        "2",
+        "--duration",
+        "40",
+        "--out",
+        out,
+    ];
+    theory::run(&parse(&flags).unwrap()).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("separation,force_full,force_k2,force_boundary,force_momentum,force_momentum_stderr")
+    );
+    let row: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let setup = boundary::Setup {
+        box_size: 16.0,
+        diameter: 4.0,
+        separation: 8.0,
+        shape: boundary::Shape::Discs,
+    };
+    let settings = Settings {
+        duration: 40.0,
+        threads: 1,
+        ..Default::default()
+    };
+    let internal = Settings {
+        duration: 20.0,
+        replicas: 2,
+        ..settings
+    };
+    let want = mean::reynolds_force(&hydro(), &setup, &settings, &internal).unwrap();
+    assert_eq!((row[4], row[5]), (want.force.mean, want.force.stderr));
+    assert!(want.force.stderr > 0.0 && want.force.mean.is_finite());
+    let svg = std::fs::read_to_string(dir.path().join("m.svg")).unwrap();
+    assert!(svg.contains("momentum balance, L = 16"));
+    flags[16] = "0";
+    match parse(&flags).map(|a| theory::run(&a)) {
+        Ok(Err(Error::Input(e))) => assert_eq!(e.key, "--duration"),
+        other => panic!("expected an input error, got {other:?}"),
+    }
+}
+
 /// The rows of docs/force-table.md: (L, R, measured, error, boundary).
 fn documented_table() -> Vec<[f64; 5]> {
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/force-table.md"))

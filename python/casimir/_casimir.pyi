@@ -201,5 +201,18 @@ def force_boundary(
 ) -> NDArray[np.float64]:
     """F2·D/T0 of the boundary theory (no-slip discs on a grid of ``spacing``)."""
 
+def force_momentum(
+    box_size: float,
+    diameter: float,
+    separations: NDArray[np.float64],
+    density: float,
+    restitution: float,
+    gamma: float,
+    spacing: float,
+    duration: float,
+    threads: int | None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """F2·D/T0 of the momentum balance and its standard error."""
+
 def structure(k: NDArray[np.float64], density: float, restitution: float, gamma: float) -> list[NDArray[np.float64]]:
     """S_nn (d⁻²), S_nT (e0), S_TT (e0² d²), S_ll, S_tt (e0 d²/m) at |k| (d⁻¹)."""

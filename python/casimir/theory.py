@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _casimir
 
-__all__ = ["ForcePrediction", "force", "force_boundary", "mean_field", "structure"]
+__all__ = ["ForcePrediction", "force", "force_boundary", "force_momentum", "mean_field", "structure"]
 
 
 def mean_field(
@@ -163,6 +163,56 @@ def force_boundary(
         None if threads is None else int(threads),
     )
     return out.reshape(r.shape)
+
+
+def force_momentum(
+    box: float,
+    diameter: float,
+    separations: ArrayLike,
+    density: float = 0.366,
+    restitution: float = 0.8,
+    gamma: float = 1.0,
+    spacing: float = 1.0,
+    duration: float = 4000.0,
+    threads: int | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The momentum balance's force F2·D/T0 and its standard error: the
+    Reynolds stress of the boundary theory's grid, sampled, acting on a
+    mean state that balances momentum, as ``casimir theory force --method
+    momentum`` computes it (docs/model.md, section 11). About 13
+    core-minutes a separation at L = 60 d with the default ``duration``.
+
+    Args:
+        box: box side L (d), > 2D, a whole number of ``spacing``.
+        diameter: intruder diameter D (d).
+        separations: centre-to-centre separations R (d), each in (D, L − D)
+            and a whole number of ``spacing``; a number or an array.
+        density: grain number density n (d⁻²).
+        restitution: normal restitution α, in (0, 1].
+        gamma: bath intensity Γ (e0/t0).
+        spacing: grid spacing h (d).
+        duration: sampled time (t0) of each of the 4 replicas of the
+            bath's part; the internal noise's part samples 2 of half of it.
+        threads: threads to use (default: every core the process may use).
+
+    Returns:
+        (F2·D/T0, its standard error), float64 arrays shaped like
+        ``separations``.
+    """
+    r = np.asarray(separations, dtype=np.float64)
+    flat = np.ascontiguousarray(r.reshape(-1))
+    mean, stderr = _casimir.force_momentum(
+        float(box),
+        float(diameter),
+        flat,
+        float(density),
+        float(restitution),
+        float(gamma),
+        float(spacing),
+        float(duration),
+        None if threads is None else int(threads),
+    )
+    return mean.reshape(r.shape), stderr.reshape(r.shape)
 
 
 def structure(

@@ -160,6 +160,72 @@ pub fn force_boundary<'py>(
     Ok(result.map_err(|e| renamed(e, &names))?.into_pyarray(py))
 }
 
+/// The momentum balance's F2·D/T0 and its standard error at each
+/// separation R (d) of `separations`, as `casimir theory force --method
+/// momentum` computes them (the bath's part on 4 replicas of `duration`
+/// t0, the internal part on 2 of half of it).
+#[pyfunction]
+#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, duration, threads))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub fn force_momentum<'py>(
+    py: Python<'py>,
+    box_size: f64,
+    diameter: f64,
+    separations: PyReadonlyArray1<'py, f64>,
+    density: f64,
+    restitution: f64,
+    gamma: f64,
+    spacing: f64,
+    duration: f64,
+    threads: Option<usize>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let state = state(density, restitution, gamma)?;
+    let threads = casimir::parallel::threads_flag(threads, "threads").map_err(to_py)?;
+    let names = [
+        ("separation", "separations"),
+        ("--spacing", "spacing"),
+        ("--duration", "duration"),
+    ];
+    let geometry = Geometry::new(box_size, diameter).map_err(|e| renamed(e, &names))?;
+    let rs: Vec<f64> = separations.as_array().to_vec();
+    let result = py.detach(move || -> casimir::error::Result<(Vec<f64>, Vec<f64>)> {
+        if !(duration > 0.0 && duration.is_finite()) {
+            return Err(casimir::error::Error::input(
+                "--duration",
+                format!("must be in (0, ∞) t0, got {duration}"),
+            ));
+        }
+        let settings = boundary::Settings {
+            spacing: spacing_flag(spacing, &[box_size], &rs)?,
+            threads,
+            duration,
+            ..Default::default()
+        };
+        let internal = boundary::Settings {
+            duration: 0.5 * duration,
+            replicas: 2,
+            ..settings
+        };
+        let hydro = Hydrodynamics::new(state);
+        let (mut mean, mut stderr) = (Vec::new(), Vec::new());
+        for &r in &rs {
+            geometry.check_separation(r)?;
+            let setup = boundary::Setup {
+                box_size,
+                diameter,
+                separation: r,
+                shape: boundary::Shape::Discs,
+            };
+            let f = boundary::mean::reynolds_force(&hydro, &setup, &settings, &internal)?;
+            mean.push(f.force.mean);
+            stderr.push(f.force.stderr);
+        }
+        Ok((mean, stderr))
+    });
+    let (mean, stderr) = result.map_err(|e| renamed(e, &names))?;
+    Ok((mean.into_pyarray(py), stderr.into_pyarray(py)))
+}
+
 /// S_nn, S_nT, S_TT, S_ll, S_tt at each |k| (d⁻¹) of `k`, as `casimir
 /// theory structure` computes them.
 #[pyfunction]

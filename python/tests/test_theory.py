@@ -83,6 +83,22 @@ def test_force_boundary_is_casimir_theory_force_method_boundary(cli: Cli) -> Non
         theory.force_boundary(24, 4, [8.0], spacing=0.7)
 
 
+def test_force_momentum_is_casimir_theory_force_method_momentum(cli: Cli) -> None:
+    # A small box (16 d, intruders of 4 d) and 40 t0 keep it to seconds.
+    want = _csv(
+        cli(
+            "theory", "force", "--method", "momentum", "--box", 16, "--diameter", 4,
+            "--from", 8, "--to", 8, "--step", 2, "--duration", 40,
+        ).stdout
+    )
+    mean, stderr = theory.force_momentum(16, 4, want["separation"], duration=40, threads=2)
+    assert mean.dtype == np.float64
+    np.testing.assert_array_equal(mean, want["force_momentum"])
+    np.testing.assert_array_equal(stderr, want["force_momentum_stderr"])
+    with pytest.raises(SceneError, match="duration"):
+        theory.force_momentum(16, 4, [8.0], duration=0)
+
+
 def test_force_keeps_the_shape_of_the_separations() -> None:
     full, k2 = theory.force(60, 8, 20.0)
     assert full.shape == k2.shape == ()

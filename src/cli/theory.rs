@@ -107,9 +107,18 @@ pub struct ForceArgs {
     /// `ksum`: the k-sum over two independent rectangles (seconds);
     /// `boundary`: adds `force_boundary`, the linearised hydrodynamics
     /// solved with the intruders as no-slip, no-flux discs in the box
-    /// (docs/model.md; about a core-minute a point at L = 60 d, h = 1 d).
-    #[arg(long, default_value = "ksum", value_parser = ["ksum", "boundary"])]
+    /// (docs/model.md; about a core-minute a point at L = 60 d, h = 1 d);
+    /// `momentum`: adds as well `force_momentum` and its standard error,
+    /// the force of the Reynolds stress on the momentum-balanced mean
+    /// state, sampled (about 13 core-minutes a point at L = 60 d with the
+    /// default --duration).
+    #[arg(long, default_value = "ksum", value_parser = ["ksum", "boundary", "momentum"])]
     pub method: String,
+    /// Sampled time (t0) of each of the 4 replicas of the bath's part of
+    /// `--method momentum`; the internal noise's part samples 2 replicas
+    /// of half of it.
+    #[arg(long, default_value_t = 4000.0, allow_negative_numbers = true)]
+    pub duration: f64,
     /// Grid spacing h (d) of `--method boundary`; L and R must be whole
     /// numbers of it.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
@@ -515,18 +524,26 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     let reg = Regularisation::SubtractLargeK;
     let boundary_settings = match args.method.as_str() {
         "ksum" => None,
-        "boundary" => Some(boundary::Settings {
+        "boundary" | "momentum" => Some(boundary::Settings {
             spacing: spacing_flag(args.spacing, &args.boxes, &rs)?,
             threads: parallel::threads_flag(args.threads, "--threads")?,
+            duration: args.duration,
             ..Default::default()
         }),
         other => {
             return Err(Error::input(
                 "--method",
-                format!("must be ksum or boundary, got {other}"),
+                format!("must be ksum, boundary or momentum, got {other}"),
             ));
         }
     };
+    let momentum = args.method == "momentum";
+    if momentum && !(args.duration > 0.0 && args.duration.is_finite()) {
+        return Err(Error::input(
+            "--duration",
+            format!("must be in (0, ∞) t0, got {}", args.duration),
+        ));
+    }
     let several = geometries.len() > 1;
     let mut writer = csv_writer(&args.out)?;
     let mut header: Vec<&str> = if several {
@@ -537,6 +554,9 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     if boundary_settings.is_some() {
         header.push("force_boundary");
     }
+    if momentum {
+        header.extend(["force_momentum", "force_momentum_stderr"]);
+    }
     writer
         .write_record(&header)
         .map_err(|e| csv_error(&args.out, e))?;
@@ -545,6 +565,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         let mut full = Vec::with_capacity(rs.len());
         let mut k2 = Vec::with_capacity(rs.len());
         let mut walls = Vec::with_capacity(rs.len());
+        let (mut balanced, mut balanced_err) = (Vec::new(), Vec::new());
         for &r in &rs {
             let f = model.reduced_force(g, r, Spectrum::Full, reg)?;
             let f2 = model.reduced_force(g, r, Spectrum::InverseSquare, reg)?;
@@ -568,6 +589,21 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
                 );
                 record.push(fb.to_string());
                 walls.push((r, fb));
+                if momentum {
+                    let internal = boundary::Settings {
+                        duration: 0.5 * settings.duration,
+                        replicas: 2,
+                        ..*settings
+                    };
+                    let m = boundary::mean::reynolds_force(&hydro, &setup, settings, &internal)?;
+                    eprintln!(
+                        "momentum balance: L = {} d, R = {r} d: F·D/T0 = {:.4} ± {:.4} ({:.1} s)",
+                        g.box_size, m.force.mean, m.force.stderr, m.cost.seconds
+                    );
+                    record.extend([m.force.mean.to_string(), m.force.stderr.to_string()]);
+                    balanced.push((r, m.force.mean));
+                    balanced_err.push(m.force.stderr);
+                }
             }
             writer
                 .write_record(&record)
@@ -579,6 +615,12 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         series.push(Series::new(format!("k⁻² part, L = {}", g.box_size), k2));
         if !walls.is_empty() {
             series.push(Series::new(format!("boundary, L = {}", g.box_size), walls));
+        }
+        if !balanced.is_empty() {
+            series.push(
+                Series::new(format!("momentum balance, L = {}", g.box_size), balanced)
+                    .with_errors(balanced_err),
+            );
         }
     }
     writer

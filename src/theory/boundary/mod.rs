@@ -26,6 +26,7 @@ pub mod adjoint;
 pub mod discrete;
 pub mod grid;
 pub mod langevin;
+pub mod mean;
 pub mod operator;
 pub mod sampled;
 

@@ -79,45 +79,89 @@ pub struct Samples {
     pub cost: Cost,
 }
 
+/// The steps of a sampled solution: time step, equilibration, sampling
+/// interval and samples per batch, checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Schedule {
+    /// Time step (t0).
+    pub dt: f64,
+    /// Steps of equilibration from rest.
+    pub warm: usize,
+    /// Steps between samples.
+    pub every: usize,
+    /// Samples in all, per replica.
+    pub samples: usize,
+    /// Samples per batch.
+    pub per_batch: usize,
+}
+
+impl Schedule {
+    /// The schedule of `settings` on `grid` for the coefficients `coef`.
+    pub(super) fn of(
+        hydro: &Hydrodynamics,
+        grid: &Grid,
+        coef: &Coefficients,
+        settings: &Settings,
+    ) -> Result<Self> {
+        let dt = settings
+            .time_step
+            .unwrap_or_else(|| coef.stable_time_step(grid.h));
+        let (lx, ly) = (grid.nx as f64 * grid.h, grid.ny as f64 * grid.h);
+        let equilibration = settings
+            .equilibration
+            .unwrap_or_else(|| 4.0 * hydro::shear_relaxation_time(&hydro.state, lx.max(ly)));
+        for (key, v) in [
+            ("duration", settings.duration),
+            ("sample_every", settings.sample_every),
+            ("time_step", dt),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(Error::input(key, format!("must be in (0, ∞) t0, got {v}")));
+            }
+        }
+        if settings.replicas == 0
+            || settings.batches == 0
+            || settings.replicas * settings.batches < 2
+        {
+            return Err(Error::input(
+                "replicas",
+                "replicas × batches must be at least 2 (the error needs two batches)",
+            ));
+        }
+        let every = (settings.sample_every / dt).round().max(1.0) as usize;
+        let samples = (settings.duration / (every as f64 * dt)).round() as usize;
+        let per_batch = samples / settings.batches;
+        if per_batch == 0 {
+            return Err(Error::input(
+                "duration",
+                format!(
+                    "{} t0 holds fewer samples than the {} batches",
+                    settings.duration, settings.batches
+                ),
+            ));
+        }
+        Ok(Schedule {
+            dt,
+            warm: (equilibration / dt).round() as usize,
+            every,
+            samples,
+            per_batch,
+        })
+    }
+}
+
 /// Runs `settings.replicas` replicas on `grid` for the box lx × ly.
 pub fn simulate(hydro: &Hydrodynamics, grid: &Grid, settings: &Settings) -> Result<Samples> {
     let start = std::time::Instant::now();
     let coef = Coefficients::of(hydro, settings.wall);
-    let dt = settings
-        .time_step
-        .unwrap_or_else(|| coef.stable_time_step(grid.h));
+    let Schedule {
+        dt,
+        warm,
+        every,
+        samples,
+        per_batch,
+    } = Schedule::of(hydro, grid, &coef, settings)?;
     let (lx, ly) = (grid.nx as f64 * grid.h, grid.ny as f64 * grid.h);
-    let equilibration = settings
-        .equilibration
-        .unwrap_or_else(|| 4.0 * hydro::shear_relaxation_time(&hydro.state, lx.max(ly)));
-    for (key, v) in [
-        ("duration", settings.duration),
-        ("sample_every", settings.sample_every),
-        ("time_step", dt),
-    ] {
-        if !(v > 0.0 && v.is_finite()) {
-            return Err(Error::input(key, format!("must be in (0, ∞) t0, got {v}")));
-        }
-    }
-    if settings.replicas == 0 || settings.batches == 0 || settings.replicas * settings.batches < 2 {
-        return Err(Error::input(
-            "replicas",
-            "replicas × batches must be at least 2 (the error needs two batches)",
-        ));
-    }
-    let every = (settings.sample_every / dt).round().max(1.0) as usize;
-    let samples = (settings.duration / (every as f64 * dt)).round() as usize;
-    let per_batch = samples / settings.batches;
-    if per_batch == 0 {
-        return Err(Error::input(
-            "duration",
-            format!(
-                "{} t0 holds fewer samples than the {} batches",
-                settings.duration, settings.batches
-            ),
-        ));
-    }
-    let warm = (equilibration / dt).round() as usize;
     let replica = |r: usize| -> Result<Vec<Batch>> {
         let mut it = Integrator::new(grid.clone(), coef, dt, settings.seed, r as u64);
         for _ in 0..warm {

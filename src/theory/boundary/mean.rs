@@ -1,0 +1,604 @@
+//! The mean state to second order and the force it carries: the momentum
+//! balance (docs/model.md, section 11, "The momentum balance").
+//!
+//! Averaging the nonlinear hydrodynamic equations to second order in the
+//! fluctuations gives the mean fields x̄ = (δn̄, δT̄, ū) as the steady
+//! response of the same linear drift J to quadratic sources s:
+//! 0 = J x̄ + s. The momentum source is −∇·Σ/n0, the divergence of the
+//! second-order stress
+//!
+//!   Σ = [½ p_nn ⟨δn²⟩ + p_nT ⟨δn δT⟩] I + n0 ⟨u u⟩,
+//!
+//! the fluctuations' pressure and their Reynolds stress (the correlations
+//! of the transport coefficients with the velocity gradients are left
+//! out). The force on an intruder is the flux of the whole mean stress
+//! into it: the mean state's pressure p_n δn̄ + p_T δT̄ and viscous stress,
+//! and Σ, at its wall ([`wall_force`]).
+//!
+//! Two consequences, exact on the grid as in the continuum:
+//!
+//! - An isotropic Σ = σ I carries no force. The mean state answers with
+//!   p_n δn̄ + p_T δT̄ = C − σ and ū = 0, so the whole normal stress is the
+//!   constant C on every wall and cancels on a closed surface. The wall
+//!   sum of [`super::force`], which reads the fluctuations' pressure
+//!   against a uniform mean state, is therefore cancelled once the mean
+//!   state balances momentum; what is left is the traceless part of Σ,
+//!   the anisotropy of the Reynolds stress.
+//! - The energy equation's second-order sources (cooling, viscous
+//!   heating) move δT̄, and δn̄ with it, at fixed p_n δn̄ + p_T δT̄: they
+//!   carry no force, and are left out. Only the Stokes problem of ū and
+//!   the pressure matters.
+
+use super::grid::Grid;
+use super::langevin::{Coefficients, Integrator, Wall};
+use super::operator::{Fields, Operator, Scratch, drift};
+use super::sampled::Schedule;
+use super::{Cost, Estimate, Settings, Setup, map_on_threads};
+use crate::error::{Error, Result};
+use crate::theory::hydro::{Hydrodynamics, NoiseModel};
+
+/// A stress field on the grid (e0 d⁻²): xx and yy at cell centres, xy at
+/// each cell's lower-left corner, where the u_x face of the cell below
+/// meets its own and the u_y faces of the cells to its left meet.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stress {
+    /// Σ_xx on cells.
+    pub xx: Vec<f64>,
+    /// Σ_yy on cells.
+    pub yy: Vec<f64>,
+    /// Σ_xy on corners.
+    pub xy: Vec<f64>,
+}
+
+impl Stress {
+    /// Zero on `cells` cells.
+    pub fn zeros(cells: usize) -> Self {
+        Stress {
+            xx: vec![0.0; cells],
+            yy: vec![0.0; cells],
+            xy: vec![0.0; cells],
+        }
+    }
+
+    /// Adds `weight` n0 u u of the face velocities `f` (closed faces hold
+    /// zero): on a cell the mean of the squares of its two faces of each
+    /// component, on a corner the product of the means of the two faces
+    /// of each component meeting there. A corner on a wall touches a
+    /// closed face of each component, so the Reynolds stress vanishes on
+    /// the wall.
+    pub fn add_reynolds(&mut self, g: &Grid, n0: f64, f: &Fields, weight: f64) {
+        let w = weight * n0;
+        for k in 0..g.cells() {
+            let [left, right, down, up] = g.nbrs[k];
+            if g.is_fluid(k) {
+                self.xx[k] += w * 0.5 * (f.ux[k] * f.ux[k] + f.ux[right] * f.ux[right]);
+                self.yy[k] += w * 0.5 * (f.uy[k] * f.uy[k] + f.uy[up] * f.uy[up]);
+            }
+            self.xy[k] += w * 0.25 * (f.ux[k] + f.ux[down]) * (f.uy[k] + f.uy[left]);
+        }
+    }
+
+    /// Every component times `factor`.
+    pub fn scale(&mut self, factor: f64) {
+        for v in [&mut self.xx, &mut self.yy, &mut self.xy] {
+            v.iter_mut().for_each(|x| *x *= factor);
+        }
+    }
+
+    /// The momentum source −∇·Σ/n0 on the open faces (d t0⁻²), each face
+    /// taking the difference across its control volume.
+    pub fn source(&self, g: &Grid, n0: f64) -> Fields {
+        let mut s = Fields::zeros(g.cells());
+        let c = -1.0 / (n0 * g.h);
+        for k in 0..g.cells() {
+            let [left, right, down, up] = g.nbrs[k];
+            if g.open_x[k] {
+                s.ux[k] = c * (self.xx[k] - self.xx[left] + self.xy[up] - self.xy[k]);
+            }
+            if g.open_y[k] {
+                s.uy[k] = c * (self.yy[k] - self.yy[down] + self.xy[right] - self.xy[k]);
+            }
+        }
+        s
+    }
+}
+
+/// The steady response x̄ of the drift of `coef` to the constant `source`:
+/// J x̄ = −s solved by BiCGSTAB (van der Vorst 1992) on the matrix-free
+/// drift, to a residual |J x̄ + s| of `tolerance` times |s|. The source
+/// carries no mass (its δn part is zero), so the system is consistent
+/// although J holds the conserved total mass as a null mode. Errs when
+/// `max_iterations` do not reach the tolerance.
+pub fn steady(
+    grid: &Grid,
+    coef: &Coefficients,
+    source: &Fields,
+    tolerance: f64,
+    max_iterations: usize,
+) -> Result<Fields> {
+    let cells = grid.cells();
+    let op = Operator::forward(coef);
+    let mut scratch = Scratch::new(cells);
+    let mut apply = |v: &Fields, out: &mut Fields| drift(grid, &op, v, out, &mut scratch);
+    let b = scaled(source, -1.0);
+    let target = tolerance * dot(&b, &b).sqrt();
+    let mut x = Fields::zeros(cells);
+    let mut r = b.clone();
+    let mut v = Fields::zeros(cells);
+    let mut p = Fields::zeros(cells);
+    let mut t = Fields::zeros(cells);
+    let mut iterations = 0;
+    // BiCGSTAB can break down (ρ or ω → 0) before it converges, and its
+    // recursive residual drifts from the true one: it restarts from the
+    // present iterate with the true residual, which alone decides.
+    while iterations < max_iterations {
+        apply(&x, &mut t);
+        r.clone_from(&b);
+        axpy(&mut r, -1.0, &t);
+        if dot(&r, &r).sqrt() <= target {
+            return Ok(x);
+        }
+        let r0 = r.clone();
+        let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
+        v.parts_mut().into_iter().for_each(|f| f.fill(0.0));
+        p.parts_mut().into_iter().for_each(|f| f.fill(0.0));
+        while iterations < max_iterations {
+            iterations += 1;
+            let rho_next = dot(&r0, &r);
+            let beta = (rho_next / rho) * (alpha / omega);
+            rho = rho_next;
+            // p = r + β (p − ω v)
+            combine(&mut p, |p, r, v| r + beta * (p - omega * v), &r, &v);
+            apply(&p, &mut v);
+            alpha = rho / dot(&r0, &v);
+            if !(alpha.is_finite() && beta.is_finite()) {
+                break;
+            }
+            // s = r − α v (kept in r)
+            axpy(&mut r, -alpha, &v);
+            axpy(&mut x, alpha, &p);
+            if dot(&r, &r).sqrt() <= target {
+                break;
+            }
+            apply(&r, &mut t);
+            omega = dot(&t, &r) / dot(&t, &t);
+            if !(omega.is_finite() && omega != 0.0) {
+                break;
+            }
+            axpy(&mut x, omega, &r);
+            axpy(&mut r, -omega, &t);
+            if dot(&r, &r).sqrt() <= target {
+                break;
+            }
+        }
+    }
+    Err(Error::Runtime(format!(
+        "the second-order mean state did not converge in {max_iterations} iterations (residual {:.2e} of the source)",
+        dot(&r, &r).sqrt() / dot(&b, &b).sqrt()
+    )))
+}
+
+/// The steady solve's tolerance on the residual, relative to the source
+/// (round-off stalls BiCGSTAB near 10⁻⁹ at L = 60 d).
+pub const STEADY_TOLERANCE: f64 = 1e-8;
+
+/// The steady solve's iteration limit.
+pub const STEADY_ITERATIONS: usize = 20_000;
+
+fn dot(a: &Fields, b: &Fields) -> f64 {
+    a.parts()
+        .into_iter()
+        .zip(b.parts())
+        .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>())
+        .sum()
+}
+
+fn scaled(a: &Fields, c: f64) -> Fields {
+    let mut out = a.clone();
+    for v in out.parts_mut() {
+        v.iter_mut().for_each(|x| *x *= c);
+    }
+    out
+}
+
+/// y += c x.
+fn axpy(y: &mut Fields, c: f64, x: &Fields) {
+    for (yv, xv) in y.parts_mut().into_iter().zip(x.parts()) {
+        yv.iter_mut().zip(xv).for_each(|(a, b)| *a += c * b);
+    }
+}
+
+/// p = f(p, a, b) element by element.
+fn combine(p: &mut Fields, f: impl Fn(f64, f64, f64) -> f64, a: &Fields, b: &Fields) {
+    for (pv, (av, bv)) in p
+        .parts_mut()
+        .into_iter()
+        .zip(a.parts().into_iter().zip(b.parts()))
+    {
+        for i in 0..pv.len() {
+            pv[i] = f(pv[i], av[i], bv[i]);
+        }
+    }
+}
+
+/// The x-force (e0 d⁻¹) on obstacle `which` of the mean state `x` with the
+/// second-order stress `sigma`: the x-momentum that the open u_x faces
+/// next to it lose to its closed faces per unit time, term by term of
+/// the drift (pressure and bulk viscous stress at the fluid cell between
+/// an open and a closed face, the shear link to a wall) and of the
+/// source (Σ_xx at that cell, Σ_xy at the corner shared with a closed
+/// face above or below).
+pub fn wall_force(g: &Grid, coef: &Coefficients, x: &Fields, sigma: &Stress, which: usize) -> f64 {
+    let h = g.h;
+    let no_slip = coef.wall == Wall::NoSlip;
+    // A closed u_x face (the left face of cell m) belongs to the obstacle
+    // of whichever of its two cells is solid.
+    let owner = |m: usize| g.solid[m].or(g.solid[g.left(m)]);
+    let div = |c: usize| {
+        let [_, right, _, up] = g.nbrs[c];
+        (x.ux[right] - x.ux[c] + x.uy[up] - x.uy[c]) / h
+    };
+    let normal =
+        |c: usize| coef.p_n * x.n[c] + coef.p_t * x.t[c] - coef.bulk * div(c) + sigma.xx[c];
+    let mut f = 0.0;
+    for k in 0..g.cells() {
+        if !g.open_x[k] {
+            continue;
+        }
+        let [left, right, down, up] = g.nbrs[k];
+        let drag = coef.eta * x.ux[k];
+        if !g.open_x[right] && owner(right) == Some(which) {
+            f += h * normal(k) + drag;
+        }
+        if !g.open_x[left] && owner(left) == Some(which) {
+            f += -h * normal(left) + drag;
+        }
+        let tangential_drag = if no_slip { drag } else { 0.0 };
+        if !g.open_x[up] && owner(up) == Some(which) {
+            f += h * sigma.xy[up] + tangential_drag;
+        }
+        if !g.open_x[down] && owner(down) == Some(which) {
+            f += -h * sigma.xy[k] + tangential_drag;
+        }
+    }
+    f
+}
+
+/// The force of the Reynolds stress on a momentum-balanced mean state:
+/// what the momentum balance leaves of the boundary theory.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ReynoldsForce {
+    /// F12·D/T0, the sum of the two parts, errors added in quadrature.
+    pub force: Estimate,
+    /// The part of the bath's noise.
+    pub bath: Estimate,
+    /// The part of the internal noise, less its equilibrium twin's.
+    pub internal: Estimate,
+    /// What it cost (steps: of each replica's sampling).
+    pub cost: Cost,
+}
+
+/// F12·D/T0 of the momentum-balanced mean state of `setup` under the
+/// Reynolds stress sampled from the grid's stochastic equations
+/// (`settings` as for [`super::simulate`]; each batch's mean stress gives
+/// one force through [`steady`] and [`wall_force`], the two intruders
+/// averaged as mirror images, F12 = (F2 − F1)/2).
+///
+/// The covariance is linear in the noise, so the bath's part and the
+/// internal noise's part are sampled apart. The internal noise alone
+/// drives a state close to local equilibrium, whose velocity covariance
+/// is white, T0/(n0h²) on each open face: the equipartition over the
+/// n0h² grains of a cell, which the pressure p(n, T) already holds and
+/// which is no Reynolds stress (on the grid it even looks anisotropic
+/// next to a wall, where a cell has one closed face). So that part is
+/// sampled against an equilibrium twin driven by the same noise stream:
+/// the same grid, viscosities, conductivity and pressure derivatives,
+/// without cooling (a = b = μ = 0) and with w = T0 p_T/n0, for which the
+/// grid's stationary covariance is a Gibbs state, exactly white on the
+/// faces. Its stress, nearly the actual run's white fluctuations and
+/// Heun's bias of them, is subtracted. Its sampling error is a third of
+/// the bath's for the same time, so `internal_settings` (its duration,
+/// replicas, batches; the grid and wall of `settings`) may ask for less.
+pub fn reynolds_force(
+    hydro: &Hydrodynamics,
+    setup: &Setup,
+    settings: &Settings,
+    internal_settings: &Settings,
+) -> Result<ReynoldsForce> {
+    setup.check(settings.spacing)?;
+    let start = std::time::Instant::now();
+    let l = setup.box_size;
+    let grid = Grid::new(l, l, settings.spacing, &setup.obstacles())?;
+    let coef = Coefficients::of(hydro, settings.wall);
+    let only = |bath: bool| NoiseModel {
+        bath_momentum: bath && coef.noise.bath_momentum,
+        bath_energy: bath && coef.noise.bath_energy,
+        internal: !bath && coef.noise.internal,
+    };
+    let bath = Coefficients {
+        noise: only(true),
+        ..coef
+    };
+    let internal = Coefficients {
+        noise: only(false),
+        ..coef
+    };
+    let twin = equilibrium_twin(&internal);
+    let reduce = setup.diameter / coef.t0;
+    // F12·D/T0 of one batch's stress.
+    let force = |sigma: &Stress| -> Result<f64> {
+        let x = steady(
+            &grid,
+            &coef,
+            &sigma.source(&grid, coef.n0),
+            STEADY_TOLERANCE,
+            STEADY_ITERATIONS,
+        )?;
+        let f = |o| wall_force(&grid, &coef, &x, sigma, o);
+        Ok(0.5 * (f(1) - f(0)) * reduce)
+    };
+    let run = |coefs: &[Coefficients], settings: &Settings, offset: usize| -> Result<Estimate> {
+        let plan = Schedule::of(hydro, &grid, &coef, settings)?;
+        let replicas: Vec<u64> = (0..settings.replicas)
+            .map(|r| (r + offset) as u64)
+            .collect();
+        let sampled = map_on_threads(settings.threads, &replicas, |_, &r| {
+            sample_stress(&grid, coefs, &plan, settings.seed, r, settings.batches)
+        });
+        let batches: Vec<Stress> = sampled.into_iter().flatten().collect();
+        if batches
+            .iter()
+            .any(|s| !s.xx.iter().chain(&s.yy).all(|v| v.is_finite()))
+        {
+            return Err(Error::Runtime(format!(
+                "the grid equations diverged at dt = {} t0, h = {} d: take a smaller time step",
+                plan.dt, grid.h
+            )));
+        }
+        let forces = map_on_threads(settings.threads, &batches, |_, s| Some(force(s)));
+        let values = forces.into_iter().flatten().collect::<Result<Vec<f64>>>()?;
+        Ok(Estimate::of(&values))
+    };
+    let bath = run(&[bath], settings, 0)?;
+    let internal = run(&[internal, twin], internal_settings, settings.replicas)?;
+    let plan = Schedule::of(hydro, &grid, &coef, settings)?;
+    Ok(ReynoldsForce {
+        force: Estimate {
+            mean: bath.mean + internal.mean,
+            stderr: bath.stderr.hypot(internal.stderr),
+        },
+        bath,
+        internal,
+        cost: Cost {
+            cells: grid.cells(),
+            time_step: plan.dt,
+            steps: plan.warm + plan.samples * plan.every,
+            seconds: start.elapsed().as_secs_f64(),
+        },
+    })
+}
+
+/// The equilibrium twin of `coef` (see [`reynolds_force`]): no cooling
+/// (a = b = μ = 0), compression heating w = T0 p_T/n0 and the internal
+/// noise alone, whose stationary state on the grid is the Gibbs state
+/// with ⟨u_f²⟩ = T0/(n0h²) on each open face, ⟨δT²⟩ = T0²/(n0h²) and
+/// ⟨δn²⟩ = n0T0/(p_n h²) on each fluid cell, all uncorrelated.
+pub fn equilibrium_twin(coef: &Coefficients) -> Coefficients {
+    Coefficients {
+        a: 0.0,
+        b: 0.0,
+        mu: 0.0,
+        w: coef.t0 * coef.p_t / coef.n0,
+        noise: NoiseModel {
+            bath_momentum: false,
+            bath_energy: false,
+            internal: true,
+        },
+        ..*coef
+    }
+}
+
+/// The batch means of the Reynolds stress of one replica of the grid's
+/// equations with `coefs[0]`, less that of a replica with `coefs[1]` (if
+/// given) driven by the same noise stream.
+fn sample_stress(
+    grid: &Grid,
+    coefs: &[Coefficients],
+    plan: &Schedule,
+    seed: u64,
+    replica: u64,
+    batches: usize,
+) -> Vec<Stress> {
+    let mut runs: Vec<Integrator> = coefs
+        .iter()
+        .map(|c| Integrator::new(grid.clone(), *c, plan.dt, seed, replica))
+        .collect();
+    let step = |runs: &mut Vec<Integrator>| runs.iter_mut().for_each(|it| it.step());
+    for _ in 0..plan.warm {
+        step(&mut runs);
+    }
+    (0..batches)
+        .map(|_| {
+            let mut sigma = Stress::zeros(grid.cells());
+            for _ in 0..plan.per_batch {
+                for _ in 0..plan.every {
+                    step(&mut runs);
+                }
+                for (i, it) in runs.iter().enumerate() {
+                    let sign = if i == 0 { 1.0 } else { -1.0 };
+                    sigma.add_reynolds(grid, it.coef.n0, &it.fields, sign);
+                }
+            }
+            sigma.scale(1.0 / plan.per_batch as f64);
+            sigma
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::theory::boundary::{Shape, adjoint};
+    use crate::theory::hydro;
+    use crate::theory::meanfield::HomogeneousState;
+
+    /// The steady solves of the tests, on a 20 d box, reach 10⁻¹⁰.
+    const TIGHT: f64 = 1e-10;
+
+    fn setup() -> (Hydrodynamics, Setup, Grid) {
+        let hydro = Hydrodynamics::new(HomogeneousState::driven(0.366, 0.8, 1.0));
+        let setup = Setup {
+            box_size: 20.0,
+            diameter: 4.0,
+            separation: 8.0,
+            shape: Shape::Discs,
+        };
+        let grid = Grid::new(20.0, 20.0, 1.0, &setup.obstacles()).unwrap();
+        (hydro, setup, grid)
+    }
+
+    /// The twin is an equilibrium: the exact (adjoint) covariance at a
+    /// fluid cell touching a disc and at one far from it is the Gibbs
+    /// value ⟨δn²⟩ = n0T0/(p_n h²)(1 − 1/N) with ⟨δn δT⟩ = 0, to 5·10⁻⁴
+    /// (the adjoint's quadrature: 2·10⁻⁴ at its step, 4·10⁻⁵ at a quarter
+    /// of it; without the 1/N of the conserved mass it would be 3·10⁻³
+    /// off), though the wall moves the actual state's local ⟨δn²⟩ by 35%
+    /// (docs/model.md, section 11).
+    #[test]
+    fn the_equilibrium_twin_has_the_gibbs_covariance_next_to_a_wall() {
+        let (hydro, _, g) = setup();
+        let twin = equilibrium_twin(&Coefficients::of(&hydro, Wall::NoSlip));
+        // Started from rest, Σ δn stays zero: the Gibbs state on that
+        // plane has 1 − 1/N of the variance on each of the N fluid cells.
+        let cells = g.fluid_cells() as f64;
+        let gibbs = twin.n0 * twin.t0 / (twin.p_n * g.h * g.h) * (1.0 - 1.0 / cells);
+        let wall = g.walls[0].cell;
+        let far = (0..g.cells())
+            .find(|&c| g.is_fluid(c) && g.centre(c).1 < 2.0)
+            .unwrap();
+        let dt = super::super::ADJOINT_STEP * twin.stable_time_step(g.h);
+        let horizon = 40.0 * hydro::shear_relaxation_time(&hydro.state, 20.0);
+        for cell in [far, wall] {
+            let m = adjoint::cell_moments(
+                &g,
+                &twin,
+                &[adjoint::NoiseForm::new(twin)],
+                cell,
+                horizon,
+                dt,
+            )[0];
+            assert!(
+                (m.nn / gibbs - 1.0).abs() < 5e-4 && m.nt.abs() < 1e-4 * gibbs,
+                "cell {cell}: ⟨δn²⟩ {} ⟨δnδT⟩ {} against the Gibbs {gibbs}",
+                m.nn,
+                m.nt
+            );
+        }
+    }
+
+    /// A smooth field without symmetry, on fluid cells only.
+    fn field(g: &Grid, a: f64, b: f64) -> Vec<f64> {
+        (0..g.cells())
+            .map(|c| {
+                let (x, y) = g.centre(c);
+                if g.is_fluid(c) {
+                    (a * x + 0.3).sin() * (b * y + 0.7).cos() + 0.2 * (0.5 * x * y).sin()
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
+    /// Momentum budget of the wall bookkeeping: in the steady state of an
+    /// arbitrary body force on the faces, the two obstacles take all the
+    /// x-momentum the force puts in, Σ n0 h² s_x, to 10⁻⁸; under an
+    /// arbitrary stress, which puts none in, their forces cancel to 10⁻⁷
+    /// of the stress's own wall sum ([`steady`] solves to 10⁻¹⁰).
+    #[test]
+    fn obstacles_take_all_the_momentum_a_body_force_puts_in() {
+        let (hydro, _, g) = setup();
+        for wall in [Wall::NoSlip, Wall::Slip] {
+            let coef = Coefficients::of(&hydro, wall);
+            let mut s = Fields::zeros(g.cells());
+            let (fx, fy) = (field(&g, 0.4, 0.3), field(&g, 0.2, 0.5));
+            for k in 0..g.cells() {
+                s.ux[k] = if g.open_x[k] { 1.0 + fx[k] } else { 0.0 };
+                s.uy[k] = if g.open_y[k] { fy[k] } else { 0.0 };
+            }
+            let x = steady(&g, &coef, &s, TIGHT, STEADY_ITERATIONS).unwrap();
+            let zero = Stress::zeros(g.cells());
+            let taken = wall_force(&g, &coef, &x, &zero, 0) + wall_force(&g, &coef, &x, &zero, 1);
+            let put: f64 = s.ux.iter().map(|v| coef.n0 * g.h * g.h * v).sum();
+            assert!(
+                (taken - put).abs() < 1e-8 * put.abs(),
+                "{wall:?}: walls took {taken}, the force put in {put}"
+            );
+            // A stress only moves momentum: what its divergence puts into
+            // the fluid, the walls' share of it takes back.
+            let sigma = Stress {
+                xx: field(&g, 0.31, 0.17),
+                yy: field(&g, 0.13, 0.41),
+                xy: field(&g, 0.27, 0.33),
+            };
+            let src = sigma.source(&g, coef.n0);
+            let x = steady(&g, &coef, &src, TIGHT, STEADY_ITERATIONS).unwrap();
+            let f = [0, 1].map(|o| wall_force(&g, &coef, &x, &sigma, o));
+            let direct = wall_force(&g, &coef, &Fields::zeros(g.cells()), &sigma, 0);
+            assert!(
+                (f[0] + f[1]).abs() < 1e-7 * direct.abs(),
+                "{wall:?}: a stress pushes the obstacles by {} and {}",
+                f[0],
+                f[1]
+            );
+        }
+    }
+
+    /// The momentum balance's theorem (module docs): an isotropic
+    /// second-order stress σ I, however it varies, exerts no force on an
+    /// obstacle once the mean state answers it, though its wall sum alone
+    /// (what the uniform mean state reads) does not vanish. An anisotropic
+    /// one does exert a force, so the check can fail.
+    #[test]
+    fn an_isotropic_second_order_stress_exerts_no_force_on_a_balanced_mean_state() {
+        let (hydro, _, g) = setup();
+        let coef = Coefficients::of(&hydro, Wall::NoSlip);
+        let s = field(&g, 0.37, 0.23);
+        let iso = Stress {
+            xx: s.clone(),
+            yy: s,
+            xy: vec![0.0; g.cells()],
+        };
+        let x = steady(
+            &g,
+            &coef,
+            &iso.source(&g, coef.n0),
+            TIGHT,
+            STEADY_ITERATIONS,
+        )
+        .unwrap();
+        let none = Fields::zeros(g.cells());
+        let scale: f64 = iso.xx.iter().map(|v| v.abs()).sum::<f64>() / g.fluid_cells() as f64;
+        for which in [0, 1] {
+            let alone = wall_force(&g, &coef, &none, &iso, which);
+            let balanced = wall_force(&g, &coef, &x, &iso, which);
+            assert!(alone.abs() > 0.05 * scale, "wall sum {alone}");
+            assert!(
+                balanced.abs() < 1e-7 * alone.abs(),
+                "obstacle {which}: {balanced} against the wall sum {alone}"
+            );
+        }
+        let mut aniso = iso.clone();
+        aniso.yy.iter_mut().for_each(|v| *v = -*v);
+        let x = steady(
+            &g,
+            &coef,
+            &aniso.source(&g, coef.n0),
+            TIGHT,
+            STEADY_ITERATIONS,
+        )
+        .unwrap();
+        let f = wall_force(&g, &coef, &x, &aniso, 1);
+        assert!(f.abs() > 1e-3 * scale, "anisotropic stress: {f}");
+    }
+}
