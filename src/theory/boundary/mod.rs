@@ -17,7 +17,10 @@
 //! pressure of each fluid cell on its faces to the solid.
 //!
 //! The covariances at the wall cells come from the adjoint integrals of
-//! [`adjoint`], exact up to quadrature ([`force`]). The sampled solution
+//! [`adjoint`], exact up to quadrature ([`force`]). That force reads the
+//! fluctuations' pressure against a uniform mean state; [`mean`] lets the
+//! mean state balance momentum to second order, which cancels every
+//! isotropic stress and leaves the Reynolds stress's anisotropy. The sampled solution
 //! ([`sampled`], integrating the stochastic equations of [`langevin`]) and
 //! the exact sum over the modes of a grid without walls ([`discrete`]) are
 //! their twins in the tests.
