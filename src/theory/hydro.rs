@@ -55,6 +55,18 @@ pub struct NoiseModel {
     pub internal: bool,
 }
 
+impl NoiseModel {
+    /// The bath's noises of this model (`bath`) or its internal noise
+    /// alone: the two parts a covariance, linear in the noise, splits into.
+    pub fn part(&self, bath: bool) -> Self {
+        NoiseModel {
+            bath_momentum: bath && self.bath_momentum,
+            bath_energy: bath && self.bath_energy,
+            internal: !bath && self.internal,
+        }
+    }
+}
+
 impl Default for NoiseModel {
     /// Bath momentum noise and internal noise, as van Noije et al.
     fn default() -> Self {

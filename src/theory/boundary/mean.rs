@@ -310,17 +310,12 @@ pub fn reynolds_force(
     let l = setup.box_size;
     let grid = Grid::new(l, l, settings.spacing, &setup.obstacles())?;
     let coef = Coefficients::of(hydro, settings.wall);
-    let only = |bath: bool| NoiseModel {
-        bath_momentum: bath && coef.noise.bath_momentum,
-        bath_energy: bath && coef.noise.bath_energy,
-        internal: !bath && coef.noise.internal,
-    };
     let bath = Coefficients {
-        noise: only(true),
+        noise: coef.noise.part(true),
         ..coef
     };
     let internal = Coefficients {
-        noise: only(false),
+        noise: coef.noise.part(false),
         ..coef
     };
     let twin = equilibrium_twin(&internal);

@@ -275,14 +275,9 @@ pub fn force(hydro: &Hydrodynamics, setup: &Setup, settings: &Settings) -> Resul
     let horizon = settings.horizon.unwrap_or_else(|| {
         HORIZON_RELAXATION_TIMES * hydro::shear_relaxation_time(&hydro.state, l)
     });
-    let only = |bath: bool| hydro::NoiseModel {
-        bath_momentum: bath && hydro.noise.bath_momentum,
-        bath_energy: bath && hydro.noise.bath_energy,
-        internal: !bath && hydro.noise.internal,
-    };
     let noises = [
-        adjoint::NoiseForm::with(coef, only(true)),
-        adjoint::NoiseForm::with(coef, only(false)),
+        adjoint::NoiseForm::with(coef, hydro.noise.part(true)),
+        adjoint::NoiseForm::with(coef, hydro.noise.part(false)),
     ];
     let mid = 0.5 * grid.ny as f64 * grid.h;
     let walls: Vec<_> = grid
