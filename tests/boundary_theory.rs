@@ -257,24 +257,26 @@ fn boundary_theory_refuses_an_off_grid_separation() {
     );
 }
 
+/// `casimir theory` flags as the binary parses them.
+fn parse(args: &[&str]) -> Result<casimir::cli::theory::TheoryArgs, clap::Error> {
+    use clap::Parser;
+    #[derive(Parser, Debug)]
+    struct Cli {
+        #[command(flatten)]
+        args: casimir::cli::theory::TheoryArgs,
+    }
+    let mut all = vec!["casimir-theory"];
+    all.extend_from_slice(args);
+    Cli::try_parse_from(all).map(|c| c.args)
+}
+
 /// `casimir theory force --method boundary` writes the k-sum's columns
 /// and `force_boundary`, the library's value for the same geometry, and
 /// refuses a bad method or spacing naming the flag.
 #[test]
 fn theory_force_method_boundary_writes_the_library_value() {
-    use casimir::cli::theory::{self, TheoryArgs};
+    use casimir::cli::theory;
     use casimir::error::Error;
-    use clap::Parser;
-    #[derive(Parser, Debug)]
-    struct Cli {
-        #[command(flatten)]
-        args: TheoryArgs,
-    }
-    let parse = |args: &[&str]| {
-        let mut all = vec!["casimir-theory"];
-        all.extend_from_slice(args);
-        Cli::try_parse_from(all).map(|c| c.args)
-    };
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("f.csv");
     let out = path.to_str().unwrap();
@@ -346,24 +348,13 @@ fn theory_force_method_boundary_writes_the_library_value() {
 /// `casimir theory force --method momentum` adds `force_momentum` and its
 /// error, the library's `mean::reynolds_force` for the same settings (the
 /// bath's part on 4 replicas of --duration, the internal part on 2 of
-/// half of it), bit for bit since both are seeded alike, and refuses a
-/// duration that is not positive naming the flag.
+/// half of it), bit for bit since both are seeded alike, with either
+/// `--wall`, and refuses a duration that is not positive naming the flag.
 #[test]
 fn theory_force_method_momentum_writes_the_library_value() {
-    use casimir::cli::theory::{self, TheoryArgs};
+    use casimir::cli::theory;
     use casimir::error::Error;
     use casimir::theory::boundary::mean;
-    use clap::Parser;
-    #[derive(Parser, Debug)]
-    struct Cli {
-        #[command(flatten)]
-        args: TheoryArgs,
-    }
-    let parse = |args: &[&str]| {
-        let mut all = vec!["casimir-theory"];
-        all.extend_from_slice(args);
-        Cli::try_parse_from(all).map(|c| c.args)
-    };
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("m.csv");
     let out = path.to_str().unwrap();
@@ -422,6 +413,31 @@ fn theory_force_method_momentum_writes_the_library_value() {
     assert!(want.force.stderr > 0.0 && want.force.mean.is_finite());
     let svg = std::fs::read_to_string(dir.path().join("m.svg")).unwrap();
     assert!(svg.contains("momentum balance, L = 16"));
+    // `--wall slip` reaches the library: its value is the slip wall's,
+    // which differs from the no-slip one.
+    let mut slip = flags.clone();
+    slip.extend(["--wall", "slip"]);
+    theory::run(&parse(&slip).unwrap()).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let row: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let slip_settings = Settings {
+        wall: boundary::Wall::Slip,
+        ..settings
+    };
+    let slip_internal = Settings {
+        wall: boundary::Wall::Slip,
+        ..internal
+    };
+    let want_slip = mean::reynolds_force(&hydro(), &setup, &slip_settings, &slip_internal).unwrap();
+    assert_eq!(row[4], want_slip.force.mean);
+    assert_ne!(want_slip.force.mean, want.force.mean);
+    assert!(parse(&[&flags[..], &["--wall", "rough"]].concat()).is_err());
     flags[16] = "0";
     match parse(&flags).map(|a| theory::run(&a)) {
         Ok(Err(Error::Input(e))) => assert_eq!(e.key, "--duration"),

@@ -119,6 +119,14 @@ pub struct ForceArgs {
     /// of half of it.
     #[arg(long, default_value_t = 4000.0, allow_negative_numbers = true)]
     pub duration: f64,
+    /// Velocity condition on the intruders of `--method boundary` and
+    /// `momentum`: `no-slip` (u = 0 on the surface) or `slip` (only
+    /// u·n = 0, free slip in the face Laplacian, which the staircase of
+    /// the grid still holds back). The smooth intruder, whose contacts
+    /// with smooth grains transfer normal momentum only, takes no
+    /// tangential stress: free slip. docs/model.md, section 11.
+    #[arg(long, default_value = "no-slip", value_parser = ["no-slip", "slip"])]
+    pub wall: String,
     /// Grid spacing h (d) of `--method boundary`; L and R must be whole
     /// numbers of it.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
@@ -528,6 +536,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             spacing: spacing_flag(args.spacing, &args.boxes, &rs)?,
             threads: parallel::threads_flag(args.threads, "--threads")?,
             duration: args.duration,
+            wall: wall_flag(&args.wall)?,
             ..Default::default()
         }),
         other => {
@@ -597,8 +606,17 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
                     };
                     let m = boundary::mean::reynolds_force(&hydro, &setup, settings, &internal)?;
                     eprintln!(
-                        "momentum balance: L = {} d, R = {r} d: F·D/T0 = {:.4} ± {:.4} ({:.1} s)",
-                        g.box_size, m.force.mean, m.force.stderr, m.cost.seconds
+                        "momentum balance ({}): L = {} d, R = {r} d: F·D/T0 = {:.4} ± {:.4} \
+                         (bath {:.4} ± {:.4}, internal {:.4} ± {:.4}; {:.1} s)",
+                        args.wall,
+                        g.box_size,
+                        m.force.mean,
+                        m.force.stderr,
+                        m.bath.mean,
+                        m.bath.stderr,
+                        m.internal.mean,
+                        m.internal.stderr,
+                        m.cost.seconds
                     );
                     record.extend([m.force.mean.to_string(), m.force.stderr.to_string()]);
                     balanced.push((r, m.force.mean));
@@ -682,6 +700,18 @@ fn measured_force(path: &std::path::Path, box_size: f64) -> Result<Vec<(f64, f64
     }
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(rows)
+}
+
+/// Reads `--wall`: `no-slip` or `slip`.
+pub fn wall_flag(name: &str) -> Result<boundary::Wall> {
+    match name {
+        "no-slip" => Ok(boundary::Wall::NoSlip),
+        "slip" => Ok(boundary::Wall::Slip),
+        other => Err(Error::input(
+            "--wall",
+            format!("must be no-slip or slip, got {other}"),
+        )),
+    }
 }
 
 /// Checks `--spacing` h: positive, and every box side and separation a

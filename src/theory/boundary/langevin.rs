@@ -44,7 +44,12 @@ pub enum Wall {
     /// u = 0: the grains' mean velocity vanishes at an immobile intruder.
     #[default]
     NoSlip,
-    /// Only u·n = 0: a wall that does not hold the fluid back.
+    /// Only u·n = 0, the tangential velocity without a link to the wall in
+    /// the face Laplacian. On a staircase this free slip still holds the
+    /// fluid back: each step's closed normal face stops the flow along it,
+    /// a spurious form stress of the steps (Adcroft and Marshall, Tellus A
+    /// 50, 95 (1998)), so this lies between no slip and the free slip of
+    /// a smooth disc; docs/model.md, section 11.
     Slip,
 }
 
@@ -331,5 +336,107 @@ fn link_noise(
         }
     } else if dirichlet {
         z[k] -= s * Integrator::unit(rng);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::theory::boundary::adjoint::NoiseForm;
+    use crate::theory::boundary::grid::Obstacle;
+    use crate::theory::meanfield::HomogeneousState;
+
+    /// Entry `i` of the fields laid end to end (δn, δT, u_x, u_y).
+    fn entry(f: &Fields, cells: usize, i: usize) -> f64 {
+        f.parts()[i / cells][i % cells]
+    }
+
+    /// The unit field of entry `i`.
+    fn unit_field(cells: usize, i: usize) -> Fields {
+        let mut f = Fields::zeros(cells);
+        f.parts_mut()[i / cells][i % cells] = 1.0;
+        f
+    }
+
+    /// The increments the integrator draws have, per unit time, the noise
+    /// covariance Q that the adjoint solution integrates
+    /// (`adjoint::NoiseForm`, written apart from `draw_noise`): every
+    /// variance and every covariance of a face with its right and upper
+    /// neighbours and with the other component's face of its cell,
+    /// E[ΔW_i ΔW_j]/dt = Q(e_i, e_j), within 5 standard errors of 20 000
+    /// draws (about 4%, where a wrong wall link moves a wall face's
+    /// variance by 15–30%), for both wall conditions, with all noises and
+    /// with the internal noise alone. The adjoint's Q is tied to the drift
+    /// by the equilibrium twin's Gibbs test in `mean.rs`; with both, the
+    /// sampled noise keeps the fluctuation–dissipation pairing at walls.
+    #[test]
+    fn noise_increments_have_the_covariance_the_adjoint_integrates() {
+        let hydro = Hydrodynamics::new(HomogeneousState::driven(0.366, 0.8, 1.0));
+        let disc = Obstacle::Disc {
+            x: 4.0,
+            y: 4.0,
+            radius: 2.0,
+        };
+        let g = Grid::new(8.0, 8.0, 1.0, &[disc]).unwrap();
+        let cells = g.cells();
+        let active = |i: usize| {
+            let k = i % cells;
+            match i / cells {
+                0 | 1 => g.is_fluid(k),
+                2 => g.open_x[k],
+                _ => g.open_y[k],
+            }
+        };
+        let mut pairs = Vec::new();
+        for i in (0..4 * cells).filter(|&i| active(i)) {
+            let (part, k) = (i / cells, i % cells);
+            let [_, right, _, up] = g.nbrs[k];
+            pairs.push((i, i));
+            for j in [part * cells + right, part * cells + up] {
+                if active(j) {
+                    pairs.push((i, j));
+                }
+            }
+            if part == 2 && active(3 * cells + k) {
+                pairs.push((i, 3 * cells + k));
+            }
+        }
+        let internal = NoiseModel {
+            bath_momentum: false,
+            bath_energy: false,
+            internal: true,
+        };
+        for wall in [Wall::NoSlip, Wall::Slip] {
+            for noise in [hydro.noise, internal] {
+                let coef = Coefficients {
+                    noise,
+                    ..Coefficients::of(&hydro, wall)
+                };
+                let dt = 0.01;
+                let mut it = Integrator::new(g.clone(), coef, dt, 7, 0);
+                let draws = 20_000;
+                let mut sum = vec![0.0; pairs.len()];
+                let mut sum2 = vec![0.0; pairs.len()];
+                for _ in 0..draws {
+                    it.draw_noise();
+                    for (p, &(i, j)) in pairs.iter().enumerate() {
+                        let v = entry(&it.noise, cells, i) * entry(&it.noise, cells, j) / dt;
+                        sum[p] += v;
+                        sum2[p] += v * v;
+                    }
+                }
+                let q = NoiseForm::new(coef);
+                for (p, &(i, j)) in pairs.iter().enumerate() {
+                    let want = q.apply(&g, &unit_field(cells, i), &unit_field(cells, j));
+                    let mean = sum[p] / draws as f64;
+                    let stderr = ((sum2[p] / draws as f64 - mean * mean) / draws as f64).sqrt();
+                    assert!(
+                        (mean - want).abs() <= 5.0 * stderr + 1e-12 * want.abs(),
+                        "{wall:?}, {noise:?}, entries {i} and {j}: sampled {mean} ± {stderr}, \
+                         adjoint's Q {want}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -120,8 +120,8 @@ pub fn steady(
     let op = Operator::forward(coef);
     let mut scratch = Scratch::new(cells);
     let mut apply = |v: &Fields, out: &mut Fields| drift(grid, &op, v, out, &mut scratch);
-    let b = scaled(source, -1.0);
-    let target = tolerance * dot(&b, &b).sqrt();
+    let b = source.scaled(-1.0);
+    let target = tolerance * b.dot(&b).sqrt();
     let mut x = Fields::zeros(cells);
     let mut r = b.clone();
     let mut v = Fields::zeros(cells);
@@ -134,8 +134,8 @@ pub fn steady(
     while iterations < max_iterations {
         apply(&x, &mut t);
         r.clone_from(&b);
-        axpy(&mut r, -1.0, &t);
-        if dot(&r, &r).sqrt() <= target {
+        r.axpy(-1.0, &t);
+        if r.dot(&r).sqrt() <= target {
             return Ok(x);
         }
         let r0 = r.clone();
@@ -144,37 +144,37 @@ pub fn steady(
         p.parts_mut().into_iter().for_each(|f| f.fill(0.0));
         while iterations < max_iterations {
             iterations += 1;
-            let rho_next = dot(&r0, &r);
+            let rho_next = r0.dot(&r);
             let beta = (rho_next / rho) * (alpha / omega);
             rho = rho_next;
             // p = r + β (p − ω v)
-            combine(&mut p, |p, r, v| r + beta * (p - omega * v), &r, &v);
+            p.combine(|p, r, v| r + beta * (p - omega * v), &r, &v);
             apply(&p, &mut v);
-            alpha = rho / dot(&r0, &v);
+            alpha = rho / r0.dot(&v);
             if !(alpha.is_finite() && beta.is_finite()) {
                 break;
             }
             // s = r − α v (kept in r)
-            axpy(&mut r, -alpha, &v);
-            axpy(&mut x, alpha, &p);
-            if dot(&r, &r).sqrt() <= target {
+            r.axpy(-alpha, &v);
+            x.axpy(alpha, &p);
+            if r.dot(&r).sqrt() <= target {
                 break;
             }
             apply(&r, &mut t);
-            omega = dot(&t, &r) / dot(&t, &t);
+            omega = t.dot(&r) / t.dot(&t);
             if !(omega.is_finite() && omega != 0.0) {
                 break;
             }
-            axpy(&mut x, omega, &r);
-            axpy(&mut r, -omega, &t);
-            if dot(&r, &r).sqrt() <= target {
+            x.axpy(omega, &r);
+            r.axpy(-omega, &t);
+            if r.dot(&r).sqrt() <= target {
                 break;
             }
         }
     }
     Err(Error::Runtime(format!(
         "the second-order mean state did not converge in {max_iterations} iterations (residual {:.2e} of the source)",
-        dot(&r, &r).sqrt() / dot(&b, &b).sqrt()
+        r.dot(&r).sqrt() / b.dot(&b).sqrt()
     )))
 }
 
@@ -184,42 +184,6 @@ pub const STEADY_TOLERANCE: f64 = 1e-8;
 
 /// The steady solve's iteration limit.
 pub const STEADY_ITERATIONS: usize = 20_000;
-
-fn dot(a: &Fields, b: &Fields) -> f64 {
-    a.parts()
-        .into_iter()
-        .zip(b.parts())
-        .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>())
-        .sum()
-}
-
-fn scaled(a: &Fields, c: f64) -> Fields {
-    let mut out = a.clone();
-    for v in out.parts_mut() {
-        v.iter_mut().for_each(|x| *x *= c);
-    }
-    out
-}
-
-/// y += c x.
-fn axpy(y: &mut Fields, c: f64, x: &Fields) {
-    for (yv, xv) in y.parts_mut().into_iter().zip(x.parts()) {
-        yv.iter_mut().zip(xv).for_each(|(a, b)| *a += c * b);
-    }
-}
-
-/// p = f(p, a, b) element by element.
-fn combine(p: &mut Fields, f: impl Fn(f64, f64, f64) -> f64, a: &Fields, b: &Fields) {
-    for (pv, (av, bv)) in p
-        .parts_mut()
-        .into_iter()
-        .zip(a.parts().into_iter().zip(b.parts()))
-    {
-        for i in 0..pv.len() {
-            pv[i] = f(pv[i], av[i], bv[i]);
-        }
-    }
-}
 
 /// The x-force (e0 d⁻¹) on obstacle `which` of the mean state `x` with the
 /// second-order stress `sigma`: the x-momentum that the open u_x faces
@@ -462,20 +426,30 @@ mod tests {
     #[test]
     fn the_equilibrium_twin_has_the_gibbs_covariance_next_to_a_wall() {
         let (hydro, _, g) = setup();
-        let twin = equilibrium_twin(&Coefficients::of(&hydro, Wall::NoSlip));
+        for (wall, cell) in [(Wall::NoSlip, None), (Wall::Slip, Some(g.walls[0].cell))] {
+            twin_is_gibbs(&hydro, &g, wall, cell);
+        }
+    }
+
+    /// The adjoint ⟨δn²⟩ and ⟨δn δT⟩ of the equilibrium twin with `wall`
+    /// against the Gibbs values at `cell` (default: a wall cell and a far
+    /// one).
+    fn twin_is_gibbs(hydro: &Hydrodynamics, g: &Grid, wall: Wall, cell: Option<usize>) {
+        let twin = equilibrium_twin(&Coefficients::of(hydro, wall));
         // Started from rest, Σ δn stays zero: the Gibbs state on that
         // plane has 1 − 1/N of the variance on each of the N fluid cells.
         let cells = g.fluid_cells() as f64;
         let gibbs = twin.n0 * twin.t0 / (twin.p_n * g.h * g.h) * (1.0 - 1.0 / cells);
-        let wall = g.walls[0].cell;
+        let at_wall = g.walls[0].cell;
         let far = (0..g.cells())
             .find(|&c| g.is_fluid(c) && g.centre(c).1 < 2.0)
             .unwrap();
         let dt = super::super::ADJOINT_STEP * twin.stable_time_step(g.h);
         let horizon = 40.0 * hydro::shear_relaxation_time(&hydro.state, 20.0);
-        for cell in [far, wall] {
+        let probes = cell.map_or(vec![far, at_wall], |c| vec![c]);
+        for cell in probes {
             let m = adjoint::cell_moments(
-                &g,
+                g,
                 &twin,
                 &[adjoint::NoiseForm::new(twin)],
                 cell,
@@ -484,7 +458,7 @@ mod tests {
             )[0];
             assert!(
                 (m.nn / gibbs - 1.0).abs() < 5e-4 && m.nt.abs() < 1e-4 * gibbs,
-                "cell {cell}: ⟨δn²⟩ {} ⟨δnδT⟩ {} against the Gibbs {gibbs}",
+                "{wall:?}, cell {cell}: ⟨δn²⟩ {} ⟨δnδT⟩ {} against the Gibbs {gibbs}",
                 m.nn,
                 m.nt
             );
@@ -557,7 +531,14 @@ mod tests {
     #[test]
     fn an_isotropic_second_order_stress_exerts_no_force_on_a_balanced_mean_state() {
         let (hydro, _, g) = setup();
-        let coef = Coefficients::of(&hydro, Wall::NoSlip);
+        for wall in [Wall::NoSlip, Wall::Slip] {
+            isotropic_stress_exerts_no_force(&hydro, &g, wall);
+        }
+    }
+
+    fn isotropic_stress_exerts_no_force(hydro: &Hydrodynamics, g: &Grid, wall: Wall) {
+        let g = g.clone();
+        let coef = Coefficients::of(hydro, wall);
         let s = field(&g, 0.37, 0.23);
         let iso = Stress {
             xx: s.clone(),
@@ -580,7 +561,7 @@ mod tests {
             assert!(alone.abs() > 0.05 * scale, "wall sum {alone}");
             assert!(
                 balanced.abs() < 1e-7 * alone.abs(),
-                "obstacle {which}: {balanced} against the wall sum {alone}"
+                "{wall:?}, obstacle {which}: {balanced} against the wall sum {alone}"
             );
         }
         let mut aniso = iso.clone();
@@ -594,6 +575,6 @@ mod tests {
         )
         .unwrap();
         let f = wall_force(&g, &coef, &x, &aniso, 1);
-        assert!(f.abs() > 1e-3 * scale, "anisotropic stress: {f}");
+        assert!(f.abs() > 1e-3 * scale, "{wall:?}, anisotropic stress: {f}");
     }
 }

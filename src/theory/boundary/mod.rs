@@ -33,10 +33,11 @@ pub mod mean;
 pub mod operator;
 pub mod sampled;
 
+pub use langevin::Wall;
 pub use sampled::{Batch, Estimate, Samples, simulate};
 
 use self::grid::{Grid, Obstacle};
-use self::langevin::{Coefficients, Wall};
+use self::langevin::Coefficients;
 use super::force::PressureKernel;
 use super::hydro::{self, Hydrodynamics};
 use crate::error::{Error, Result};

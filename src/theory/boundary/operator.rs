@@ -52,6 +52,45 @@ impl Fields {
     pub fn parts_mut(&mut self) -> [&mut Vec<f64>; 4] {
         [&mut self.n, &mut self.t, &mut self.ux, &mut self.uy]
     }
+
+    /// The Euclidean inner product over every entry, closed faces and
+    /// solid cells included (they hold zeros).
+    pub fn dot(&self, other: &Fields) -> f64 {
+        self.parts()
+            .into_iter()
+            .zip(other.parts())
+            .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>())
+            .sum()
+    }
+
+    /// c times these fields.
+    pub fn scaled(&self, c: f64) -> Fields {
+        let mut out = self.clone();
+        for v in out.parts_mut() {
+            v.iter_mut().for_each(|x| *x *= c);
+        }
+        out
+    }
+
+    /// self += c x.
+    pub fn axpy(&mut self, c: f64, x: &Fields) {
+        for (yv, xv) in self.parts_mut().into_iter().zip(x.parts()) {
+            yv.iter_mut().zip(xv).for_each(|(a, b)| *a += c * b);
+        }
+    }
+
+    /// self = f(self, a, b) entry by entry.
+    pub fn combine(&mut self, f: impl Fn(f64, f64, f64) -> f64, a: &Fields, b: &Fields) {
+        for (pv, (av, bv)) in self
+            .parts_mut()
+            .into_iter()
+            .zip(a.parts().into_iter().zip(b.parts()))
+        {
+            for i in 0..pv.len() {
+                pv[i] = f(pv[i], av[i], bv[i]);
+            }
+        }
+    }
 }
 
 /// The couplings of the general form above.
@@ -231,14 +270,6 @@ mod tests {
         f
     }
 
-    fn dot(a: &Fields, b: &Fields) -> f64 {
-        a.parts()
-            .into_iter()
-            .zip(b.parts())
-            .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>())
-            .sum()
-    }
-
     /// ⟨y, J x⟩ = ⟨Jᵀ y, x⟩ for random x, y on a grid with a disc and both
     /// wall conditions: the transposed operator is the adjoint of the
     /// forward one to rounding (10⁻¹² relative), walls included.
@@ -261,7 +292,7 @@ mod tests {
             let (mut jx, mut jty) = (Fields::zeros(g.cells()), Fields::zeros(g.cells()));
             drift(&g, &op, &x, &mut jx, &mut s);
             drift(&g, &op.transposed(), &y, &mut jty, &mut s);
-            let (a, b) = (dot(&y, &jx), dot(&jty, &x));
+            let (a, b) = (y.dot(&jx), jty.dot(&x));
             assert!(
                 (a - b).abs() < 1e-12 * a.abs().max(1.0),
                 "{wall:?}: {a} vs {b}"
