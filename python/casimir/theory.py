@@ -24,6 +24,17 @@ from . import _casimir
 __all__ = ["ForcePrediction", "force", "force_boundary", "force_momentum", "mean_field", "structure"]
 
 
+def _flat(values: ArrayLike) -> tuple[tuple[int, ...], NDArray[np.float64]]:
+    """The shape of ``values`` and its entries as one contiguous float64 row,
+    which the bindings take."""
+    a = np.asarray(values, dtype=np.float64)
+    return a.shape, np.ascontiguousarray(a.reshape(-1))
+
+
+def _threads(threads: int | None) -> int | None:
+    return None if threads is None else int(threads)
+
+
 def mean_field(
     density: float,
     restitution: float,
@@ -102,8 +113,7 @@ def force(
         mean-field temperature) from the full structure factors and from
         their k⁻² part, float64 arrays shaped like ``separations``.
     """
-    r = np.asarray(separations, dtype=np.float64)
-    flat = np.ascontiguousarray(r.reshape(-1))
+    shape, flat = _flat(separations)
     full, k2 = _casimir.force(
         float(box),
         float(diameter),
@@ -114,7 +124,7 @@ def force(
         float(gamma),
         float(cutoff_scale),
     )
-    return ForcePrediction(full.reshape(r.shape), k2.reshape(r.shape))
+    return ForcePrediction(full.reshape(shape), k2.reshape(shape))
 
 
 def force_boundary(
@@ -126,6 +136,7 @@ def force_boundary(
     kernel: str = "elastic",
     gamma: float = 1.0,
     spacing: float = 1.0,
+    wall: str = "no-slip",
     threads: int | None = None,
 ) -> NDArray[np.float64]:
     """The boundary theory's force F2·D/T0: the linearised hydrodynamics
@@ -144,13 +155,14 @@ def force_boundary(
         kernel: ``"elastic"`` or ``"enskog"`` (as in :func:`force`).
         gamma: bath intensity Γ (e0/t0); F·D/T0 does not depend on it.
         spacing: grid spacing h (d).
+        wall: ``"no-slip"`` (u = 0 on the discs) or ``"slip"`` (only
+            u·n = 0, no tangential stress).
         threads: threads to use (default: every core the process may use).
 
     Returns:
         F2·D/T0 (dimensionless), a float64 array shaped like ``separations``.
     """
-    r = np.asarray(separations, dtype=np.float64)
-    flat = np.ascontiguousarray(r.reshape(-1))
+    shape, flat = _flat(separations)
     out = _casimir.force_boundary(
         float(box),
         float(diameter),
@@ -160,9 +172,10 @@ def force_boundary(
         str(kernel),
         float(gamma),
         float(spacing),
-        None if threads is None else int(threads),
+        str(wall),
+        _threads(threads),
     )
-    return out.reshape(r.shape)
+    return out.reshape(shape)
 
 
 def force_momentum(
@@ -173,6 +186,7 @@ def force_momentum(
     restitution: float = 0.8,
     gamma: float = 1.0,
     spacing: float = 1.0,
+    wall: str = "no-slip",
     duration: float = 4000.0,
     threads: int | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -191,6 +205,7 @@ def force_momentum(
         restitution: normal restitution α, in (0, 1].
         gamma: bath intensity Γ (e0/t0).
         spacing: grid spacing h (d).
+        wall: ``"no-slip"`` or ``"slip"`` (as in :func:`force_boundary`).
         duration: sampled time (t0) of each of the 4 replicas of the
             bath's part; the internal noise's part samples 2 of half of it.
         threads: threads to use (default: every core the process may use).
@@ -199,8 +214,7 @@ def force_momentum(
         (F2·D/T0, its standard error), float64 arrays shaped like
         ``separations``.
     """
-    r = np.asarray(separations, dtype=np.float64)
-    flat = np.ascontiguousarray(r.reshape(-1))
+    shape, flat = _flat(separations)
     mean, stderr = _casimir.force_momentum(
         float(box),
         float(diameter),
@@ -209,10 +223,11 @@ def force_momentum(
         float(restitution),
         float(gamma),
         float(spacing),
+        str(wall),
         float(duration),
-        None if threads is None else int(threads),
+        _threads(threads),
     )
-    return mean.reshape(r.shape), stderr.reshape(r.shape)
+    return mean.reshape(shape), stderr.reshape(shape)
 
 
 def structure(

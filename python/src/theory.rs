@@ -2,7 +2,7 @@
 //! theory structure` compute it, for arrays of separations and wavenumbers.
 
 use crate::{input_error, to_py};
-use casimir::cli::theory::{spacing_flag, state_from_flags, summary_json};
+use casimir::cli::theory::{spacing_flag, state_from_flags, summary_json, wall_flag};
 use casimir::error::{Error, InputError};
 use casimir::theory::boundary;
 use casimir::theory::force::{Geometry, KernelModel, PressureKernel};
@@ -113,11 +113,53 @@ pub fn force<'py>(
     Ok((full.into_pyarray(py), k2.into_pyarray(py)))
 }
 
+/// The flags of the boundary theory that `force_boundary` and
+/// `force_momentum` share, named after their Python arguments.
+const BOUNDARY_NAMES: [(&str, &str); 4] = [
+    ("separation", "separations"),
+    ("--spacing", "spacing"),
+    ("--wall", "wall"),
+    ("--duration", "duration"),
+];
+
+/// The grid settings and the geometry of each separation, checked as
+/// `casimir theory force --method boundary` checks its flags.
+fn boundary_plan(
+    box_size: f64,
+    diameter: f64,
+    rs: &[f64],
+    spacing: f64,
+    wall: &str,
+    threads: usize,
+) -> casimir::error::Result<(boundary::Settings, Vec<boundary::Setup>)> {
+    let geometry = Geometry::new(box_size, diameter)?;
+    let settings = boundary::Settings {
+        spacing: spacing_flag(spacing, &[box_size], rs)?,
+        wall: wall_flag(wall)?,
+        threads,
+        ..Default::default()
+    };
+    let setups = rs
+        .iter()
+        .map(|&r| {
+            geometry.check_separation(r)?;
+            Ok(boundary::Setup {
+                box_size,
+                diameter,
+                separation: r,
+                shape: boundary::Shape::Discs,
+            })
+        })
+        .collect::<casimir::error::Result<_>>()?;
+    Ok((settings, setups))
+}
+
 /// The boundary theory's F2·D/T0 at each separation R (d) of
 /// `separations`, as `casimir theory force --method boundary` computes it
-/// (no-slip discs on a grid of spacing `spacing`, `threads` threads).
+/// (discs with the `wall` condition on a grid of spacing `spacing`,
+/// `threads` threads).
 #[pyfunction]
-#[pyo3(signature = (box_size, diameter, separations, density, restitution, kernel, gamma, spacing, threads))]
+#[pyo3(signature = (box_size, diameter, separations, density, restitution, kernel, gamma, spacing, wall, threads))]
 #[allow(clippy::too_many_arguments)]
 pub fn force_boundary<'py>(
     py: Python<'py>,
@@ -129,35 +171,25 @@ pub fn force_boundary<'py>(
     kernel: &str,
     gamma: f64,
     spacing: f64,
+    wall: &str,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let state = state(density, restitution, gamma)?;
     let kernel = kernel_named(kernel)?;
     let threads = casimir::parallel::threads_flag(threads, "threads").map_err(to_py)?;
-    let names = [("separation", "separations"), ("--spacing", "spacing")];
-    let geometry = Geometry::new(box_size, diameter).map_err(|e| renamed(e, &names))?;
     let rs: Vec<f64> = separations.as_array().to_vec();
+    let wall = wall.to_string();
     let result = py.detach(move || -> casimir::error::Result<Vec<f64>> {
-        let settings = boundary::Settings {
-            spacing: spacing_flag(spacing, &[box_size], &rs)?,
-            threads,
-            ..Default::default()
-        };
+        let (settings, setups) = boundary_plan(box_size, diameter, &rs, spacing, &wall, threads)?;
         let hydro = Hydrodynamics::new(state);
-        rs.iter()
-            .map(|&r| {
-                geometry.check_separation(r)?;
-                let setup = boundary::Setup {
-                    box_size,
-                    diameter,
-                    separation: r,
-                    shape: boundary::Shape::Discs,
-                };
-                Ok(boundary::force(&hydro, &setup, &settings)?.of(kernel))
-            })
+        setups
+            .iter()
+            .map(|setup| Ok(boundary::force(&hydro, setup, &settings)?.of(kernel)))
             .collect()
     });
-    Ok(result.map_err(|e| renamed(e, &names))?.into_pyarray(py))
+    Ok(result
+        .map_err(|e| renamed(e, &BOUNDARY_NAMES))?
+        .into_pyarray(py))
 }
 
 /// The momentum balance's F2·D/T0 and its standard error at each
@@ -165,7 +197,7 @@ pub fn force_boundary<'py>(
 /// momentum` computes them (the bath's part on 4 replicas of `duration`
 /// t0, the internal part on 2 of half of it).
 #[pyfunction]
-#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, duration, threads))]
+#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, wall, duration, threads))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn force_momentum<'py>(
     py: Python<'py>,
@@ -176,30 +208,25 @@ pub fn force_momentum<'py>(
     restitution: f64,
     gamma: f64,
     spacing: f64,
+    wall: &str,
     duration: f64,
     threads: Option<usize>,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
     let state = state(density, restitution, gamma)?;
     let threads = casimir::parallel::threads_flag(threads, "threads").map_err(to_py)?;
-    let names = [
-        ("separation", "separations"),
-        ("--spacing", "spacing"),
-        ("--duration", "duration"),
-    ];
-    let geometry = Geometry::new(box_size, diameter).map_err(|e| renamed(e, &names))?;
     let rs: Vec<f64> = separations.as_array().to_vec();
+    let wall = wall.to_string();
     let result = py.detach(move || -> casimir::error::Result<(Vec<f64>, Vec<f64>)> {
+        let (settings, setups) = boundary_plan(box_size, diameter, &rs, spacing, &wall, threads)?;
         if !(duration > 0.0 && duration.is_finite()) {
-            return Err(casimir::error::Error::input(
+            return Err(Error::input(
                 "--duration",
                 format!("must be in (0, ∞) t0, got {duration}"),
             ));
         }
         let settings = boundary::Settings {
-            spacing: spacing_flag(spacing, &[box_size], &rs)?,
-            threads,
             duration,
-            ..Default::default()
+            ..settings
         };
         let internal = boundary::Settings {
             duration: 0.5 * duration,
@@ -208,21 +235,14 @@ pub fn force_momentum<'py>(
         };
         let hydro = Hydrodynamics::new(state);
         let (mut mean, mut stderr) = (Vec::new(), Vec::new());
-        for &r in &rs {
-            geometry.check_separation(r)?;
-            let setup = boundary::Setup {
-                box_size,
-                diameter,
-                separation: r,
-                shape: boundary::Shape::Discs,
-            };
-            let f = boundary::mean::reynolds_force(&hydro, &setup, &settings, &internal)?;
+        for setup in &setups {
+            let f = boundary::mean::reynolds_force(&hydro, setup, &settings, &internal)?;
             mean.push(f.force.mean);
             stderr.push(f.force.stderr);
         }
         Ok((mean, stderr))
     });
-    let (mean, stderr) = result.map_err(|e| renamed(e, &names))?;
+    let (mean, stderr) = result.map_err(|e| renamed(e, &BOUNDARY_NAMES))?;
     Ok((mean.into_pyarray(py), stderr.into_pyarray(py)))
 }
 

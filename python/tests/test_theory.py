@@ -97,6 +97,17 @@ def test_force_momentum_is_casimir_theory_force_method_momentum(cli: Cli) -> Non
     np.testing.assert_array_equal(stderr, want["force_momentum_stderr"])
     with pytest.raises(SceneError, match="duration"):
         theory.force_momentum(16, 4, [8.0], duration=0)
+    slip = _csv(
+        cli(
+            "theory", "force", "--method", "momentum", "--box", 16, "--diameter", 4,
+            "--from", 8, "--to", 8, "--step", 2, "--duration", 40, "--wall", "slip",
+        ).stdout
+    )
+    mean, _ = theory.force_momentum(16, 4, slip["separation"], wall="slip", duration=40, threads=2)
+    np.testing.assert_array_equal(mean, slip["force_momentum"])
+    assert mean[0] != want["force_momentum"][0]
+    with pytest.raises(SceneError, match="wall"):
+        theory.force_momentum(16, 4, [8.0], wall="rough", duration=40)
 
 
 def test_force_keeps_the_shape_of_the_separations() -> None:
