@@ -379,19 +379,25 @@ fn theory_force_method_momentum_writes_the_library_value() {
         "--out",
         out,
     ];
+    // The header and the one row of the table a run wrote.
+    let table = || {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        let header = lines.next().unwrap().to_string();
+        let row: Vec<f64> = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .map(|x| x.parse().unwrap())
+            .collect();
+        (header, row)
+    };
     theory::run(&parse(&flags).unwrap()).unwrap();
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut lines = text.lines();
+    let (header, row) = table();
     assert_eq!(
-        lines.next(),
-        Some("separation,force_full,force_k2,force_boundary,force_momentum,force_momentum_stderr")
+        header,
+        "separation,force_full,force_k2,force_boundary,force_momentum,force_momentum_stderr"
     );
-    let row: Vec<f64> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(|x| x.parse().unwrap())
-        .collect();
     let setup = boundary::Setup {
         box_size: 16.0,
         diameter: 4.0,
@@ -418,14 +424,7 @@ fn theory_force_method_momentum_writes_the_library_value() {
     let mut slip = flags.clone();
     slip.extend(["--wall", "slip"]);
     theory::run(&parse(&slip).unwrap()).unwrap();
-    let text = std::fs::read_to_string(&path).unwrap();
-    let row: Vec<f64> = text
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .map(|x| x.parse().unwrap())
-        .collect();
+    let (_, row) = table();
     let slip_settings = Settings {
         wall: boundary::Wall::Slip,
         ..settings

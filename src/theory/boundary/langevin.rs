@@ -401,13 +401,8 @@ mod tests {
                 pairs.push((i, 3 * cells + k));
             }
         }
-        let internal = NoiseModel {
-            bath_momentum: false,
-            bath_energy: false,
-            internal: true,
-        };
         for wall in [Wall::NoSlip, Wall::Slip] {
-            for noise in [hydro.noise, internal] {
+            for noise in [hydro.noise, hydro.noise.part(false)] {
                 let coef = Coefficients {
                     noise,
                     ..Coefficients::of(&hydro, wall)

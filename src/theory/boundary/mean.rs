@@ -426,28 +426,25 @@ mod tests {
     #[test]
     fn the_equilibrium_twin_has_the_gibbs_covariance_next_to_a_wall() {
         let (hydro, _, g) = setup();
-        for (wall, cell) in [(Wall::NoSlip, None), (Wall::Slip, Some(g.walls[0].cell))] {
-            twin_is_gibbs(&hydro, &g, wall, cell);
-        }
-    }
-
-    /// The adjoint ⟨δn²⟩ and ⟨δn δT⟩ of the equilibrium twin with `wall`
-    /// against the Gibbs values at `cell` (default: a wall cell and a far
-    /// one).
-    fn twin_is_gibbs(hydro: &Hydrodynamics, g: &Grid, wall: Wall, cell: Option<usize>) {
-        let twin = equilibrium_twin(&Coefficients::of(hydro, wall));
-        // Started from rest, Σ δn stays zero: the Gibbs state on that
-        // plane has 1 − 1/N of the variance on each of the N fluid cells.
-        let cells = g.fluid_cells() as f64;
-        let gibbs = twin.n0 * twin.t0 / (twin.p_n * g.h * g.h) * (1.0 - 1.0 / cells);
         let at_wall = g.walls[0].cell;
         let far = (0..g.cells())
             .find(|&c| g.is_fluid(c) && g.centre(c).1 < 2.0)
             .unwrap();
+        twin_is_gibbs(&hydro, &g, Wall::NoSlip, &[far, at_wall]);
+        twin_is_gibbs(&hydro, &g, Wall::Slip, &[at_wall]);
+    }
+
+    /// The adjoint ⟨δn²⟩ and ⟨δn δT⟩ of the equilibrium twin with `wall`
+    /// against the Gibbs values at each of `cells`.
+    fn twin_is_gibbs(hydro: &Hydrodynamics, g: &Grid, wall: Wall, cells: &[usize]) {
+        let twin = equilibrium_twin(&Coefficients::of(hydro, wall));
+        // Started from rest, Σ δn stays zero: the Gibbs state on that
+        // plane has 1 − 1/N of the variance on each of the N fluid cells.
+        let fluid = g.fluid_cells() as f64;
+        let gibbs = twin.n0 * twin.t0 / (twin.p_n * g.h * g.h) * (1.0 - 1.0 / fluid);
         let dt = super::super::ADJOINT_STEP * twin.stable_time_step(g.h);
         let horizon = 40.0 * hydro::shear_relaxation_time(&hydro.state, 20.0);
-        let probes = cell.map_or(vec![far, at_wall], |c| vec![c]);
-        for cell in probes {
+        for &cell in cells {
             let m = adjoint::cell_moments(
                 g,
                 &twin,
@@ -537,27 +534,19 @@ mod tests {
     }
 
     fn isotropic_stress_exerts_no_force(hydro: &Hydrodynamics, g: &Grid, wall: Wall) {
-        let g = g.clone();
         let coef = Coefficients::of(hydro, wall);
-        let s = field(&g, 0.37, 0.23);
+        let s = field(g, 0.37, 0.23);
         let iso = Stress {
             xx: s.clone(),
             yy: s,
             xy: vec![0.0; g.cells()],
         };
-        let x = steady(
-            &g,
-            &coef,
-            &iso.source(&g, coef.n0),
-            TIGHT,
-            STEADY_ITERATIONS,
-        )
-        .unwrap();
+        let x = steady(g, &coef, &iso.source(g, coef.n0), TIGHT, STEADY_ITERATIONS).unwrap();
         let none = Fields::zeros(g.cells());
         let scale: f64 = iso.xx.iter().map(|v| v.abs()).sum::<f64>() / g.fluid_cells() as f64;
         for which in [0, 1] {
-            let alone = wall_force(&g, &coef, &none, &iso, which);
-            let balanced = wall_force(&g, &coef, &x, &iso, which);
+            let alone = wall_force(g, &coef, &none, &iso, which);
+            let balanced = wall_force(g, &coef, &x, &iso, which);
             assert!(alone.abs() > 0.05 * scale, "wall sum {alone}");
             assert!(
                 balanced.abs() < 1e-7 * alone.abs(),
@@ -567,14 +556,14 @@ mod tests {
         let mut aniso = iso.clone();
         aniso.yy.iter_mut().for_each(|v| *v = -*v);
         let x = steady(
-            &g,
+            g,
             &coef,
-            &aniso.source(&g, coef.n0),
+            &aniso.source(g, coef.n0),
             TIGHT,
             STEADY_ITERATIONS,
         )
         .unwrap();
-        let f = wall_force(&g, &coef, &x, &aniso, 1);
+        let f = wall_force(g, &coef, &x, &aniso, 1);
         assert!(f.abs() > 1e-3 * scale, "{wall:?}, anisotropic stress: {f}");
     }
 }
