@@ -349,7 +349,7 @@ fn theory_force_method_boundary_writes_the_library_value() {
 /// error, the library's `mean::reynolds_force` for the same settings (the
 /// bath's part on 4 replicas of --duration, the internal part on 2 of
 /// half of it), bit for bit since both are seeded alike, with either
-/// `--wall`, and refuses a duration that is not positive naming the flag.
+/// `--wall` and `--control` and another `--seed`, and refuses a duration that is not positive naming the flag.
 #[test]
 fn theory_force_method_momentum_writes_the_library_value() {
     use casimir::cli::theory;
@@ -367,9 +367,9 @@ fn theory_force_method_momentum_writes_the_library_value() {
         "--diameter",
         "4",
         "--from",
-        "8",
+        "6",
         "--to",
-        "8",
+        "6",
         "--step",
         "2",
         "--threads",
@@ -401,7 +401,7 @@ fn theory_force_method_momentum_writes_the_library_value() {
     let setup = boundary::Setup {
         box_size: 16.0,
         diameter: 4.0,
-        separation: 8.0,
+        separation: 6.0,
         shape: boundary::Shape::Discs,
     };
     let settings = Settings {
@@ -436,7 +436,28 @@ fn theory_force_method_momentum_writes_the_library_value() {
     let want_slip = mean::reynolds_force(&hydro(), &setup, &slip_settings, &slip_internal).unwrap();
     assert_eq!(row[4], want_slip.force.mean);
     assert_ne!(want_slip.force.mean, want.force.mean);
+    // `--control none --seed 5` reaches it too: the plain mean of another
+    // noise stream.
+    let mut plain = flags.clone();
+    plain.extend(["--control", "none", "--seed", "5"]);
+    theory::run(&parse(&plain).unwrap()).unwrap();
+    let (_, row) = table();
+    let plain_settings = Settings {
+        control: boundary::Control::None,
+        seed: 5,
+        ..settings
+    };
+    let plain_internal = Settings {
+        control: boundary::Control::None,
+        seed: 5,
+        ..internal
+    };
+    let want_plain =
+        mean::reynolds_force(&hydro(), &setup, &plain_settings, &plain_internal).unwrap();
+    assert_eq!(row[4], want_plain.force.mean);
+    assert_ne!(want_plain.force.mean, want.force.mean);
     assert!(parse(&[&flags[..], &["--wall", "rough"]].concat()).is_err());
+    assert!(parse(&[&flags[..], &["--control", "mirror"]].concat()).is_err());
     flags[16] = "0";
     match parse(&flags).map(|a| theory::run(&a)) {
         Ok(Err(Error::Input(e))) => assert_eq!(e.key, "--duration"),

@@ -188,6 +188,8 @@ def force_momentum(
     spacing: float = 1.0,
     wall: str = "no-slip",
     duration: float = 4000.0,
+    control: str = "symmetric",
+    seed: int = 2026,
     threads: int | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The momentum balance's force F2·D/T0 and its standard error: the
@@ -208,6 +210,11 @@ def force_momentum(
         wall: ``"no-slip"`` or ``"slip"`` (as in :func:`force_boundary`).
         duration: sampled time (t0) of each of the 4 replicas of the
             bath's part; the internal noise's part samples 2 of half of it.
+        control: ``"symmetric"`` subtracts the regression on the same box
+            with the intruders L/2 apart, sampled on the same noise, whose
+            force vanishes by symmetry (twice the cost, a smaller error;
+            L/(2 spacing) must be whole); ``"none"`` the plain mean.
+        seed: seed of the noise.
         threads: threads to use (default: every core the process may use).
 
     Returns:
@@ -225,6 +232,8 @@ def force_momentum(
         float(spacing),
         str(wall),
         float(duration),
+        str(control),
+        int(seed),
         _threads(threads),
     )
     return mean.reshape(shape), stderr.reshape(shape)

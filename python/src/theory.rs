@@ -2,7 +2,7 @@
 //! theory structure` compute it, for arrays of separations and wavenumbers.
 
 use crate::{input_error, to_py};
-use casimir::cli::theory::{spacing_flag, state_from_flags, summary_json, wall_flag};
+use casimir::cli::theory::{control_flag, spacing_flag, state_from_flags, summary_json, wall_flag};
 use casimir::error::{Error, InputError};
 use casimir::theory::boundary;
 use casimir::theory::force::{Geometry, KernelModel, PressureKernel};
@@ -115,11 +115,12 @@ pub fn force<'py>(
 
 /// The flags of the boundary theory that `force_boundary` and
 /// `force_momentum` share, named after their Python arguments.
-const BOUNDARY_NAMES: [(&str, &str); 4] = [
+const BOUNDARY_NAMES: [(&str, &str); 5] = [
     ("separation", "separations"),
     ("--spacing", "spacing"),
     ("--wall", "wall"),
     ("--duration", "duration"),
+    ("--control", "control"),
 ];
 
 /// The grid settings and the geometry of each separation, checked as
@@ -195,9 +196,10 @@ pub fn force_boundary<'py>(
 /// The momentum balance's F2·D/T0 and its standard error at each
 /// separation R (d) of `separations`, as `casimir theory force --method
 /// momentum` computes them (the bath's part on 4 replicas of `duration`
-/// t0, the internal part on 2 of half of it).
+/// t0, the internal part on 2 of half of it, with the `control` variate
+/// and the noise of `seed`).
 #[pyfunction]
-#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, wall, duration, threads))]
+#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, wall, duration, control, seed, threads))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn force_momentum<'py>(
     py: Python<'py>,
@@ -210,12 +212,14 @@ pub fn force_momentum<'py>(
     spacing: f64,
     wall: &str,
     duration: f64,
+    control: &str,
+    seed: u64,
     threads: Option<usize>,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
     let state = state(density, restitution, gamma)?;
     let threads = casimir::parallel::threads_flag(threads, "threads").map_err(to_py)?;
     let rs: Vec<f64> = separations.as_array().to_vec();
-    let wall = wall.to_string();
+    let (wall, control) = (wall.to_string(), control.to_string());
     let result = py.detach(move || -> casimir::error::Result<(Vec<f64>, Vec<f64>)> {
         let (settings, setups) = boundary_plan(box_size, diameter, &rs, spacing, &wall, threads)?;
         if !(duration > 0.0 && duration.is_finite()) {
@@ -226,6 +230,8 @@ pub fn force_momentum<'py>(
         }
         let settings = boundary::Settings {
             duration,
+            control: control_flag(&control)?,
+            seed,
             ..settings
         };
         let internal = boundary::Settings {
@@ -234,13 +240,11 @@ pub fn force_momentum<'py>(
             ..settings
         };
         let hydro = Hydrodynamics::new(state);
-        let (mut mean, mut stderr) = (Vec::new(), Vec::new());
-        for setup in &setups {
-            let f = boundary::mean::reynolds_force(&hydro, setup, &settings, &internal)?;
-            mean.push(f.force.mean);
-            stderr.push(f.force.stderr);
-        }
-        Ok((mean, stderr))
+        let forces = boundary::mean::reynolds_forces(&hydro, &setups, &settings, &internal)?;
+        Ok(forces
+            .iter()
+            .map(|f| (f.force.mean, f.force.stderr))
+            .unzip())
     });
     let (mean, stderr) = result.map_err(|e| renamed(e, &BOUNDARY_NAMES))?;
     Ok((mean.into_pyarray(py), stderr.into_pyarray(py)))

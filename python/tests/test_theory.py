@@ -88,7 +88,7 @@ def test_force_momentum_is_casimir_theory_force_method_momentum(cli: Cli) -> Non
     want = _csv(
         cli(
             "theory", "force", "--method", "momentum", "--box", 16, "--diameter", 4,
-            "--from", 8, "--to", 8, "--step", 2, "--duration", 40,
+            "--from", 6, "--to", 6, "--step", 2, "--duration", 40,
         ).stdout
     )
     mean, stderr = theory.force_momentum(16, 4, want["separation"], duration=40, threads=2)
@@ -96,18 +96,32 @@ def test_force_momentum_is_casimir_theory_force_method_momentum(cli: Cli) -> Non
     np.testing.assert_array_equal(mean, want["force_momentum"])
     np.testing.assert_array_equal(stderr, want["force_momentum_stderr"])
     with pytest.raises(SceneError, match="duration"):
-        theory.force_momentum(16, 4, [8.0], duration=0)
+        theory.force_momentum(16, 4, [6.0], duration=0)
     slip = _csv(
         cli(
             "theory", "force", "--method", "momentum", "--box", 16, "--diameter", 4,
-            "--from", 8, "--to", 8, "--step", 2, "--duration", 40, "--wall", "slip",
+            "--from", 6, "--to", 6, "--step", 2, "--duration", 40, "--wall", "slip",
         ).stdout
     )
     mean, _ = theory.force_momentum(16, 4, slip["separation"], wall="slip", duration=40, threads=2)
     np.testing.assert_array_equal(mean, slip["force_momentum"])
     assert mean[0] != want["force_momentum"][0]
     with pytest.raises(SceneError, match="wall"):
-        theory.force_momentum(16, 4, [8.0], wall="rough", duration=40)
+        theory.force_momentum(16, 4, [6.0], wall="rough", duration=40)
+    plain = _csv(
+        cli(
+            "theory", "force", "--method", "momentum", "--box", 16, "--diameter", 4,
+            "--from", 6, "--to", 6, "--step", 2, "--duration", 40, "--control", "none",
+            "--seed", 5,
+        ).stdout
+    )
+    mean, _ = theory.force_momentum(
+        16, 4, plain["separation"], duration=40, control="none", seed=5, threads=2
+    )
+    np.testing.assert_array_equal(mean, plain["force_momentum"])
+    assert mean[0] != want["force_momentum"][0]
+    with pytest.raises(SceneError, match="control"):
+        theory.force_momentum(16, 4, [6.0], control="mirror", duration=40)
 
 
 def test_force_keeps_the_shape_of_the_separations() -> None:

@@ -127,6 +127,16 @@ pub struct ForceArgs {
     /// tangential stress: free slip. docs/model.md, section 11.
     #[arg(long, default_value = "no-slip", value_parser = ["no-slip", "slip"])]
     pub wall: String,
+    /// Control variate of `--method momentum`: `symmetric` samples beside
+    /// each point the same box with the intruders L/2 apart on the same
+    /// noise, whose force vanishes by symmetry, and subtracts the
+    /// regression on it (twice the cost, a smaller error where the two
+    /// err together; needs L/(2h) whole); `none` the plain mean.
+    #[arg(long, default_value = "symmetric", value_parser = ["symmetric", "none"])]
+    pub control: String,
+    /// Seed of the noise of `--method momentum`.
+    #[arg(long, default_value_t = 2026)]
+    pub seed: u64,
     /// Grid spacing h (d) of `--method boundary`; L and R must be whole
     /// numbers of it.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
@@ -537,6 +547,8 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             threads: parallel::threads_flag(args.threads, "--threads")?,
             duration: args.duration,
             wall: wall_flag(&args.wall)?,
+            control: control_flag(&args.control)?,
+            seed: args.seed,
             ..Default::default()
         }),
         other => {
@@ -575,7 +587,27 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         let mut k2 = Vec::with_capacity(rs.len());
         let mut walls = Vec::with_capacity(rs.len());
         let (mut balanced, mut balanced_err) = (Vec::new(), Vec::new());
-        for &r in &rs {
+        let setup = |r: f64| boundary::Setup {
+            box_size: g.box_size,
+            diameter: d,
+            separation: r,
+            shape: boundary::Shape::Discs,
+        };
+        // Every separation of the box on one noise stream, beside one
+        // control geometry.
+        let sampled = match &boundary_settings {
+            Some(settings) if momentum => {
+                let internal = boundary::Settings {
+                    duration: 0.5 * settings.duration,
+                    replicas: 2,
+                    ..*settings
+                };
+                let setups: Vec<_> = rs.iter().map(|&r| setup(r)).collect();
+                boundary::mean::reynolds_forces(&hydro, &setups, settings, &internal)?
+            }
+            _ => Vec::new(),
+        };
+        for (i, &r) in rs.iter().enumerate() {
             let f = model.reduced_force(g, r, Spectrum::Full, reg)?;
             let f2 = model.reduced_force(g, r, Spectrum::InverseSquare, reg)?;
             let mut record = Vec::with_capacity(5);
@@ -584,13 +616,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             }
             record.extend([r.to_string(), f.to_string(), f2.to_string()]);
             if let Some(settings) = &boundary_settings {
-                let setup = boundary::Setup {
-                    box_size: g.box_size,
-                    diameter: d,
-                    separation: r,
-                    shape: boundary::Shape::Discs,
-                };
-                let b = boundary::force(&hydro, &setup, settings)?;
+                let b = boundary::force(&hydro, &setup(r), settings)?;
                 let fb = b.of(kernel);
                 eprintln!(
                     "boundary theory: L = {} d, R = {r} d: F·D/T0 = {fb:.4} ({:.1} s)",
@@ -598,24 +624,29 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
                 );
                 record.push(fb.to_string());
                 walls.push((r, fb));
-                if momentum {
-                    let internal = boundary::Settings {
-                        duration: 0.5 * settings.duration,
-                        replicas: 2,
-                        ..*settings
+                if let Some(m) = sampled.get(i) {
+                    let part = |p: &boundary::mean::Controlled| {
+                        format!(
+                            "{:.4} ± {:.4} (plain {:.4} ± {:.4}, control {:.4} ± {:.4}, correlation {:.3})",
+                            p.estimate.mean,
+                            p.estimate.stderr,
+                            p.plain.mean,
+                            p.plain.stderr,
+                            p.control.mean,
+                            p.control.stderr,
+                            p.correlation
+                        )
                     };
-                    let m = boundary::mean::reynolds_force(&hydro, &setup, settings, &internal)?;
                     eprintln!(
-                        "momentum balance ({}): L = {} d, R = {r} d: F·D/T0 = {:.4} ± {:.4} \
-                         (bath {:.4} ± {:.4}, internal {:.4} ± {:.4}; {:.1} s)",
+                        "momentum balance ({}, control {}): L = {} d, R = {r} d: F·D/T0 = {:.4} ± {:.4}; \
+                         bath {}; internal {}; {:.1} s for all separations",
                         args.wall,
+                        args.control,
                         g.box_size,
                         m.force.mean,
                         m.force.stderr,
-                        m.bath.mean,
-                        m.bath.stderr,
-                        m.internal.mean,
-                        m.internal.stderr,
+                        part(&m.bath),
+                        part(&m.internal),
                         m.cost.seconds
                     );
                     record.extend([m.force.mean.to_string(), m.force.stderr.to_string()]);
@@ -700,6 +731,18 @@ fn measured_force(path: &std::path::Path, box_size: f64) -> Result<Vec<(f64, f64
     }
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(rows)
+}
+
+/// Reads `--control`: `symmetric` or `none`.
+pub fn control_flag(name: &str) -> Result<boundary::Control> {
+    match name {
+        "symmetric" => Ok(boundary::Control::Symmetric),
+        "none" => Ok(boundary::Control::None),
+        other => Err(Error::input(
+            "--control",
+            format!("must be symmetric or none, got {other}"),
+        )),
+    }
 }
 
 /// Reads `--wall`: `no-slip` or `slip`.

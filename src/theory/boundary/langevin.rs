@@ -170,6 +170,14 @@ impl Integrator {
     }
 
     /// Draws the noise increments of one step into `self.noise`.
+    ///
+    /// Every variate is drawn whether its face, cell or link is open or
+    /// not, in an order set by the cell index alone: two grids of the same
+    /// size with the same seed and replica then see the same noise on
+    /// every face, cell and link they share. That is what makes the
+    /// control geometry of [`super::mean::reynolds_force`] a control: its
+    /// fluctuations follow the actual run's wherever the walls do not
+    /// differ.
     fn draw_noise(&mut self) {
         let g = &self.grid;
         let c = &self.coef;
@@ -180,23 +188,20 @@ impl Integrator {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
         let cells = g.cells();
+        let open = |on: bool, w: f64| if on { w } else { 0.0 };
         if c.noise.bath_momentum {
             let s = (c.gamma / c.n0 * dt).sqrt() / h;
             for k in 0..cells {
-                if g.open_x[k] {
-                    nz.ux[k] += s * Self::unit(rng);
-                }
-                if g.open_y[k] {
-                    nz.uy[k] += s * Self::unit(rng);
-                }
+                let (wx, wy) = (Self::unit(rng), Self::unit(rng));
+                nz.ux[k] += open(g.open_x[k], s * wx);
+                nz.uy[k] += open(g.open_y[k], s * wy);
             }
         }
         if c.noise.bath_energy {
             let s = (2.0 * c.gamma * c.t0 / c.n0 * dt).sqrt() / h;
             for k in 0..cells {
-                if g.is_fluid(k) {
-                    nz.t[k] += s * Self::unit(rng);
-                }
+                let w = Self::unit(rng);
+                nz.t[k] += open(g.is_fluid(k), s * w);
             }
         }
         if !c.noise.internal {
@@ -209,26 +214,23 @@ impl Integrator {
         let s = (2.0 * c.t0 * c.eta * dt).sqrt() / (c.n0 * h * h);
         for k in 0..cells {
             let [left, right, down, up] = g.nbrs[k];
-            if g.open_x[k] {
-                let ox = &g.open_x;
-                link_noise(&mut nz.ux, k, left, ox[left], true, s, rng, false);
-                link_noise(&mut nz.ux, k, right, ox[right], true, s, rng, true);
-                link_noise(&mut nz.ux, k, down, ox[down], no_slip, s, rng, false);
-                link_noise(&mut nz.ux, k, up, ox[up], no_slip, s, rng, true);
-            }
-            if g.open_y[k] {
-                let oy = &g.open_y;
-                link_noise(&mut nz.uy, k, down, oy[down], true, s, rng, false);
-                link_noise(&mut nz.uy, k, up, oy[up], true, s, rng, true);
-                link_noise(&mut nz.uy, k, left, oy[left], no_slip, s, rng, false);
-                link_noise(&mut nz.uy, k, right, oy[right], no_slip, s, rng, true);
-            }
+            let (ox, oy) = (&g.open_x, &g.open_y);
+            let on = ox[k];
+            link_noise(&mut nz.ux, k, left, on, ox[left], true, s, rng, false);
+            link_noise(&mut nz.ux, k, right, on, ox[right], true, s, rng, true);
+            link_noise(&mut nz.ux, k, down, on, ox[down], no_slip, s, rng, false);
+            link_noise(&mut nz.ux, k, up, on, ox[up], no_slip, s, rng, true);
+            let on = oy[k];
+            link_noise(&mut nz.uy, k, down, on, oy[down], true, s, rng, false);
+            link_noise(&mut nz.uy, k, up, on, oy[up], true, s, rng, true);
+            link_noise(&mut nz.uy, k, left, on, oy[left], no_slip, s, rng, false);
+            link_noise(&mut nz.uy, k, right, on, oy[right], no_slip, s, rng, true);
         }
         // Bulk stress noise G w, w white on fluid cells: 2T0γ/n0² DᵀD.
         let s = (2.0 * c.t0 * c.bulk * dt).sqrt() / (c.n0 * h * h);
         for k in 0..cells {
+            let w = s * Self::unit(rng);
             if g.is_fluid(k) {
-                let w = s * Self::unit(rng);
                 // G w on the left/bottom faces of k gets +w, on the faces of
                 // its right/upper neighbours −w (closed faces stay silent).
                 if g.open_x[k] {
@@ -250,13 +252,10 @@ impl Integrator {
         // walls: the intruders are adiabatic).
         let s = (2.0 * c.kappa * dt).sqrt() * c.t0 / (c.n0 * h * h);
         for k in 0..cells {
-            if !g.is_fluid(k) {
-                continue;
-            }
             let [_, right, _, up] = g.nbrs[k];
             for m in [right, up] {
-                if g.is_fluid(m) {
-                    let w = s * Self::unit(rng);
+                let w = s * Self::unit(rng);
+                if g.is_fluid(k) && g.is_fluid(m) {
                     nz.t[k] -= w;
                     nz.t[m] += w;
                 }
@@ -311,31 +310,37 @@ impl Integrator {
     }
 }
 
-/// The noise of one link of the face Laplacian at face `k` towards face
-/// `m`. Links between two open faces are drawn once, from the face on the
-/// lower side (`forward` true means m is k's right or upper neighbour); a
-/// link to a closed face is a wall link when `dirichlet` (Δ_u sets u = 0
-/// there) and absent otherwise.
+/// The noise of one link of the face Laplacian at face `k` (open when
+/// `on`) towards face `m` (open when `open`). One variate is drawn for
+/// every link, used or not (see [`Integrator::draw_noise`]). Links between
+/// two open faces take the variate drawn at the face on the lower side
+/// (`forward` true means m is k's right or upper neighbour); a link to a
+/// closed face is a wall link when `dirichlet` (Δ_u sets u = 0 there) and
+/// absent otherwise.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn link_noise(
     z: &mut [f64],
     k: usize,
     m: usize,
+    on: bool,
     open: bool,
     dirichlet: bool,
     s: f64,
     rng: &mut ChaCha8Rng,
     forward: bool,
 ) {
+    let w = s * Integrator::unit(rng);
+    if !on {
+        return;
+    }
     if open {
         if forward {
-            let w = s * Integrator::unit(rng);
             z[k] -= w;
             z[m] += w;
         }
     } else if dirichlet {
-        z[k] -= s * Integrator::unit(rng);
+        z[k] -= w;
     }
 }
 
@@ -356,6 +361,56 @@ mod tests {
         let mut f = Fields::zeros(cells);
         f.parts_mut()[i / cells][i % cells] = 1.0;
         f
+    }
+
+    /// Two grids of one size with the same seed and replica draw the same
+    /// noise wherever their walls do not differ: every increment of δT,
+    /// u_x and u_y at cells and faces more than two cells from any solid
+    /// cell of either grid is equal bit for bit (the control variate of
+    /// the momentum balance rests on this). The grids' discs sit on
+    /// different rows; drawing only for open faces would shift the stream
+    /// of the rows between them, and the test would fail there.
+    #[test]
+    fn grids_of_one_size_on_one_seed_share_the_noise_away_from_their_walls() {
+        let hydro = Hydrodynamics::new(HomogeneousState::driven(0.366, 0.8, 1.0));
+        let discs = |x: f64, y: f64| [x, 32.0 - x].map(|x| Obstacle::Disc { x, y, radius: 2.5 });
+        for wall in [Wall::NoSlip, Wall::Slip] {
+            let coef = Coefficients::of(&hydro, wall);
+            let mut runs = [(6.0, 8.0), (8.0, 24.0)].map(|(x, y)| {
+                let grid = Grid::new(32.0, 32.0, 1.0, &discs(x, y)).unwrap();
+                Integrator::new(grid, coef, 0.01, 7, 3)
+            });
+            let far = |c: usize| {
+                runs.iter().all(|it| {
+                    (0..it.grid.cells()).all(|s| {
+                        it.grid.is_fluid(s) || {
+                            let (a, b) = (it.grid.centre(c), it.grid.centre(s));
+                            (a.0 - b.0).abs().max((a.1 - b.1).abs()) > 2.5
+                        }
+                    })
+                })
+            };
+            let shared: Vec<usize> = (0..runs[0].grid.cells()).filter(|&c| far(c)).collect();
+            let between = shared
+                .iter()
+                .filter(|&&c| (runs[0].grid.centre(c).1 - 16.0).abs() < 4.0)
+                .count();
+            assert!(
+                between >= 200,
+                "{between} shared cells between the discs' rows"
+            );
+            for _ in 0..3 {
+                runs.iter_mut().for_each(|it| it.draw_noise());
+                for &c in &shared {
+                    let [a, b] = [0, 1].map(|i| {
+                        let nz = &runs[i].noise;
+                        [nz.t[c], nz.ux[c], nz.uy[c]]
+                    });
+                    assert_eq!(a, b, "{wall:?}, cell {c}");
+                    assert!(a.iter().all(|v| *v != 0.0));
+                }
+            }
+        }
     }
 
     /// The increments the integrator draws have, per unit time, the noise

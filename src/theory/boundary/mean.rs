@@ -228,6 +228,84 @@ pub fn wall_force(g: &Grid, coef: &Coefficients, x: &Fields, sigma: &Stress, whi
     f
 }
 
+/// The control variate of the sampled momentum balance.
+///
+/// The sampling error of the force comes mostly from the box's slow
+/// flows, which the bath drives and which hardly depend on where the
+/// intruders sit: two geometries driven by the same noise stream (the
+/// integrator draws the same variates on the faces they share) see nearly
+/// the same slow flows, and their sampled forces err together. With the
+/// intruders L/2 apart the box is symmetric under a shift by L/2 and a
+/// mirror, which exchange them, so F12 vanishes there exactly on average.
+/// Sampling that geometry beside the actual one and subtracting the
+/// regression of the actual force on it removes the shared error without
+/// moving the mean.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Control {
+    /// The plain sample mean.
+    None,
+    /// The intruders L/2 apart, on the same noise; needs L/(2h) a whole
+    /// number, so that the shift and the mirror map the grid onto itself.
+    #[default]
+    Symmetric,
+}
+
+/// A controlled estimate: the mean of the actual batches less β times
+/// the mean of the control's (whose expectation is zero), with β the
+/// least-squares slope of the one on the other.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Controlled {
+    /// The controlled estimate (F·D/T0).
+    pub estimate: Estimate,
+    /// The plain mean of the actual batches.
+    pub plain: Estimate,
+    /// The control's own mean (zero within its error when all is well).
+    pub control: Estimate,
+    /// The correlation of the actual and control batches.
+    pub correlation: f64,
+}
+
+impl Controlled {
+    /// From paired batch values; with no control values, the plain mean.
+    /// The error of the controlled mean is that of the residuals
+    /// f − β f_c, with n − 2 degrees of freedom for the fitted mean and β.
+    pub fn of(values: &[f64], control: Option<&[f64]>) -> Self {
+        let plain = Estimate::of(values);
+        let Some(c) = control else {
+            return Controlled {
+                estimate: plain,
+                plain,
+                control: Estimate {
+                    mean: 0.0,
+                    stderr: 0.0,
+                },
+                correlation: 0.0,
+            };
+        };
+        let n = values.len() as f64;
+        let cm = Estimate::of(c);
+        let (mut sfc, mut scc, mut sff) = (0.0, 0.0, 0.0);
+        for (f, g) in values.iter().zip(c) {
+            let (df, dc) = (f - plain.mean, g - cm.mean);
+            sfc += df * dc;
+            scc += dc * dc;
+            sff += df * df;
+        }
+        let beta = if scc > 0.0 { sfc / scc } else { 0.0 };
+        let residual = (sff - beta * sfc).max(0.0) / (n - 2.0).max(1.0);
+        Controlled {
+            estimate: Estimate {
+                mean: plain.mean - beta * cm.mean,
+                stderr: (residual * (1.0 / n + cm.mean * cm.mean / scc.max(f64::MIN_POSITIVE)))
+                    .sqrt(),
+            },
+            plain,
+            control: cm,
+            correlation: sfc / (sff * scc).sqrt().max(f64::MIN_POSITIVE),
+        }
+    }
+}
+
 /// The force of the Reynolds stress on a momentum-balanced mean state:
 /// what the momentum balance leaves of the boundary theory.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -235,9 +313,9 @@ pub struct ReynoldsForce {
     /// F12·D/T0, the sum of the two parts, errors added in quadrature.
     pub force: Estimate,
     /// The part of the bath's noise.
-    pub bath: Estimate,
+    pub bath: Controlled,
     /// The part of the internal noise, less its equilibrium twin's.
-    pub internal: Estimate,
+    pub internal: Controlled,
     /// What it cost (steps: of each replica's sampling).
     pub cost: Cost,
 }
@@ -246,7 +324,9 @@ pub struct ReynoldsForce {
 /// Reynolds stress sampled from the grid's stochastic equations
 /// (`settings` as for [`super::simulate`]; each batch's mean stress gives
 /// one force through [`steady`] and [`wall_force`], the two intruders
-/// averaged as mirror images, F12 = (F2 − F1)/2).
+/// averaged as mirror images, F12 = (F2 − F1)/2), with the control
+/// variate of `settings.control` ([`Control`]). One separation of
+/// [`reynolds_forces`].
 ///
 /// The covariance is linear in the noise, so the bath's part and the
 /// internal noise's part are sampled apart. The internal noise alone
@@ -262,17 +342,68 @@ pub struct ReynoldsForce {
 /// faces. Its stress, nearly the actual run's white fluctuations and
 /// Heun's bias of them, is subtracted. Its sampling error is a third of
 /// the bath's for the same time, so `internal_settings` (its duration,
-/// replicas, batches; the grid and wall of `settings`) may ask for less.
+/// replicas, batches; the grid, wall and control of `settings`) may ask
+/// for less.
 pub fn reynolds_force(
     hydro: &Hydrodynamics,
     setup: &Setup,
     settings: &Settings,
     internal_settings: &Settings,
 ) -> Result<ReynoldsForce> {
-    setup.check(settings.spacing)?;
+    let mut all = reynolds_forces(hydro, &[*setup], settings, internal_settings)?;
+    Ok(all.remove(0))
+}
+
+/// [`reynolds_force`] of several setups of one box and intruder size, all
+/// sampled in lockstep on the same noise stream beside one control
+/// geometry: the control's cost is shared, and the forces' differences
+/// between separations are known better than the forces. The cost of
+/// each is that of the whole solution.
+pub fn reynolds_forces(
+    hydro: &Hydrodynamics,
+    setups: &[Setup],
+    settings: &Settings,
+    internal_settings: &Settings,
+) -> Result<Vec<ReynoldsForce>> {
+    let Some(first) = setups.first() else {
+        return Ok(Vec::new());
+    };
+    if setups
+        .iter()
+        .any(|s| s.box_size != first.box_size || s.diameter != first.diameter)
+    {
+        return Err(Error::input(
+            "separation",
+            "setups sampled together must share the box side and the intruder diameter",
+        ));
+    }
     let start = std::time::Instant::now();
-    let l = setup.box_size;
-    let grid = Grid::new(l, l, settings.spacing, &setup.obstacles())?;
+    let l = first.box_size;
+    let mut grids = Vec::with_capacity(setups.len() + 1);
+    for setup in setups {
+        setup.check(settings.spacing)?;
+        grids.push(Grid::new(l, l, settings.spacing, &setup.obstacles())?);
+    }
+    let actual = grids.len();
+    if settings.control == Control::Symmetric {
+        let symmetric = Setup {
+            separation: 0.5 * l,
+            ..*first
+        };
+        if !super::on_grid(0.5 * l, settings.spacing) {
+            return Err(Error::input(
+                "control",
+                format!(
+                    "the symmetric control needs L/2 = {} d a whole number of grid spacings h = {} d (or no control)",
+                    0.5 * l,
+                    settings.spacing
+                ),
+            ));
+        }
+        symmetric.check(settings.spacing)?;
+        grids.push(Grid::new(l, l, settings.spacing, &symmetric.obstacles())?);
+    }
+    let grid = &grids[0];
     let coef = Coefficients::of(hydro, settings.wall);
     let bath = Coefficients {
         noise: coef.noise.part(true),
@@ -283,58 +414,105 @@ pub fn reynolds_force(
         ..coef
     };
     let twin = equilibrium_twin(&internal);
-    let reduce = setup.diameter / coef.t0;
-    // F12·D/T0 of one batch's stress.
-    let force = |sigma: &Stress| -> Result<f64> {
+    let reduce = first.diameter / coef.t0;
+    // F12·D/T0 of one batch's stress on grid `g`.
+    let force = |g: &Grid, sigma: &Stress| -> Result<f64> {
         let x = steady(
-            &grid,
+            g,
             &coef,
-            &sigma.source(&grid, coef.n0),
+            &sigma.source(g, coef.n0),
             STEADY_TOLERANCE,
             STEADY_ITERATIONS,
         )?;
-        let f = |o| wall_force(&grid, &coef, &x, sigma, o);
+        let f = |o| wall_force(g, &coef, &x, sigma, o);
         Ok(0.5 * (f(1) - f(0)) * reduce)
     };
-    let run = |coefs: &[Coefficients], settings: &Settings, offset: usize| -> Result<Estimate> {
-        let plan = Schedule::of(hydro, &grid, &coef, settings)?;
+    let run = |members: &[(Coefficients, f64)], settings: &Settings, offset: usize| {
+        let plan = Schedule::of(hydro, grid, &coef, settings)?;
         let replicas: Vec<u64> = (0..settings.replicas)
             .map(|r| (r + offset) as u64)
             .collect();
+        // Every grid runs each member, all on the same noise stream.
+        let lockstep: Vec<Member> = grids
+            .iter()
+            .enumerate()
+            .flat_map(|(group, g): (usize, &Grid)| {
+                members.iter().map(move |&(coef, sign)| Member {
+                    grid: g,
+                    coef,
+                    group,
+                    sign,
+                })
+            })
+            .collect();
         let sampled = map_on_threads(settings.threads, &replicas, |_, &r| {
-            sample_stress(&grid, coefs, &plan, settings.seed, r, settings.batches)
+            sample_stress(
+                &lockstep,
+                grids.len(),
+                &plan,
+                settings.seed,
+                r,
+                settings.batches,
+            )
         });
-        let batches: Vec<Stress> = sampled.into_iter().flatten().collect();
+        // (group, stress) of every batch.
+        let batches: Vec<(usize, Stress)> = sampled
+            .into_iter()
+            .flatten()
+            .flat_map(|groups| groups.into_iter().enumerate())
+            .collect();
         if batches
             .iter()
-            .any(|s| !s.xx.iter().chain(&s.yy).all(|v| v.is_finite()))
+            .any(|(_, s)| !s.xx.iter().chain(&s.yy).all(|v| v.is_finite()))
         {
             return Err(Error::Runtime(format!(
                 "the grid equations diverged at dt = {} t0, h = {} d: take a smaller time step",
                 plan.dt, grid.h
             )));
         }
-        let forces = map_on_threads(settings.threads, &batches, |_, s| Some(force(s)));
+        let forces = map_on_threads(settings.threads, &batches, |_, (group, s)| {
+            Some(force(&grids[*group], s))
+        });
         let values = forces.into_iter().flatten().collect::<Result<Vec<f64>>>()?;
-        Ok(Estimate::of(&values))
+        let of_group = |g: usize| -> Vec<f64> {
+            values
+                .iter()
+                .zip(&batches)
+                .filter(|(_, (group, _))| *group == g)
+                .map(|(v, _)| *v)
+                .collect()
+        };
+        let control = (grids.len() > actual).then(|| of_group(actual));
+        Ok((0..actual)
+            .map(|g| Controlled::of(&of_group(g), control.as_deref()))
+            .collect::<Vec<_>>())
     };
-    let bath = run(&[bath], settings, 0)?;
-    let internal = run(&[internal, twin], internal_settings, settings.replicas)?;
-    let plan = Schedule::of(hydro, &grid, &coef, settings)?;
-    Ok(ReynoldsForce {
-        force: Estimate {
-            mean: bath.mean + internal.mean,
-            stderr: bath.stderr.hypot(internal.stderr),
-        },
-        bath,
-        internal,
-        cost: Cost {
-            cells: grid.cells(),
-            time_step: plan.dt,
-            steps: plan.warm + plan.samples * plan.every,
-            seconds: start.elapsed().as_secs_f64(),
-        },
-    })
+    let bath = run(&[(bath, 1.0)], settings, 0)?;
+    let internal = run(
+        &[(internal, 1.0), (twin, -1.0)],
+        internal_settings,
+        settings.replicas,
+    )?;
+    let plan = Schedule::of(hydro, grid, &coef, settings)?;
+    let cost = Cost {
+        cells: grid.cells(),
+        time_step: plan.dt,
+        steps: plan.warm + plan.samples * plan.every,
+        seconds: start.elapsed().as_secs_f64(),
+    };
+    Ok(bath
+        .into_iter()
+        .zip(internal)
+        .map(|(bath, internal)| ReynoldsForce {
+            force: Estimate {
+                mean: bath.estimate.mean + internal.estimate.mean,
+                stderr: bath.estimate.stderr.hypot(internal.estimate.stderr),
+            },
+            bath,
+            internal,
+            cost,
+        })
+        .collect())
 }
 
 /// The equilibrium twin of `coef` (see [`reynolds_force`]): no cooling
@@ -357,38 +535,49 @@ pub fn equilibrium_twin(coef: &Coefficients) -> Coefficients {
     }
 }
 
-/// The batch means of the Reynolds stress of one replica of the grid's
-/// equations with `coefs[0]`, less that of a replica with `coefs[1]` (if
-/// given) driven by the same noise stream.
+/// One system of a lockstep sample: a grid, its coefficients, the group
+/// whose stress it adds to and its sign there.
+struct Member<'a> {
+    grid: &'a Grid,
+    coef: Coefficients,
+    group: usize,
+    sign: f64,
+}
+
+/// The batch means of the Reynolds stress of one replica of each member,
+/// all driven by the same noise stream, summed with their signs into
+/// `groups` stresses per batch.
 fn sample_stress(
-    grid: &Grid,
-    coefs: &[Coefficients],
+    members: &[Member],
+    groups: usize,
     plan: &Schedule,
     seed: u64,
     replica: u64,
     batches: usize,
-) -> Vec<Stress> {
-    let mut runs: Vec<Integrator> = coefs
+) -> Vec<Vec<Stress>> {
+    let mut runs: Vec<Integrator> = members
         .iter()
-        .map(|c| Integrator::new(grid.clone(), *c, plan.dt, seed, replica))
+        .map(|m| Integrator::new(m.grid.clone(), m.coef, plan.dt, seed, replica))
         .collect();
     let step = |runs: &mut Vec<Integrator>| runs.iter_mut().for_each(|it| it.step());
     for _ in 0..plan.warm {
         step(&mut runs);
     }
+    let cells = members[0].grid.cells();
     (0..batches)
         .map(|_| {
-            let mut sigma = Stress::zeros(grid.cells());
+            let mut sigma = vec![Stress::zeros(cells); groups];
             for _ in 0..plan.per_batch {
                 for _ in 0..plan.every {
                     step(&mut runs);
                 }
-                for (i, it) in runs.iter().enumerate() {
-                    let sign = if i == 0 { 1.0 } else { -1.0 };
-                    sigma.add_reynolds(grid, it.coef.n0, &it.fields, sign);
+                for (m, it) in members.iter().zip(&runs) {
+                    sigma[m.group].add_reynolds(m.grid, it.coef.n0, &it.fields, m.sign);
                 }
             }
-            sigma.scale(1.0 / plan.per_batch as f64);
+            sigma
+                .iter_mut()
+                .for_each(|s| s.scale(1.0 / plan.per_batch as f64));
             sigma
         })
         .collect()
@@ -460,6 +649,47 @@ mod tests {
                 m.nt
             );
         }
+    }
+
+    /// The controlled estimate of paired batches f = μ + 2c + e, with c of
+    /// zero expectation and e independent of it (uniform variates, unit
+    /// and 0.1 variance): the control takes the shared 2c out, so over
+    /// 400 trials of 32 pairs the estimates scatter about μ = 0.3 with the
+    /// spread of e alone, 0.1/√32 (within 10%), and the stated error
+    /// matches that spread (within 10%); the plain mean's spread is
+    /// √4.01/√32. A χ² of the estimates against μ near one checks both.
+    #[test]
+    fn the_control_variate_removes_the_shared_error_and_keeps_the_mean() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut unit = || (rng.random::<f64>() - 0.5) * 12f64.sqrt();
+        let (mu, n, trials) = (0.3, 32, 400);
+        let (mut sq, mut stated, mut chi2, mut plain_sq) = (0.0, 0.0, 0.0, 0.0);
+        for _ in 0..trials {
+            let c: Vec<f64> = (0..n).map(|_| unit()).collect();
+            let f: Vec<f64> = c.iter().map(|c| mu + 2.0 * c + 0.1 * unit()).collect();
+            let e = Controlled::of(&f, Some(&c));
+            let d = e.estimate.mean - mu;
+            sq += d * d;
+            stated += e.estimate.stderr.powi(2);
+            chi2 += (d / e.estimate.stderr).powi(2);
+            plain_sq += (e.plain.mean - mu).powi(2);
+            assert!(e.correlation > 0.99, "correlation {}", e.correlation);
+        }
+        let t = trials as f64;
+        let want = 0.1 / (n as f64).sqrt();
+        let spread = (sq / t).sqrt();
+        assert!(
+            (spread / want - 1.0).abs() < 0.1,
+            "spread {spread} against {want}"
+        );
+        assert!(((stated / t).sqrt() / spread - 1.0).abs() < 0.1);
+        assert!((chi2 / t - 1.0).abs() < 0.25, "χ²/trial {}", chi2 / t);
+        let plain = (plain_sq / t).sqrt();
+        assert!((plain / (4.01f64.sqrt() / (n as f64).sqrt()) - 1.0).abs() < 0.1);
+        // Without a control it is the plain mean.
+        let f = [1.0, 2.0, 4.0];
+        assert_eq!(Controlled::of(&f, None).estimate, Estimate::of(&f));
     }
 
     /// A smooth field without symmetry, on fluid cells only.

@@ -34,6 +34,7 @@ pub mod operator;
 pub mod sampled;
 
 pub use langevin::Wall;
+pub use mean::Control;
 pub use sampled::{Batch, Estimate, Samples, simulate};
 
 use self::grid::{Grid, Obstacle};
@@ -75,6 +76,8 @@ pub struct Settings {
     pub horizon: Option<f64>,
     /// Threads the wall cells (adjoint) or the replicas (sampled) run on.
     pub threads: usize,
+    /// The control variate of the sampled momentum balance.
+    pub control: Control,
 }
 
 impl Default for Settings {
@@ -91,6 +94,7 @@ impl Default for Settings {
             wall: Wall::NoSlip,
             horizon: None,
             threads: 1,
+            control: Control::Symmetric,
         }
     }
 }
