@@ -195,8 +195,9 @@ def force_momentum(
     """The momentum balance's force F2·D/T0 and its standard error: the
     Reynolds stress of the boundary theory's grid, sampled, acting on a
     mean state that balances momentum, as ``casimir theory force --method
-    momentum`` computes it (docs/model.md, section 11). About 13
-    core-minutes a separation at L = 60 d with the default ``duration``.
+    momentum`` computes it (docs/model.md, section 11). About 16
+    core-minutes a separation at L = 60 d with the default ``duration``,
+    four separations sharing the control.
 
     Args:
         box: box side L (d), > 2D, a whole number of ``spacing``.

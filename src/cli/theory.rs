@@ -110,8 +110,8 @@ pub struct ForceArgs {
     /// (docs/model.md; about a core-minute a point at L = 60 d, h = 1 d);
     /// `momentum`: adds as well `force_momentum` and its standard error,
     /// the force of the Reynolds stress on the momentum-balanced mean
-    /// state, sampled (about 13 core-minutes a point at L = 60 d with the
-    /// default --duration).
+    /// state, sampled (about 16 core-minutes a point at L = 60 d with the
+    /// default --duration, four separations sharing the control).
     #[arg(long, default_value = "ksum", value_parser = ["ksum", "boundary", "momentum"])]
     pub method: String,
     /// Sampled time (t0) of each of the 4 replicas of the bath's part of
