@@ -349,7 +349,8 @@ fn theory_force_method_boundary_writes_the_library_value() {
 /// error, the library's `mean::reynolds_force` for the same settings (the
 /// bath's part on 4 replicas of --duration, the internal part on 2 of
 /// half of it), bit for bit since both are seeded alike, with either
-/// `--wall` and `--control` and another `--seed`, and refuses a duration that is not positive naming the flag.
+/// `--wall` and `--control` and another `--seed`, and refuses a duration
+/// that is not positive naming the flag.
 #[test]
 fn theory_force_method_momentum_writes_the_library_value() {
     use casimir::cli::theory;

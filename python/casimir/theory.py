@@ -213,8 +213,9 @@ def force_momentum(
             bath's part; the internal noise's part samples 2 of half of it.
         control: ``"symmetric"`` subtracts the regression on the same box
             with the intruders L/2 apart, sampled on the same noise, whose
-            force vanishes by symmetry (twice the cost, a smaller error;
-            L/(2 spacing) must be whole); ``"none"`` the plain mean.
+            force vanishes by symmetry (one more grid for all the
+            separations, a smaller error; L/(2 spacing) must be whole);
+            ``"none"`` the plain mean.
         seed: seed of the noise.
         threads: threads to use (default: every core the process may use).
 

@@ -128,10 +128,11 @@ pub struct ForceArgs {
     #[arg(long, default_value = "no-slip", value_parser = ["no-slip", "slip"])]
     pub wall: String,
     /// Control variate of `--method momentum`: `symmetric` samples beside
-    /// each point the same box with the intruders L/2 apart on the same
-    /// noise, whose force vanishes by symmetry, and subtracts the
-    /// regression on it (twice the cost, a smaller error where the two
-    /// err together; needs L/(2h) whole); `none` the plain mean.
+    /// a box's separations the same box with the intruders L/2 apart on
+    /// the same noise, whose force vanishes by symmetry, and subtracts the
+    /// regression on it (one more grid for all the separations, a smaller
+    /// error where they err together; needs L/(2h) whole); `none` the
+    /// plain mean.
     #[arg(long, default_value = "symmetric", value_parser = ["symmetric", "none"])]
     pub control: String,
     /// Seed of the noise of `--method momentum`.
