@@ -349,7 +349,7 @@ fn theory_force_method_boundary_writes_the_library_value() {
 /// error, the library's `mean::reynolds_force` for the same settings (the
 /// bath's part on 4 replicas of --duration, the internal part on 2 of
 /// half of it), bit for bit since both are seeded alike, with either
-/// `--wall` and `--control` and another `--seed`, and refuses a duration
+/// `--wall` and `--control`, another `--seed` and `--advection`, and refuses a duration
 /// that is not positive naming the flag.
 #[test]
 fn theory_force_method_momentum_writes_the_library_value() {
@@ -457,6 +457,21 @@ fn theory_force_method_momentum_writes_the_library_value() {
         mean::reynolds_force(&hydro(), &setup, &plain_settings, &plain_internal).unwrap();
     assert_eq!(row[4], want_plain.force.mean);
     assert_ne!(want_plain.force.mean, want.force.mean);
+    // `--advection` reaches it: the bath's flow advects itself, the
+    // internal part stays linear.
+    let mut advected = flags.clone();
+    advected.push("--advection");
+    theory::run(&parse(&advected).unwrap()).unwrap();
+    let (_, row) = table();
+    let advected_settings = Settings {
+        advection: true,
+        ..settings
+    };
+    let want_advected =
+        mean::reynolds_force(&hydro(), &setup, &advected_settings, &internal).unwrap();
+    assert_eq!(row[4], want_advected.force.mean);
+    assert_ne!(want_advected.force.mean, want.force.mean);
+    assert_eq!(want_advected.internal, want.internal);
     assert!(parse(&[&flags[..], &["--wall", "rough"]].concat()).is_err());
     assert!(parse(&[&flags[..], &["--control", "mirror"]].concat()).is_err());
     flags[16] = "0";
@@ -545,6 +560,55 @@ fn documented_boundary_column_holds_at_every_point() {
     }
 }
 
+/// The momentum balance with slip walls and the bath's flow advecting
+/// itself (`--wall slip --advection`, the default sampling and seed) at
+/// L = 60 d, R = 20 and 24 d against the measured table of
+/// docs/force-table.md, within the goal's tolerance: 20% of the measured
+/// force or its error, whichever is larger. The noise of each grid depends
+/// only on its size, seed and replica, so these are the values of the
+/// four-separation run in docs/model.md (section 11, "The flow's
+/// self-advection"). About 25 minutes on 2 cores.
+#[test]
+#[ignore]
+fn advected_momentum_balance_meets_the_measured_force_at_long_range() {
+    use casimir::theory::boundary::mean;
+    let settings = Settings {
+        wall: Wall::Slip,
+        advection: true,
+        duration: 4000.0,
+        threads: 2,
+        ..Default::default()
+    };
+    let rows: Vec<[f64; 5]> = documented_table()
+        .into_iter()
+        .filter(|r| r[0] == 60.0 && r[1] >= 20.0)
+        .collect();
+    assert_eq!(rows.len(), 2);
+    let setups: Vec<_> = rows
+        .iter()
+        .map(|r| boundary::Setup {
+            box_size: 60.0,
+            diameter: 8.0,
+            separation: r[1],
+            shape: boundary::Shape::Discs,
+        })
+        .collect();
+    let forces =
+        mean::reynolds_forces(&hydro(), &setups, &settings, &settings.internal_part()).unwrap();
+    for (row, f) in rows.iter().zip(&forces) {
+        let tolerance = (0.2 * row[2].abs()).max(row[3]);
+        assert!(
+            (f.force.mean - row[2]).abs() < tolerance,
+            "R = {}: {} ± {} against measured {} ± {}",
+            row[1],
+            f.force.mean,
+            f.force.stderr,
+            row[2],
+            row[3]
+        );
+    }
+}
+
 /// Grid convergence of the boundary force at L = 30 d, R = 12 d (docs/model.md,
 /// section 11): halving h from 1 to 0.5 d keeps the sign and moves the
 /// force by less than a quarter of its value (measured −0.294 and −0.351:
@@ -556,4 +620,69 @@ fn boundary_force_converges_with_the_grid() {
     let fine = boundary_at(30.0, 12.0, 0.5);
     assert!(coarse < 0.0 && fine < 0.0, "{coarse} {fine}");
     assert!((coarse - fine).abs() < 0.25 * fine.abs(), "{coarse} {fine}");
+}
+
+/// The flow's self-advection leaves the bulk statistics of the bath's
+/// flow. Without walls the linear theory's k⁻² velocity spectrum is the
+/// enstrophy equipartition that two-dimensional Euler flow conserves
+/// (Kraichnan and Montgomery, Rep. Prog. Phys. 43, 547 (1980)), so
+/// advection must leave both the mean kinetic energy on the faces and
+/// that of the box's slowest shear mode as the linear run has them
+/// (L = 32 d, 4 replicas of 800 t0, same noise).
+#[test]
+fn self_advection_keeps_the_bulk_spectrum_of_the_bath_flow() {
+    let h = hydro();
+    let l = 32.0;
+    let grid = Grid::new(l, l, 1.0, &[]).unwrap();
+    let full = Coefficients::of(&h, Wall::Slip);
+    let coef = Coefficients {
+        noise: full.noise.part(true),
+        ..full
+    };
+    let dt = coef.stable_time_step(1.0);
+    let k = 2.0 * std::f64::consts::PI / l;
+    // (face energy, slowest shear mode energy) batch means of one run.
+    let sample = |advect: bool| -> [Vec<f64>; 2] {
+        let mut out = [Vec::new(), Vec::new()];
+        for r in 0..4 {
+            let it = Integrator::new(grid.clone(), coef, dt, 11, r);
+            let mut it = if advect { it.with_advection() } else { it };
+            for _ in 0..(100.0 / dt) as usize {
+                it.step();
+            }
+            for _ in 0..8 {
+                let (mut e, mut m, mut count) = (0.0, 0.0, 0);
+                for s in 0..(100.0 / dt) as usize {
+                    it.step();
+                    if s % 10 != 0 {
+                        continue;
+                    }
+                    let f = &it.fields;
+                    e += f.ux.iter().chain(&f.uy).map(|u| u * u).sum::<f64>() / grid.cells() as f64;
+                    let (mut c, mut s) = (0.0, 0.0);
+                    for cell in 0..grid.cells() {
+                        let y = grid.centre(cell).1;
+                        c += f.ux[cell] * (k * y).cos();
+                        s += f.ux[cell] * (k * y).sin();
+                    }
+                    m += (c * c + s * s) / grid.cells() as f64;
+                    count += 1;
+                }
+                out[0].push(e / count as f64);
+                out[1].push(m / count as f64);
+            }
+        }
+        out
+    };
+    let linear = sample(false);
+    let advected = sample(true);
+    for (i, name) in ["face energy", "slowest shear mode"].iter().enumerate() {
+        let a = boundary::Estimate::of(&linear[i]);
+        let b = boundary::Estimate::of(&advected[i]);
+        let tolerance = 4.0 * a.stderr.hypot(b.stderr);
+        assert!(
+            (a.mean - b.mean).abs() < tolerance,
+            "{name}: linear {a:?}, advected {b:?} (tolerance {tolerance})"
+        );
+    }
 }

@@ -197,9 +197,10 @@ def force_boundary(
     kernel: str,
     gamma: float,
     spacing: float,
+    wall: str,
     threads: int | None,
 ) -> NDArray[np.float64]:
-    """F2·D/T0 of the boundary theory (no-slip discs on a grid of ``spacing``)."""
+    """F2·D/T0 of the boundary theory (discs with the ``wall`` condition on a grid of ``spacing``)."""
 
 def force_momentum(
     box_size: float,
@@ -209,7 +210,11 @@ def force_momentum(
     restitution: float,
     gamma: float,
     spacing: float,
+    wall: str,
     duration: float,
+    control: str,
+    seed: int,
+    advection: bool,
     threads: int | None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """F2·D/T0 of the momentum balance and its standard error."""

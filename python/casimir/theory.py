@@ -190,6 +190,7 @@ def force_momentum(
     duration: float = 4000.0,
     control: str = "symmetric",
     seed: int = 2026,
+    advection: bool = False,
     threads: int | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The momentum balance's force F2·D/T0 and its standard error: the
@@ -217,6 +218,8 @@ def force_momentum(
             separations, a smaller error; L/(2 spacing) must be whole);
             ``"none"`` the plain mean.
         seed: seed of the noise.
+        advection: let the bath's flow advect its own momentum, −∇·(u u),
+            while it is sampled (``--advection``).
         threads: threads to use (default: every core the process may use).
 
     Returns:
@@ -236,6 +239,7 @@ def force_momentum(
         float(duration),
         str(control),
         int(seed),
+        bool(advection),
         _threads(threads),
     )
     return mean.reshape(shape), stderr.reshape(shape)

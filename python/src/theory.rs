@@ -196,10 +196,11 @@ pub fn force_boundary<'py>(
 /// The momentum balance's F2·D/T0 and its standard error at each
 /// separation R (d) of `separations`, as `casimir theory force --method
 /// momentum` computes them (the bath's part on 4 replicas of `duration`
-/// t0, the internal part on 2 of half of it, with the `control` variate
-/// and the noise of `seed`).
+/// t0, the internal part on 2 of half of it, with the `control` variate,
+/// the noise of `seed` and, with `advection`, the bath's flow advecting
+/// its own momentum).
 #[pyfunction]
-#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, wall, duration, control, seed, threads))]
+#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, wall, duration, control, seed, advection, threads))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn force_momentum<'py>(
     py: Python<'py>,
@@ -214,6 +215,7 @@ pub fn force_momentum<'py>(
     duration: f64,
     control: &str,
     seed: u64,
+    advection: bool,
     threads: Option<usize>,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
     let state = state(density, restitution, gamma)?;
@@ -232,13 +234,10 @@ pub fn force_momentum<'py>(
             duration,
             control: control_flag(&control)?,
             seed,
+            advection,
             ..settings
         };
-        let internal = boundary::Settings {
-            duration: 0.5 * duration,
-            replicas: 2,
-            ..settings
-        };
+        let internal = settings.internal_part();
         let hydro = Hydrodynamics::new(state);
         let forces = boundary::mean::reynolds_forces(&hydro, &setups, &settings, &internal)?;
         Ok(forces

@@ -122,6 +122,15 @@ def test_force_momentum_is_casimir_theory_force_method_momentum(cli: Cli) -> Non
     assert mean[0] != want["force_momentum"][0]
     with pytest.raises(SceneError, match="control"):
         theory.force_momentum(16, 4, [6.0], control="mirror", duration=40)
+    advected = _csv(
+        cli(
+            "theory", "force", "--method", "momentum", "--box", 16, "--diameter", 4,
+            "--from", 6, "--to", 6, "--step", 2, "--duration", 40, "--advection",
+        ).stdout
+    )
+    mean, _ = theory.force_momentum(16, 4, advected["separation"], duration=40, advection=True, threads=2)
+    np.testing.assert_array_equal(mean, advected["force_momentum"])
+    assert mean[0] != want["force_momentum"][0]
 
 
 def test_force_keeps_the_shape_of_the_separations() -> None:

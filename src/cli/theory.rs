@@ -138,6 +138,12 @@ pub struct ForceArgs {
     /// Seed of the noise of `--method momentum`.
     #[arg(long, default_value_t = 2026)]
     pub seed: u64,
+    /// Lets the bath's flow of `--method momentum` advect its own
+    /// momentum, −∇·(u u), while it is sampled: the one nonlinear term
+    /// the linear theory drops, which at the intruders' scale is not small
+    /// (docs/model.md, section 11).
+    #[arg(long)]
+    pub advection: bool,
     /// Grid spacing h (d) of `--method boundary`; L and R must be whole
     /// numbers of it.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
@@ -550,6 +556,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             wall: wall_flag(&args.wall)?,
             control: control_flag(&args.control)?,
             seed: args.seed,
+            advection: args.advection,
             ..Default::default()
         }),
         other => {
@@ -598,11 +605,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         // control geometry.
         let sampled = match &boundary_settings {
             Some(settings) if momentum => {
-                let internal = boundary::Settings {
-                    duration: 0.5 * settings.duration,
-                    replicas: 2,
-                    ..*settings
-                };
+                let internal = settings.internal_part();
                 let setups: Vec<_> = rs.iter().map(|&r| setup(r)).collect();
                 boundary::mean::reynolds_forces(&hydro, &setups, settings, &internal)?
             }
@@ -639,10 +642,11 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
                         )
                     };
                     eprintln!(
-                        "momentum balance ({}, control {}): L = {} d, R = {r} d: F·D/T0 = {:.4} ± {:.4}; \
+                        "momentum balance ({}, control {}{}): L = {} d, R = {r} d: F·D/T0 = {:.4} ± {:.4}; \
                          bath {}; internal {}; {:.1} s for all separations",
                         args.wall,
                         args.control,
+                        if args.advection { ", advection" } else { "" },
                         g.box_size,
                         m.force.mean,
                         m.force.stderr,

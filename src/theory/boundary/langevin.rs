@@ -32,6 +32,7 @@
 //! rate λ, by −(λ dt)²/4), and which is stable for sound (|ω dt| small)
 //! and for diffusion up to λ dt = 2.
 
+use super::advection::Advection;
 use super::grid::Grid;
 use super::operator::{Fields, Operator, Scratch, drift};
 use crate::theory::hydro::{Hydrodynamics, NoiseModel};
@@ -139,6 +140,8 @@ pub struct Integrator {
     predicted: Fields,
     op: Operator,
     scratch: Scratch,
+    /// The flow's self-advection, when the equations keep it.
+    advection: Option<Advection>,
 }
 
 /// √3: the half width of the uniform variate of unit variance.
@@ -159,7 +162,16 @@ impl Integrator {
             predicted: Fields::zeros(cells),
             op: Operator::forward(&coef),
             scratch: Scratch::new(cells),
+            advection: None,
         }
+    }
+
+    /// The same with the flow's advection of its own momentum, −∇·(u u)
+    /// ([`super::advection`]), added to the drift: the equations are then
+    /// no longer linear, and their noise's parts no longer add.
+    pub fn with_advection(mut self) -> Self {
+        self.advection = Some(Advection::new(self.grid.cells()));
+        self
     }
 
     /// One uniform variate of unit variance.
@@ -275,6 +287,9 @@ impl Integrator {
             &mut self.rate,
             &mut self.scratch,
         );
+        if let Some(a) = &mut self.advection {
+            a.add(&self.grid, &self.fields, &mut self.rate);
+        }
         let parts = self.predicted.parts_mut().into_iter().zip(
             self.fields
                 .parts()
@@ -297,6 +312,9 @@ impl Integrator {
             &mut self.rate,
             &mut self.scratch,
         );
+        if let Some(a) = &mut self.advection {
+            a.add(&self.grid, &self.predicted, &mut self.rate);
+        }
         let parts = self
             .fields
             .parts_mut()

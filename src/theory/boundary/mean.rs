@@ -427,7 +427,7 @@ pub fn reynolds_forces(
         let f = |o| wall_force(g, &coef, &x, sigma, o);
         Ok(0.5 * (f(1) - f(0)) * reduce)
     };
-    let run = |members: &[(Coefficients, f64)], settings: &Settings, offset: usize| {
+    let run = |members: &[(Coefficients, f64)], settings: &Settings, offset: usize, advect| {
         let plan = Schedule::of(hydro, grid, &coef, settings)?;
         let replicas: Vec<u64> = (0..settings.replicas)
             .map(|r| (r + offset) as u64)
@@ -442,6 +442,7 @@ pub fn reynolds_forces(
                     coef,
                     group,
                     sign,
+                    advect,
                 })
             })
             .collect();
@@ -487,11 +488,12 @@ pub fn reynolds_forces(
             .map(|g| Controlled::of(&of_group(g), control.as_deref()))
             .collect::<Vec<_>>())
     };
-    let bath = run(&[(bath, 1.0)], settings, 0)?;
+    let bath = run(&[(bath, 1.0)], settings, 0, settings.advection)?;
     let internal = run(
         &[(internal, 1.0), (twin, -1.0)],
         internal_settings,
         settings.replicas,
+        false,
     )?;
     let plan = Schedule::of(hydro, grid, &coef, settings)?;
     let cost = Cost {
@@ -536,12 +538,14 @@ pub fn equilibrium_twin(coef: &Coefficients) -> Coefficients {
 }
 
 /// One system of a lockstep sample: a grid, its coefficients, the group
-/// whose stress it adds to and its sign there.
+/// whose stress it adds to and its sign there, and whether its flow
+/// advects itself.
 struct Member<'a> {
     grid: &'a Grid,
     coef: Coefficients,
     group: usize,
     sign: f64,
+    advect: bool,
 }
 
 /// The batch means of the Reynolds stress of one replica of each member,
@@ -557,7 +561,10 @@ fn sample_stress(
 ) -> Vec<Vec<Stress>> {
     let mut runs: Vec<Integrator> = members
         .iter()
-        .map(|m| Integrator::new(m.grid.clone(), m.coef, plan.dt, seed, replica))
+        .map(|m| {
+            let it = Integrator::new(m.grid.clone(), m.coef, plan.dt, seed, replica);
+            if m.advect { it.with_advection() } else { it }
+        })
         .collect();
     let step = |runs: &mut Vec<Integrator>| runs.iter_mut().for_each(|it| it.step());
     for _ in 0..plan.warm {

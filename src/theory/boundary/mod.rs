@@ -26,6 +26,7 @@
 //! their twins in the tests.
 
 pub mod adjoint;
+pub mod advection;
 pub mod discrete;
 pub mod grid;
 pub mod langevin;
@@ -78,6 +79,24 @@ pub struct Settings {
     pub threads: usize,
     /// The control variate of the sampled momentum balance.
     pub control: Control,
+    /// Whether the sampled momentum balance lets the bath's flow advect
+    /// its own momentum ([`advection`]); the internal noise's local
+    /// fluctuations stay linear, their advection being in the transport
+    /// coefficients.
+    pub advection: bool,
+}
+
+impl Settings {
+    /// The settings of the internal noise's part of the momentum balance
+    /// beside these of the bath's: half the duration on 2 replicas (its
+    /// sampling error is a third of the bath's for the same time).
+    pub fn internal_part(&self) -> Settings {
+        Settings {
+            duration: 0.5 * self.duration,
+            replicas: 2,
+            ..*self
+        }
+    }
 }
 
 impl Default for Settings {
@@ -95,6 +114,7 @@ impl Default for Settings {
             horizon: None,
             threads: 1,
             control: Control::Symmetric,
+            advection: false,
         }
     }
 }
