@@ -63,7 +63,7 @@ pub struct TheoryArgs {
 #[derive(clap::Subcommand, Debug, Clone)]
 pub enum TheoryCommand {
     /// Predicted force F·D/T0 against intruder separation R.
-    Force(ForceArgs),
+    Force(Box<ForceArgs>),
     /// Structure factors S_nn, S_nT, S_TT, S_ll, S_tt against k.
     Structure(StructureArgs),
 }
