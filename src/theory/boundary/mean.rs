@@ -329,7 +329,11 @@ pub struct ReynoldsForce {
 /// [`reynolds_forces`].
 ///
 /// The covariance is linear in the noise, so the bath's part and the
-/// internal noise's part are sampled apart. The internal noise alone
+/// internal noise's part are sampled apart. (With `settings.advection`
+/// the bath's flow advects itself and its part is no longer linear in
+/// its noise; the split then reads the bath's flow as the one that
+/// carries the advection, the internal noise's local fluctuations as
+/// already in the transport coefficients.) The internal noise alone
 /// drives a state close to local equilibrium, whose velocity covariance
 /// is white, T0/(n0h²) on each open face: the equipartition over the
 /// n0h² grains of a cell, which the pressure p(n, T) already holds and
