@@ -472,6 +472,13 @@ fn theory_force_method_momentum_writes_the_library_value() {
     assert_eq!(row[4], want_advected.force.mean);
     assert_ne!(want_advected.force.mean, want.force.mean);
     assert_eq!(want_advected.internal, want.internal);
+    // `--advection` belongs to the sampled method: elsewhere it is refused.
+    let mut elsewhere = advected.clone();
+    elsewhere[2] = "boundary";
+    match parse(&elsewhere).map(|a| theory::run(&a)) {
+        Ok(Err(Error::Input(e))) => assert_eq!(e.key, "--advection"),
+        other => panic!("expected an input error, got {other:?}"),
+    }
     assert!(parse(&[&flags[..], &["--wall", "rough"]].concat()).is_err());
     assert!(parse(&[&flags[..], &["--control", "mirror"]].concat()).is_err());
     flags[16] = "0";

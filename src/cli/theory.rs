@@ -567,6 +567,15 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         }
     };
     let momentum = args.method == "momentum";
+    if args.advection && !momentum {
+        return Err(Error::input(
+            "--advection",
+            format!(
+                "applies to the sampled --method momentum only, got --method {}",
+                args.method
+            ),
+        ));
+    }
     if momentum && !(args.duration > 0.0 && args.duration.is_finite()) {
         return Err(Error::input(
             "--duration",
