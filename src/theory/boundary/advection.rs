@@ -19,7 +19,7 @@
 //! Σ_yy = (ū_y)² at cell centres, with ū the mean of the cell's two faces
 //! of that component; Σ_xy = ū_x ū_y at each cell's lower-left corner,
 //! each the mean of the two faces meeting there. Each open face takes the
-//! difference across its control volume, as [`super::mean::Stress`]'s
+//! difference across its control volume, as [`super::stress::Stress`]'s
 //! source does. It conserves momentum exactly and, when the discrete
 //! divergence vanishes, kinetic energy; closed faces hold zero, so no
 //! momentum is advected through a flat wall (both u_y faces of a corner on
@@ -27,28 +27,26 @@
 
 use super::grid::Grid;
 use super::operator::Fields;
+use super::stress::Stress;
 
 /// Scratch for the momentum flux u u of one field.
 #[derive(Debug, Clone)]
 pub struct Advection {
-    xx: Vec<f64>,
-    yy: Vec<f64>,
-    xy: Vec<f64>,
+    flux: Stress,
 }
 
 impl Advection {
     /// Scratch for `cells` cells.
     pub fn new(cells: usize) -> Self {
         Advection {
-            xx: vec![0.0; cells],
-            yy: vec![0.0; cells],
-            xy: vec![0.0; cells],
+            flux: Stress::zeros(cells),
         }
     }
 
     /// Adds −∇·(u u) of the velocity of `f` to the velocity rates of
     /// `rate` (d t0⁻²) on the open faces of `g`.
     pub fn add(&mut self, g: &Grid, f: &Fields, rate: &mut Fields) {
+        let flux = &mut self.flux;
         for k in 0..g.cells() {
             let [left, right, down, up] = g.nbrs[k];
             let (cx, cy) = if g.is_fluid(k) {
@@ -56,20 +54,11 @@ impl Advection {
             } else {
                 (0.0, 0.0)
             };
-            self.xx[k] = cx * cx;
-            self.yy[k] = cy * cy;
-            self.xy[k] = 0.25 * (f.ux[k] + f.ux[down]) * (f.uy[k] + f.uy[left]);
+            flux.xx[k] = cx * cx;
+            flux.yy[k] = cy * cy;
+            flux.xy[k] = 0.25 * (f.ux[k] + f.ux[down]) * (f.uy[k] + f.uy[left]);
         }
-        let c = -1.0 / g.h;
-        for k in 0..g.cells() {
-            let [left, right, down, up] = g.nbrs[k];
-            if g.open_x[k] {
-                rate.ux[k] += c * (self.xx[k] - self.xx[left] + self.xy[up] - self.xy[k]);
-            }
-            if g.open_y[k] {
-                rate.uy[k] += c * (self.yy[k] - self.yy[down] + self.xy[right] - self.xy[k]);
-            }
-        }
+        flux.add_divergence(g, -1.0 / g.h, rate);
     }
 }
 

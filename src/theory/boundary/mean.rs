@@ -33,75 +33,10 @@ use super::grid::Grid;
 use super::langevin::{Coefficients, Integrator, Wall};
 use super::operator::{Fields, Operator, Scratch, drift};
 use super::sampled::Schedule;
+pub use super::stress::Stress;
 use super::{Cost, Estimate, Settings, Setup, map_on_threads};
 use crate::error::{Error, Result};
 use crate::theory::hydro::{Hydrodynamics, NoiseModel};
-
-/// A stress field on the grid (e0 d⁻²): xx and yy at cell centres, xy at
-/// each cell's lower-left corner, where the u_x face of the cell below
-/// meets its own and the u_y faces of the cells to its left meet.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Stress {
-    /// Σ_xx on cells.
-    pub xx: Vec<f64>,
-    /// Σ_yy on cells.
-    pub yy: Vec<f64>,
-    /// Σ_xy on corners.
-    pub xy: Vec<f64>,
-}
-
-impl Stress {
-    /// Zero on `cells` cells.
-    pub fn zeros(cells: usize) -> Self {
-        Stress {
-            xx: vec![0.0; cells],
-            yy: vec![0.0; cells],
-            xy: vec![0.0; cells],
-        }
-    }
-
-    /// Adds `weight` n0 u u of the face velocities `f` (closed faces hold
-    /// zero): on a cell the mean of the squares of its two faces of each
-    /// component, on a corner the product of the means of the two faces
-    /// of each component meeting there. A corner on a wall touches a
-    /// closed face of each component, so the Reynolds stress vanishes on
-    /// the wall.
-    pub fn add_reynolds(&mut self, g: &Grid, n0: f64, f: &Fields, weight: f64) {
-        let w = weight * n0;
-        for k in 0..g.cells() {
-            let [left, right, down, up] = g.nbrs[k];
-            if g.is_fluid(k) {
-                self.xx[k] += w * 0.5 * (f.ux[k] * f.ux[k] + f.ux[right] * f.ux[right]);
-                self.yy[k] += w * 0.5 * (f.uy[k] * f.uy[k] + f.uy[up] * f.uy[up]);
-            }
-            self.xy[k] += w * 0.25 * (f.ux[k] + f.ux[down]) * (f.uy[k] + f.uy[left]);
-        }
-    }
-
-    /// Every component times `factor`.
-    pub fn scale(&mut self, factor: f64) {
-        for v in [&mut self.xx, &mut self.yy, &mut self.xy] {
-            v.iter_mut().for_each(|x| *x *= factor);
-        }
-    }
-
-    /// The momentum source −∇·Σ/n0 on the open faces (d t0⁻²), each face
-    /// taking the difference across its control volume.
-    pub fn source(&self, g: &Grid, n0: f64) -> Fields {
-        let mut s = Fields::zeros(g.cells());
-        let c = -1.0 / (n0 * g.h);
-        for k in 0..g.cells() {
-            let [left, right, down, up] = g.nbrs[k];
-            if g.open_x[k] {
-                s.ux[k] = c * (self.xx[k] - self.xx[left] + self.xy[up] - self.xy[k]);
-            }
-            if g.open_y[k] {
-                s.uy[k] = c * (self.yy[k] - self.yy[down] + self.xy[right] - self.xy[k]);
-            }
-        }
-        s
-    }
-}
 
 /// The steady response x̄ of the drift of `coef` to the constant `source`:
 /// J x̄ = −s solved by BiCGSTAB (van der Vorst 1992) on the matrix-free

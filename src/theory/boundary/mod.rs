@@ -33,6 +33,7 @@ pub mod langevin;
 pub mod mean;
 pub mod operator;
 pub mod sampled;
+pub mod stress;
 
 pub use langevin::Wall;
 pub use mean::Control;
