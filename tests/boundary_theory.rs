@@ -349,8 +349,8 @@ fn theory_force_method_boundary_writes_the_library_value() {
 /// error, the library's `mean::reynolds_force` for the same settings (the
 /// bath's part on 4 replicas of --duration, the internal part on 2 of
 /// half of it), bit for bit since both are seeded alike, with either
-/// `--wall` and `--control`, another `--seed` and `--advection`, and refuses a duration
-/// that is not positive naming the flag.
+/// `--wall` and `--control`, another `--seed` and `--advection`, and
+/// refuses a duration that is not positive naming the flag.
 #[test]
 fn theory_force_method_momentum_writes_the_library_value() {
     use casimir::cli::theory;
@@ -472,13 +472,6 @@ fn theory_force_method_momentum_writes_the_library_value() {
     assert_eq!(row[4], want_advected.force.mean);
     assert_ne!(want_advected.force.mean, want.force.mean);
     assert_eq!(want_advected.internal, want.internal);
-    // `--advection` belongs to the sampled method: elsewhere it is refused.
-    let mut elsewhere = advected.clone();
-    elsewhere[2] = "boundary";
-    match parse(&elsewhere).map(|a| theory::run(&a)) {
-        Ok(Err(Error::Input(e))) => assert_eq!(e.key, "--advection"),
-        other => panic!("expected an input error, got {other:?}"),
-    }
     assert!(parse(&[&flags[..], &["--wall", "rough"]].concat()).is_err());
     assert!(parse(&[&flags[..], &["--control", "mirror"]].concat()).is_err());
     flags[16] = "0";
@@ -486,6 +479,70 @@ fn theory_force_method_momentum_writes_the_library_value() {
         Ok(Err(Error::Input(e))) => assert_eq!(e.key, "--duration"),
         other => panic!("expected an input error, got {other:?}"),
     }
+}
+
+/// No flag of `casimir theory force` is silently ignored: the sampled
+/// momentum balance's flags (`--duration`, `--control`, `--seed`,
+/// `--advection`) are refused with `--method boundary` and `ksum`, and the
+/// grid's (`--spacing`, `--wall`, `--threads`) with `ksum`, each with an
+/// input error naming the flag; with the method that reads them they pass.
+#[test]
+fn theory_force_refuses_a_flag_its_method_does_not_read() {
+    use casimir::cli::theory;
+    use casimir::error::Error;
+    let base = [
+        "force",
+        "--box",
+        "16",
+        "--diameter",
+        "4",
+        "--from",
+        "6",
+        "--to",
+        "6",
+        "--step",
+        "2",
+    ];
+    let sampled: [&[&str]; 4] = [
+        &["--duration", "40"],
+        &["--control", "none"],
+        &["--seed", "5"],
+        &["--advection"],
+    ];
+    let grid: [&[&str]; 3] = [
+        &["--spacing", "1"],
+        &["--wall", "slip"],
+        &["--threads", "1"],
+    ];
+    let refused = |method: &str, flag: &[&str]| {
+        let args = [&base[..], &["--method", method], flag].concat();
+        match parse(&args).map(|a| theory::run(&a)) {
+            Ok(Err(Error::Input(e))) => assert_eq!(e.key, flag[0], "--method {method}"),
+            other => panic!("--method {method} {flag:?}: expected an input error, got {other:?}"),
+        }
+    };
+    for flag in sampled {
+        refused("boundary", flag);
+        refused("ksum", flag);
+    }
+    for flag in grid {
+        refused("ksum", flag);
+    }
+    // The grid's flags are read by --method boundary (its check passes:
+    // the run goes on to a table).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("b.csv");
+    let mut args = [&base[..], &["--method", "boundary"]].concat();
+    for flag in grid {
+        args.extend_from_slice(flag);
+    }
+    args.extend(["--out", out.to_str().unwrap()]);
+    theory::run(&parse(&args).unwrap()).unwrap();
+    assert!(
+        std::fs::read_to_string(&out)
+            .unwrap()
+            .contains("force_boundary")
+    );
 }
 
 /// The rows of docs/force-table.md: (L, R, measured, error, boundary).

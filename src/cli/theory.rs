@@ -116,39 +116,41 @@ pub struct ForceArgs {
     pub method: String,
     /// Sampled time (t0) of each of the 4 replicas of the bath's part of
     /// `--method momentum`; the internal noise's part samples 2 replicas
-    /// of half of it.
-    #[arg(long, default_value_t = 4000.0, allow_negative_numbers = true)]
-    pub duration: f64,
+    /// of half of it [default: 4000].
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
     /// Velocity condition on the intruders of `--method boundary` and
     /// `momentum`: `no-slip` (u = 0 on the surface) or `slip` (only
     /// u·n = 0, free slip in the face Laplacian, which the staircase of
     /// the grid still holds back). The smooth intruder, whose contacts
     /// with smooth grains transfer normal momentum only, takes no
-    /// tangential stress: free slip. docs/model.md, section 11.
-    #[arg(long, default_value = "no-slip", value_parser = ["no-slip", "slip"])]
-    pub wall: String,
+    /// tangential stress: free slip. docs/model.md, section 11
+    /// [default: no-slip].
+    #[arg(long, value_parser = ["no-slip", "slip"])]
+    pub wall: Option<String>,
     /// Control variate of `--method momentum`: `symmetric` samples beside
     /// a box's separations the same box with the intruders L/2 apart on
     /// the same noise, whose force vanishes by symmetry, and subtracts the
     /// regression on it (one more grid for all the separations, a smaller
     /// error where they err together; needs L/(2h) whole); `none` the
-    /// plain mean.
-    #[arg(long, default_value = "symmetric", value_parser = ["symmetric", "none"])]
-    pub control: String,
-    /// Seed of the noise of `--method momentum`.
-    #[arg(long, default_value_t = 2026)]
-    pub seed: u64,
+    /// plain mean [default: symmetric].
+    #[arg(long, value_parser = ["symmetric", "none"])]
+    pub control: Option<String>,
+    /// Seed of the noise of `--method momentum` [default: 2026].
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Lets the bath's flow of `--method momentum` advect its own
     /// momentum, −∇·(u u), while it is sampled: the one nonlinear term
     /// the linear theory drops, which at the intruders' scale is not small
     /// (docs/model.md, section 11).
     #[arg(long)]
     pub advection: bool,
-    /// Grid spacing h (d) of `--method boundary`; L and R must be whole
-    /// numbers of it.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
-    pub spacing: f64,
-    /// Threads of `--method boundary` (default: every core the process may use).
+    /// Grid spacing h (d) of `--method boundary` and `momentum`; L and R
+    /// must be whole numbers of it [default: 1].
+    #[arg(long, allow_negative_numbers = true)]
+    pub spacing: Option<f64>,
+    /// Threads of `--method boundary` and `momentum` (default: every core
+    /// the process may use).
     #[arg(long)]
     pub threads: Option<usize>,
     /// A merged scan table (`casimir merge`'s CSV) whose measured F·D/T0,
@@ -547,17 +549,22 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     })?;
     let model = KernelModel::new(model, kernel)?;
     let reg = Regularisation::SubtractLargeK;
+    method_flags(args)?;
+    let defaults = boundary::Settings::default();
+    let duration = args.duration.unwrap_or(MOMENTUM_DURATION);
+    let wall = args.wall.as_deref().unwrap_or("no-slip");
+    let control = args.control.as_deref().unwrap_or("symmetric");
     let boundary_settings = match args.method.as_str() {
         "ksum" => None,
         "boundary" | "momentum" => Some(boundary::Settings {
-            spacing: spacing_flag(args.spacing, &args.boxes, &rs)?,
+            spacing: spacing_flag(args.spacing.unwrap_or(defaults.spacing), &args.boxes, &rs)?,
             threads: parallel::threads_flag(args.threads, "--threads")?,
-            duration: args.duration,
-            wall: wall_flag(&args.wall)?,
-            control: control_flag(&args.control)?,
-            seed: args.seed,
+            duration,
+            wall: wall_flag(wall)?,
+            control: control_flag(control)?,
+            seed: args.seed.unwrap_or(defaults.seed),
             advection: args.advection,
-            ..Default::default()
+            ..defaults
         }),
         other => {
             return Err(Error::input(
@@ -567,19 +574,10 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         }
     };
     let momentum = args.method == "momentum";
-    if args.advection && !momentum {
-        return Err(Error::input(
-            "--advection",
-            format!(
-                "applies to the sampled --method momentum only, got --method {}",
-                args.method
-            ),
-        ));
-    }
-    if momentum && !(args.duration > 0.0 && args.duration.is_finite()) {
+    if momentum && !(duration > 0.0 && duration.is_finite()) {
         return Err(Error::input(
             "--duration",
-            format!("must be in (0, ∞) t0, got {}", args.duration),
+            format!("must be in (0, ∞) t0, got {duration}"),
         ));
     }
     let several = geometries.len() > 1;
@@ -653,8 +651,8 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
                     eprintln!(
                         "momentum balance ({}, control {}{}): L = {} d, R = {r} d: F·D/T0 = {:.4} ± {:.4}; \
                          bath {}; internal {}; {:.1} s for all separations",
-                        args.wall,
-                        args.control,
+                        wall,
+                        control,
                         if args.advection { ", advection" } else { "" },
                         g.box_size,
                         m.force.mean,
@@ -768,6 +766,46 @@ pub fn wall_flag(name: &str) -> Result<boundary::Wall> {
             "--wall",
             format!("must be no-slip or slip, got {other}"),
         )),
+    }
+}
+
+/// The sampled time of each bath replica of `--method momentum` without
+/// `--duration` (t0).
+const MOMENTUM_DURATION: f64 = 4000.0;
+
+/// Refuses a flag that the chosen `--method` would not read: the sampled
+/// momentum balance's own flags outside `--method momentum`, and the
+/// grid's outside `boundary` and `momentum`, so that no flag is silently
+/// ignored.
+fn method_flags(args: &ForceArgs) -> Result<()> {
+    let sampled = [
+        ("--duration", args.duration.is_some()),
+        ("--control", args.control.is_some()),
+        ("--seed", args.seed.is_some()),
+        ("--advection", args.advection),
+    ];
+    let grid = [
+        ("--spacing", args.spacing.is_some()),
+        ("--wall", args.wall.is_some()),
+        ("--threads", args.threads.is_some()),
+    ];
+    let method = args.method.as_str();
+    let refused = sampled
+        .iter()
+        .filter(|_| method != "momentum")
+        .map(|&(flag, given)| (flag, given, "the sampled --method momentum"))
+        .chain(
+            grid.iter()
+                .filter(|_| method == "ksum")
+                .map(|&(flag, given)| (flag, given, "--method boundary and momentum")),
+        )
+        .find(|&(_, given, _)| given);
+    match refused {
+        Some((flag, _, only)) => Err(Error::input(
+            flag,
+            format!("applies to {only} only, got --method {method}"),
+        )),
+        None => Ok(()),
     }
 }
 

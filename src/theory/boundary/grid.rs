@@ -84,6 +84,12 @@ pub struct Grid {
     /// Each cell's neighbours [left, right, down, up], precomputed for the
     /// integrator's inner loops.
     pub nbrs: Vec<[usize; 4]>,
+    /// The cells whose stencils may meet a wall or wrap around the box:
+    /// those at either end of a row, and those where the cell or one of
+    /// its four neighbours is solid or has a closed face. The drift
+    /// ([`super::operator::drift`]) treats every other cell as fluid all
+    /// round, branch-free, and these one by one.
+    pub irregular: Vec<usize>,
 }
 
 impl Grid {
@@ -123,6 +129,7 @@ impl Grid {
             open_y: Vec::new(),
             walls: Vec::new(),
             nbrs: Vec::new(),
+            irregular: Vec::new(),
         };
         let cells = nx * ny;
         grid.nbrs = (0..cells)
@@ -133,6 +140,14 @@ impl Grid {
             .collect();
         grid.open_y = (0..cells)
             .map(|c| grid.is_fluid(c) && grid.is_fluid(grid.down(c)))
+            .collect();
+        grid.irregular = (0..cells)
+            .filter(|&c| {
+                let end = c % nx == 0 || c % nx == nx - 1;
+                end || !std::iter::once(c)
+                    .chain(grid.nbrs[c])
+                    .all(|m| grid.open_x[m] && grid.open_y[m])
+            })
             .collect();
         for c in 0..cells {
             if !grid.is_fluid(c) {

@@ -297,8 +297,8 @@ impl Integrator {
                 .zip(self.rate.parts().into_iter().zip(self.noise.parts())),
         );
         for (p, (f, (r, z))) in parts {
-            for k in 0..p.len() {
-                p[k] = f[k] + dt * r[k] + z[k];
+            for (p, ((f, r), z)) in p.iter_mut().zip(f.iter().zip(r).zip(z)) {
+                *p = f + dt * r + z;
             }
         }
         // ψ + dt/2 f(ψ) goes into the fields while f(ψ*) is computed.
@@ -321,8 +321,8 @@ impl Integrator {
             .into_iter()
             .zip(self.rate.parts().into_iter().zip(self.noise.parts()));
         for (f, (r, z)) in parts {
-            for k in 0..f.len() {
-                f[k] += 0.5 * dt * r[k] + z[k];
+            for (f, (r, z)) in f.iter_mut().zip(r.iter().zip(z)) {
+                *f += 0.5 * dt * r + z;
             }
         }
     }

@@ -162,11 +162,35 @@ impl Scratch {
 }
 
 /// `out` = J f on `grid`.
+///
+/// Two passes: every row's inner cells through the stencil of a cell with
+/// fluid all round ([`plain_rows`], branch-free, which the compiler
+/// vectorises), then the cells of [`Grid::irregular`] (next to a wall, or
+/// at a row's end where the neighbours wrap) one by one through the
+/// general stencil, overwriting the first pass there. For a cell with
+/// fluid all round both compute the same sums in the same order, so the
+/// result does not depend on which pass a cell took, bit for bit.
 pub fn drift(grid: &Grid, op: &Operator, f: &Fields, out: &mut Fields, scratch: &mut Scratch) {
     let g = grid;
-    let (ih, ih2) = (1.0 / g.h, 1.0 / (g.h * g.h));
+    let ih = 1.0 / g.h;
     let (div, pressure) = (&mut scratch.div, &mut scratch.pressure);
-    for k in 0..g.cells() {
+    // D u and the pressure, first as if in the bulk, then the cells that
+    // wrap or touch a wall (every solid cell is one) exactly.
+    let nx = g.nx;
+    for j in 0..g.ny {
+        let up = (j + 1) % g.ny;
+        let span = j * nx..(j + 1) * nx;
+        let (ux, n, t) = (&f.ux[span.clone()], &f.n[span.clone()], &f.t[span.clone()]);
+        let (uy, uy_up) = (&f.uy[span.clone()], &f.uy[up * nx..(up + 1) * nx]);
+        let (dv, p) = (&mut div[span.clone()], &mut pressure[span]);
+        for i in 0..nx - 1 {
+            dv[i] = (ux[i + 1] - ux[i] + uy_up[i] - uy[i]) * ih;
+        }
+        for i in 0..nx {
+            p[i] = op.grad[0] * n[i] + op.grad[1] * t[i];
+        }
+    }
+    for &k in &g.irregular {
         if g.is_fluid(k) {
             let [_, right, _, up] = g.nbrs[k];
             div[k] = (f.ux[right] - f.ux[k] + f.uy[up] - f.uy[k]) * ih;
@@ -176,43 +200,108 @@ pub fn drift(grid: &Grid, op: &Operator, f: &Fields, out: &mut Fields, scratch: 
             pressure[k] = 0.0;
         }
     }
+    plain_rows(g, op, f, out, div, pressure);
+    for &k in &g.irregular {
+        general_cell(g, op, f, out, div, pressure, k);
+    }
+}
+
+/// The drift at the inner cells (not the first or last) of every row, as
+/// if every neighbour were fluid and every face open.
+fn plain_rows(
+    g: &Grid,
+    op: &Operator,
+    f: &Fields,
+    out: &mut Fields,
+    div: &[f64],
+    pressure: &[f64],
+) {
+    let (ih, ih2) = (1.0 / g.h, 1.0 / (g.h * g.h));
     let [[lnn, lnt], [ltn, ltt]] = op.lap;
     let [[cnn, cnt], [ctn, ctt]] = op.local;
-    for k in 0..g.cells() {
-        let [left, right, down, up] = g.nbrs[k];
-        if g.is_fluid(k) {
-            let (mut lap_n, mut lap_t) = (0.0, 0.0);
-            for m in [left, right, down, up] {
-                if g.is_fluid(m) {
-                    lap_n += f.n[m] - f.n[k];
-                    lap_t += f.t[m] - f.t[k];
-                }
-            }
-            let (n, t) = (f.n[k], f.t[k]);
-            out.n[k] = op.div[0] * div[k] + (lnn * lap_n + lnt * lap_t) * ih2 + cnn * n + cnt * t;
-            out.t[k] = op.div[1] * div[k] + (ltn * lap_n + ltt * lap_t) * ih2 + ctn * n + ctt * t;
-        } else {
-            out.n[k] = 0.0;
-            out.t[k] = 0.0;
-        }
-        // u_x on the left face of k: its normal neighbours are the faces to
-        // the left and right, its tangential ones those below and above;
-        // u_y on the bottom face likewise with the axes swapped.
-        let rate = |open: &[bool], u: &[f64], normal: [usize; 2], tangential: [usize; 2]| {
-            if !open[k] {
-                return 0.0;
-            }
-            let pick = |m: usize| (open[m], u[m]);
-            let lap = face_laplacian(u[k], normal.map(pick), tangential.map(pick), op.no_slip);
-            // The face lies between cell k and this neighbour.
-            let back = normal[0];
-            -(pressure[k] - pressure[back]) * ih
-                + op.shear * lap * ih2
-                + op.bulk * (div[k] - div[back]) * ih
-        };
-        out.ux[k] = rate(&g.open_x, &f.ux, [left, right], [down, up]);
-        out.uy[k] = rate(&g.open_y, &f.uy, [down, up], [left, right]);
+    let nx = g.nx;
+    fn row(v: &[f64], j: usize, nx: usize) -> &[f64] {
+        &v[j * nx..(j + 1) * nx]
     }
+    for j in 0..g.ny {
+        let (dn, up) = ((j + g.ny - 1) % g.ny, (j + 1) % g.ny);
+        let [n, n_dn, n_up] = [j, dn, up].map(|r| row(&f.n, r, nx));
+        let [t, t_dn, t_up] = [j, dn, up].map(|r| row(&f.t, r, nx));
+        let [ux, ux_dn, ux_up] = [j, dn, up].map(|r| row(&f.ux, r, nx));
+        let [uy, uy_dn, uy_up] = [j, dn, up].map(|r| row(&f.uy, r, nx));
+        let (dv, p) = (row(div, j, nx), row(pressure, j, nx));
+        let (p_dn, dv_dn) = (row(pressure, dn, nx), row(div, dn, nx));
+        let span = j * nx..(j + 1) * nx;
+        let on = &mut out.n[span.clone()];
+        let ot = &mut out.t[span.clone()];
+        let oux = &mut out.ux[span.clone()];
+        let ouy = &mut out.uy[span];
+        for i in 1..nx - 1 {
+            let (nk, tk) = (n[i], t[i]);
+            let lap_n = 0.0 + (n[i - 1] - nk) + (n[i + 1] - nk) + (n_dn[i] - nk) + (n_up[i] - nk);
+            let lap_t = 0.0 + (t[i - 1] - tk) + (t[i + 1] - tk) + (t_dn[i] - tk) + (t_up[i] - tk);
+            on[i] = op.div[0] * dv[i] + (lnn * lap_n + lnt * lap_t) * ih2 + cnn * nk + cnt * tk;
+            ot[i] = op.div[1] * dv[i] + (ltn * lap_n + ltt * lap_t) * ih2 + ctn * nk + ctt * tk;
+            let (uxk, uyk) = (ux[i], uy[i]);
+            let lap_x =
+                0.0 + (ux[i - 1] - uxk) + (ux[i + 1] - uxk) + (ux_dn[i] - uxk) + (ux_up[i] - uxk);
+            let lap_y =
+                0.0 + (uy_dn[i] - uyk) + (uy_up[i] - uyk) + (uy[i - 1] - uyk) + (uy[i + 1] - uyk);
+            oux[i] = -(p[i] - p[i - 1]) * ih
+                + op.shear * lap_x * ih2
+                + op.bulk * (dv[i] - dv[i - 1]) * ih;
+            ouy[i] =
+                -(p[i] - p_dn[i]) * ih + op.shear * lap_y * ih2 + op.bulk * (dv[i] - dv_dn[i]) * ih;
+        }
+    }
+}
+
+/// The drift at cell `k` and its two faces, any neighbours.
+fn general_cell(
+    g: &Grid,
+    op: &Operator,
+    f: &Fields,
+    out: &mut Fields,
+    div: &[f64],
+    pressure: &[f64],
+    k: usize,
+) {
+    let (ih, ih2) = (1.0 / g.h, 1.0 / (g.h * g.h));
+    let [[lnn, lnt], [ltn, ltt]] = op.lap;
+    let [[cnn, cnt], [ctn, ctt]] = op.local;
+    let [left, right, down, up] = g.nbrs[k];
+    if g.is_fluid(k) {
+        let (mut lap_n, mut lap_t) = (0.0, 0.0);
+        for m in [left, right, down, up] {
+            if g.is_fluid(m) {
+                lap_n += f.n[m] - f.n[k];
+                lap_t += f.t[m] - f.t[k];
+            }
+        }
+        let (n, t) = (f.n[k], f.t[k]);
+        out.n[k] = op.div[0] * div[k] + (lnn * lap_n + lnt * lap_t) * ih2 + cnn * n + cnt * t;
+        out.t[k] = op.div[1] * div[k] + (ltn * lap_n + ltt * lap_t) * ih2 + ctn * n + ctt * t;
+    } else {
+        out.n[k] = 0.0;
+        out.t[k] = 0.0;
+    }
+    // u_x on the left face of k: its normal neighbours are the faces to
+    // the left and right, its tangential ones those below and above;
+    // u_y on the bottom face likewise with the axes swapped.
+    let rate = |open: &[bool], u: &[f64], normal: [usize; 2], tangential: [usize; 2]| {
+        if !open[k] {
+            return 0.0;
+        }
+        let pick = |m: usize| (open[m], u[m]);
+        let lap = face_laplacian(u[k], normal.map(pick), tangential.map(pick), op.no_slip);
+        // The face lies between cell k and this neighbour.
+        let back = normal[0];
+        -(pressure[k] - pressure[back]) * ih
+            + op.shear * lap * ih2
+            + op.bulk * (div[k] - div[back]) * ih
+    };
+    out.ux[k] = rate(&g.open_x, &f.ux, [left, right], [down, up]);
+    out.uy[k] = rate(&g.open_y, &f.uy, [down, up], [left, right]);
 }
 
 /// Δ_u u·h² at a face from its two normal neighbours (a closed one is the
@@ -268,6 +357,47 @@ mod tests {
             }
         }
         f
+    }
+
+    /// The drift's two passes (the bulk rows branch-free, then the
+    /// irregular cells) give, bit for bit, what the general stencil gives
+    /// at every cell, on a grid with two discs, one of them across the
+    /// periodic seam, for both wall conditions and the transposed operator.
+    #[test]
+    fn bulk_rows_and_the_general_stencil_agree_bit_for_bit() {
+        let discs = [(7.0, 9.0), (0.5, 3.0)].map(|(x, y)| Obstacle::Disc { x, y, radius: 2.5 });
+        let g = Grid::new(16.0, 12.0, 1.0, &discs).unwrap();
+        let hydro = Hydrodynamics::new(HomogeneousState::driven(0.366, 0.8, 1.0));
+        for wall in [Wall::NoSlip, Wall::Slip] {
+            let forward = Operator::forward(&Coefficients::of(&hydro, wall));
+            for op in [forward, forward.transposed()] {
+                // Values of many exponents, so that the order of a sum
+                // shows in its rounding (the generator's are fixed-point).
+                let mut f = pseudo_random(g.cells(), 3, &g);
+                for v in f.parts_mut() {
+                    v.iter_mut().for_each(|x| *x = (7.0 * *x).sin() / (1.1 + *x));
+                }
+                let mut s = Scratch::new(g.cells());
+                let mut out = Fields::zeros(g.cells());
+                drift(&g, &op, &f, &mut out, &mut s);
+                let ih = 1.0 / g.h;
+                let (mut div, mut pressure) = (vec![0.0; g.cells()], vec![0.0; g.cells()]);
+                for k in (0..g.cells()).filter(|&k| g.is_fluid(k)) {
+                    let [_, right, _, up] = g.nbrs[k];
+                    div[k] = (f.ux[right] - f.ux[k] + f.uy[up] - f.uy[k]) * ih;
+                    pressure[k] = op.grad[0] * f.n[k] + op.grad[1] * f.t[k];
+                }
+                let mut want = Fields::zeros(g.cells());
+                for k in 0..g.cells() {
+                    general_cell(&g, &op, &f, &mut want, &div, &pressure, k);
+                }
+                for (a, b) in out.parts().into_iter().zip(want.parts()) {
+                    let bits = |v: &Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(a), bits(b), "{wall:?}");
+                }
+                assert!(g.irregular.len() < g.cells() / 2);
+            }
+        }
     }
 
     /// ⟨y, J x⟩ = ⟨Jᵀ y, x⟩ for random x, y on a grid with a disc and both
