@@ -46,17 +46,30 @@ impl Advection {
     /// Adds −∇·(u u) of the velocity of `f` to the velocity rates of
     /// `rate` (d t0⁻²) on the open faces of `g`.
     pub fn add(&mut self, g: &Grid, f: &Fields, rate: &mut Fields) {
+        // Row by row, the first and last cell of each row (whose
+        // neighbours wrap) apart. Both faces of each component of a solid
+        // cell are closed and hold zero, so its centre's means vanish
+        // without a test.
         let flux = &mut self.flux;
-        for k in 0..g.cells() {
-            let [left, right, down, up] = g.nbrs[k];
-            let (cx, cy) = if g.is_fluid(k) {
-                (0.5 * (f.ux[k] + f.ux[right]), 0.5 * (f.uy[k] + f.uy[up]))
-            } else {
-                (0.0, 0.0)
+        let nx = g.nx;
+        for j in 0..g.ny {
+            let (dn, up) = ((j + g.ny - 1) % g.ny, (j + 1) % g.ny);
+            let span = j * nx..(j + 1) * nx;
+            let (ux, uy) = (&f.ux[span.clone()], &f.uy[span.clone()]);
+            let (ux_dn, uy_up) = (&f.ux[dn * nx..(dn + 1) * nx], &f.uy[up * nx..(up + 1) * nx]);
+            let (xx, yy) = (&mut flux.xx[span.clone()], &mut flux.yy[span.clone()]);
+            let xy = &mut flux.xy[span];
+            let mut cell = |i: usize, left: usize, right: usize| {
+                let (cx, cy) = (0.5 * (ux[i] + ux[right]), 0.5 * (uy[i] + uy_up[i]));
+                xx[i] = cx * cx;
+                yy[i] = cy * cy;
+                xy[i] = 0.25 * (ux[i] + ux_dn[i]) * (uy[i] + uy[left]);
             };
-            flux.xx[k] = cx * cx;
-            flux.yy[k] = cy * cy;
-            flux.xy[k] = 0.25 * (f.ux[k] + f.ux[down]) * (f.uy[k] + f.uy[left]);
+            for i in 1..nx - 1 {
+                cell(i, i - 1, i + 1);
+            }
+            cell(0, nx - 1, 1);
+            cell(nx - 1, nx - 2, 0);
         }
         flux.add_divergence(g, -1.0 / g.h, rate);
     }

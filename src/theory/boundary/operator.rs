@@ -375,7 +375,8 @@ mod tests {
                 // shows in its rounding (the generator's are fixed-point).
                 let mut f = pseudo_random(g.cells(), 3, &g);
                 for v in f.parts_mut() {
-                    v.iter_mut().for_each(|x| *x = (7.0 * *x).sin() / (1.1 + *x));
+                    v.iter_mut()
+                        .for_each(|x| *x = (7.0 * *x).sin() / (1.1 + *x));
                 }
                 let mut s = Scratch::new(g.cells());
                 let mut out = Fields::zeros(g.cells());

@@ -65,14 +65,33 @@ impl Stress {
     /// gives −∇·Σ/n0): the one discrete divergence of the Reynolds
     /// stress's source and of the flow's self-advection
     /// ([`super::advection`]).
+    ///
+    /// Row by row, each row's inner faces at once and its two end faces
+    /// (whose neighbours wrap) apart; a closed face adds zero.
     pub fn add_divergence(&self, g: &Grid, c: f64, out: &mut Fields) {
-        for k in 0..g.cells() {
-            let [left, right, down, up] = g.nbrs[k];
-            if g.open_x[k] {
-                out.ux[k] += c * (self.xx[k] - self.xx[left] + self.xy[up] - self.xy[k]);
+        let nx = g.nx;
+        for j in 0..g.ny {
+            let (dn, up) = ((j + g.ny - 1) % g.ny, (j + 1) % g.ny);
+            let span = j * nx..(j + 1) * nx;
+            let (xx, yy, xy) = (
+                &self.xx[span.clone()],
+                &self.yy[span.clone()],
+                &self.xy[span.clone()],
+            );
+            let (yy_dn, xy_up) = (
+                &self.yy[dn * nx..(dn + 1) * nx],
+                &self.xy[up * nx..(up + 1) * nx],
+            );
+            let (ox, oy) = (&g.open_x[span.clone()], &g.open_y[span.clone()]);
+            let (ux, uy) = (&mut out.ux[span.clone()], &mut out.uy[span]);
+            let face = |open: bool, v: f64| if open { c * v } else { 0.0 };
+            for i in 1..nx - 1 {
+                ux[i] += face(ox[i], xx[i] - xx[i - 1] + xy_up[i] - xy[i]);
+                uy[i] += face(oy[i], yy[i] - yy_dn[i] + xy[i + 1] - xy[i]);
             }
-            if g.open_y[k] {
-                out.uy[k] += c * (self.yy[k] - self.yy[down] + self.xy[right] - self.xy[k]);
+            for (i, left, right) in [(0, nx - 1, 1), (nx - 1, nx - 2, 0)] {
+                ux[i] += face(ox[i], xx[i] - xx[left] + xy_up[i] - xy[i]);
+                uy[i] += face(oy[i], yy[i] - yy_dn[i] + xy[right] - xy[i]);
             }
         }
     }
