@@ -49,7 +49,7 @@ def main() -> None:
                 capsize=3, label="measured (event engine)")
     first = True
     for spec in args.series:
-        label, _, path = spec.partition("=")
+        label, _, path = spec.rpartition("=")  # the label may hold "="
         with open(path, newline="") as f:
             rows = list(csv.DictReader(f))
         r = [float(x["separation"]) for x in rows]
