@@ -52,11 +52,9 @@ impl Advection {
         // without a test.
         let flux = &mut self.flux;
         let nx = g.nx;
-        for j in 0..g.ny {
-            let (dn, up) = ((j + g.ny - 1) % g.ny, (j + 1) % g.ny);
-            let span = j * nx..(j + 1) * nx;
+        for [span, below, above] in g.rows() {
             let (ux, uy) = (&f.ux[span.clone()], &f.uy[span.clone()]);
-            let (ux_dn, uy_up) = (&f.ux[dn * nx..(dn + 1) * nx], &f.uy[up * nx..(up + 1) * nx]);
+            let (ux_dn, uy_up) = (&f.ux[below], &f.uy[above]);
             let (xx, yy) = (&mut flux.xx[span.clone()], &mut flux.yy[span.clone()]);
             let xy = &mut flux.xy[span];
             let mut cell = |i: usize, left: usize, right: usize| {

@@ -230,6 +230,15 @@ impl Grid {
         }
     }
 
+    /// The cell ranges of each row with those of the rows below and above
+    /// it (periodic), [row, below, above], for the loops that run row by
+    /// row over the fields.
+    pub fn rows(&self) -> impl Iterator<Item = [std::ops::Range<usize>; 3]> + '_ {
+        let (nx, ny) = (self.nx, self.ny);
+        let span = move |j: usize| j * nx..(j + 1) * nx;
+        (0..ny).map(move |j| [span(j), span((j + ny - 1) % ny), span((j + 1) % ny)])
+    }
+
     /// The centre (x, y) of cell `c` (d).
     pub fn centre(&self, c: usize) -> (f64, f64) {
         let (i, j) = (c % self.nx, c / self.nx);

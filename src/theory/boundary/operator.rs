@@ -177,11 +177,9 @@ pub fn drift(grid: &Grid, op: &Operator, f: &Fields, out: &mut Fields, scratch: 
     // D u and the pressure, first as if in the bulk, then the cells that
     // wrap or touch a wall (every solid cell is one) exactly.
     let nx = g.nx;
-    for j in 0..g.ny {
-        let up = (j + 1) % g.ny;
-        let span = j * nx..(j + 1) * nx;
+    for [span, _, above] in g.rows() {
         let (ux, n, t) = (&f.ux[span.clone()], &f.n[span.clone()], &f.t[span.clone()]);
-        let (uy, uy_up) = (&f.uy[span.clone()], &f.uy[up * nx..(up + 1) * nx]);
+        let (uy, uy_up) = (&f.uy[span.clone()], &f.uy[above]);
         let (dv, p) = (&mut div[span.clone()], &mut pressure[span]);
         for i in 0..nx - 1 {
             dv[i] = (ux[i + 1] - ux[i] + uy_up[i] - uy[i]) * ih;
@@ -208,30 +206,26 @@ pub fn drift(grid: &Grid, op: &Operator, f: &Fields, out: &mut Fields, scratch: 
 
 /// The drift at the inner cells (not the first or last) of every row, as
 /// if every neighbour were fluid and every face open.
-fn plain_rows(
+fn plain_rows<'a>(
     g: &Grid,
     op: &Operator,
-    f: &Fields,
+    f: &'a Fields,
     out: &mut Fields,
-    div: &[f64],
-    pressure: &[f64],
+    div: &'a [f64],
+    pressure: &'a [f64],
 ) {
     let (ih, ih2) = (1.0 / g.h, 1.0 / (g.h * g.h));
     let [[lnn, lnt], [ltn, ltt]] = op.lap;
     let [[cnn, cnt], [ctn, ctt]] = op.local;
     let nx = g.nx;
-    fn row(v: &[f64], j: usize, nx: usize) -> &[f64] {
-        &v[j * nx..(j + 1) * nx]
-    }
-    for j in 0..g.ny {
-        let (dn, up) = ((j + g.ny - 1) % g.ny, (j + 1) % g.ny);
-        let [n, n_dn, n_up] = [j, dn, up].map(|r| row(&f.n, r, nx));
-        let [t, t_dn, t_up] = [j, dn, up].map(|r| row(&f.t, r, nx));
-        let [ux, ux_dn, ux_up] = [j, dn, up].map(|r| row(&f.ux, r, nx));
-        let [uy, uy_dn, uy_up] = [j, dn, up].map(|r| row(&f.uy, r, nx));
-        let (dv, p) = (row(div, j, nx), row(pressure, j, nx));
-        let (p_dn, dv_dn) = (row(pressure, dn, nx), row(div, dn, nx));
-        let span = j * nx..(j + 1) * nx;
+    for [span, below, above] in g.rows() {
+        let rows = |v: &'a [f64]| [&v[span.clone()], &v[below.clone()], &v[above.clone()]];
+        let [n, n_dn, n_up] = rows(&f.n);
+        let [t, t_dn, t_up] = rows(&f.t);
+        let [ux, ux_dn, ux_up] = rows(&f.ux);
+        let [uy, uy_dn, uy_up] = rows(&f.uy);
+        let [dv, dv_dn, _] = rows(div);
+        let [p, p_dn, _] = rows(pressure);
         let on = &mut out.n[span.clone()];
         let ot = &mut out.t[span.clone()];
         let oux = &mut out.ux[span.clone()];

@@ -70,18 +70,13 @@ impl Stress {
     /// (whose neighbours wrap) apart; a closed face adds zero.
     pub fn add_divergence(&self, g: &Grid, c: f64, out: &mut Fields) {
         let nx = g.nx;
-        for j in 0..g.ny {
-            let (dn, up) = ((j + g.ny - 1) % g.ny, (j + 1) % g.ny);
-            let span = j * nx..(j + 1) * nx;
+        for [span, below, above] in g.rows() {
             let (xx, yy, xy) = (
                 &self.xx[span.clone()],
                 &self.yy[span.clone()],
                 &self.xy[span.clone()],
             );
-            let (yy_dn, xy_up) = (
-                &self.yy[dn * nx..(dn + 1) * nx],
-                &self.xy[up * nx..(up + 1) * nx],
-            );
+            let (yy_dn, xy_up) = (&self.yy[below], &self.xy[above]);
             let (ox, oy) = (&g.open_x[span.clone()], &g.open_y[span.clone()]);
             let (ux, uy) = (&mut out.ux[span.clone()], &mut out.uy[span]);
             let face = |open: bool, v: f64| if open { c * v } else { 0.0 };
