@@ -472,6 +472,15 @@ fn theory_force_method_momentum_writes_the_library_value() {
     assert_eq!(row[4], want_advected.force.mean);
     assert_ne!(want_advected.force.mean, want.force.mean);
     assert_eq!(want_advected.internal, want.internal);
+    // Only the advected flow is watched for its Courant number: here at
+    // the stable step the bath's flow is far from the limit (its speeds
+    // are a fraction of the thermal speed, docs/model.md, section 11).
+    assert_eq!(want.courant, 0.0);
+    assert!(
+        want_advected.courant > 0.0 && want_advected.courant < 0.2 * mean::COURANT_LIMIT,
+        "Courant number {}",
+        want_advected.courant
+    );
     assert!(parse(&[&flags[..], &["--wall", "rough"]].concat()).is_err());
     assert!(parse(&[&flags[..], &["--control", "mirror"]].concat()).is_err());
     flags[16] = "0";

@@ -3,6 +3,7 @@
 //! predicted force against separation (`casimir theory force`) and the
 //! structure factors against k (`casimir theory structure`).
 
+use clap::builder::PossibleValuesParser;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -126,7 +127,7 @@ pub struct ForceArgs {
     /// with smooth grains transfer normal momentum only, takes no
     /// tangential stress: free slip. docs/model.md, section 11
     /// [default: no-slip].
-    #[arg(long, value_parser = ["no-slip", "slip"])]
+    #[arg(long, value_parser = PossibleValuesParser::new(boundary::Wall::ALL.map(boundary::Wall::name)))]
     pub wall: Option<String>,
     /// Control variate of `--method momentum`: `symmetric` samples beside
     /// a box's separations the same box with the intruders L/2 apart on
@@ -134,7 +135,7 @@ pub struct ForceArgs {
     /// regression on it (one more grid for all the separations, a smaller
     /// error where they err together; needs L/(2h) whole); `none` the
     /// plain mean [default: symmetric].
-    #[arg(long, value_parser = ["symmetric", "none"])]
+    #[arg(long, value_parser = PossibleValuesParser::new(boundary::Control::ALL.map(boundary::Control::name)))]
     pub control: Option<String>,
     /// Seed of the noise of `--method momentum` [default: 2026].
     #[arg(long)]
@@ -552,8 +553,8 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     method_flags(args)?;
     let defaults = boundary::Settings::default();
     let duration = args.duration.unwrap_or(MOMENTUM_DURATION);
-    let wall = args.wall.as_deref().unwrap_or("no-slip");
-    let control = args.control.as_deref().unwrap_or("symmetric");
+    let wall = args.wall.as_deref().unwrap_or(defaults.wall.name());
+    let control = args.control.as_deref().unwrap_or(defaults.control.name());
     let boundary_settings = match args.method.as_str() {
         "ksum" => None,
         "boundary" | "momentum" => Some(boundary::Settings {
@@ -653,7 +654,11 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
                          bath {}; internal {}; {:.1} s for all separations",
                         wall,
                         control,
-                        if args.advection { ", advection" } else { "" },
+                        if args.advection {
+                            format!(", advection at Courant number ≤ {:.3}", m.courant)
+                        } else {
+                            String::new()
+                        },
                         g.box_size,
                         m.force.mean,
                         m.force.stderr,
@@ -745,28 +750,32 @@ fn measured_force(path: &std::path::Path, box_size: f64) -> Result<Vec<(f64, f64
     Ok(rows)
 }
 
-/// Reads `--control`: `symmetric` or `none`.
+/// Reads `--control`: one of [`boundary::Control::ALL`]'s names.
 pub fn control_flag(name: &str) -> Result<boundary::Control> {
-    match name {
-        "symmetric" => Ok(boundary::Control::Symmetric),
-        "none" => Ok(boundary::Control::None),
-        other => Err(Error::input(
+    boundary::Control::from_name(name).ok_or_else(|| {
+        Error::input(
             "--control",
-            format!("must be symmetric or none, got {other}"),
-        )),
-    }
+            format!(
+                "must be one of {}, got {name}",
+                boundary::Control::ALL
+                    .map(boundary::Control::name)
+                    .join(", ")
+            ),
+        )
+    })
 }
 
-/// Reads `--wall`: `no-slip` or `slip`.
+/// Reads `--wall`: one of [`boundary::Wall::ALL`]'s names.
 pub fn wall_flag(name: &str) -> Result<boundary::Wall> {
-    match name {
-        "no-slip" => Ok(boundary::Wall::NoSlip),
-        "slip" => Ok(boundary::Wall::Slip),
-        other => Err(Error::input(
+    boundary::Wall::from_name(name).ok_or_else(|| {
+        Error::input(
             "--wall",
-            format!("must be no-slip or slip, got {other}"),
-        )),
-    }
+            format!(
+                "must be one of {}, got {name}",
+                boundary::Wall::ALL.map(boundary::Wall::name).join(", ")
+            ),
+        )
+    })
 }
 
 /// The sampled time of each bath replica of `--method momentum` without
@@ -894,4 +903,36 @@ fn structure_command(state: &HomogeneousState, args: &StructureArgs) -> Result<(
             .draw(&path, &series)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Args;
+
+    /// The help of `--wall` and `--control` names as default the
+    /// condition that `boundary::Settings::default()` holds, which is the
+    /// one an unset flag gets; each name reads back as its own value.
+    #[test]
+    fn help_names_the_defaults_that_unset_grid_flags_get() {
+        let command = ForceArgs::augment_args(clap::Command::new("force"));
+        let help = |id: &str| {
+            let arg = command.get_arguments().find(|a| a.get_id() == id);
+            arg.and_then(|a| a.get_help())
+                .map(|h| h.to_string())
+                .unwrap()
+        };
+        let defaults = boundary::Settings::default();
+        let wall = format!("[default: {}]", defaults.wall.name());
+        let control = format!("[default: {}]", defaults.control.name());
+        assert!(help("wall").contains(&wall), "{}", help("wall"));
+        assert!(help("control").contains(&control), "{}", help("control"));
+        for w in boundary::Wall::ALL {
+            assert_eq!(wall_flag(w.name()).unwrap(), w);
+        }
+        for c in boundary::Control::ALL {
+            assert_eq!(control_flag(c.name()).unwrap(), c);
+        }
+        assert!(wall_flag("sticky").is_err() && control_flag("mirror").is_err());
+    }
 }

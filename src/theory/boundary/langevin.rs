@@ -54,6 +54,24 @@ pub enum Wall {
     Slip,
 }
 
+impl Wall {
+    /// Every condition.
+    pub const ALL: [Wall; 2] = [Wall::NoSlip, Wall::Slip];
+
+    /// The name the command line and the Python package take.
+    pub fn name(self) -> &'static str {
+        match self {
+            Wall::NoSlip => "no-slip",
+            Wall::Slip => "slip",
+        }
+    }
+
+    /// The condition called `name`, if one is.
+    pub fn from_name(name: &str) -> Option<Wall> {
+        Wall::ALL.into_iter().find(|w| w.name() == name)
+    }
+}
+
 /// The coefficients of the equations above for one homogeneous state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coefficients {

@@ -120,6 +120,17 @@ pub const STEADY_TOLERANCE: f64 = 1e-8;
 /// The steady solve's iteration limit.
 pub const STEADY_ITERATIONS: usize = 20_000;
 
+/// The largest advective Courant number max|u| dt/h that the sampled,
+/// self-advected flow may reach. Heun's step of a centred advection is not
+/// stable on its own: a mode of Courant number c grows by
+/// √(1 + c⁴/4) − 1 ≈ c⁴/8 per step, which only the viscous damping beside
+/// it removes. Below 0.5 that growth stays under 1% per step and the
+/// phase error, c³/6, under 0.021 rad per step. At the diffusive stable
+/// step the sampled flows reach about a tenth of it at n = 0.366 d⁻². The
+/// ratio grows as n^(−1/2) at low density, where the dilute viscosity no
+/// longer falls with n: the check is for such states, not the scans'.
+pub const COURANT_LIMIT: f64 = 0.5;
+
 /// The x-force (e0 d⁻¹) on obstacle `which` of the mean state `x` with the
 /// second-order stress `sigma`: the x-momentum that the open u_x faces
 /// next to it lose to its closed faces per unit time, term by term of
@@ -183,6 +194,24 @@ pub enum Control {
     /// number, so that the shift and the mirror map the grid onto itself.
     #[default]
     Symmetric,
+}
+
+impl Control {
+    /// Every control.
+    pub const ALL: [Control; 2] = [Control::Symmetric, Control::None];
+
+    /// The name the command line and the Python package take.
+    pub fn name(self) -> &'static str {
+        match self {
+            Control::None => "none",
+            Control::Symmetric => "symmetric",
+        }
+    }
+
+    /// The control called `name`, if one is.
+    pub fn from_name(name: &str) -> Option<Control> {
+        Control::ALL.into_iter().find(|c| c.name() == name)
+    }
 }
 
 /// A controlled estimate: the mean of the actual batches less β times
@@ -253,6 +282,10 @@ pub struct ReynoldsForce {
     pub internal: Controlled,
     /// What it cost (steps: of each replica's sampling).
     pub cost: Cost,
+    /// The largest advective Courant number max|u| dt/h of the bath's
+    /// flow at its samples, over every replica and grid (0 without
+    /// advection); the sampling errs past [`COURANT_LIMIT`].
+    pub courant: f64,
 }
 
 /// F12·D/T0 of the momentum-balanced mean state of `setup` under the
@@ -395,10 +428,11 @@ pub fn reynolds_forces(
                 settings.batches,
             )
         });
+        let speed = sampled.iter().fold(0.0f64, |s, (_, v)| s.max(*v));
         // (group, stress) of every batch.
         let batches: Vec<(usize, Stress)> = sampled
             .into_iter()
-            .flatten()
+            .flat_map(|(stresses, _)| stresses)
             .flat_map(|groups| groups.into_iter().enumerate())
             .collect();
         if batches
@@ -407,6 +441,13 @@ pub fn reynolds_forces(
         {
             return Err(Error::Runtime(format!(
                 "the grid equations diverged at dt = {} t0, h = {} d: take a smaller time step",
+                plan.dt, grid.h
+            )));
+        }
+        let courant = speed * plan.dt / grid.h;
+        if courant > COURANT_LIMIT {
+            return Err(Error::Runtime(format!(
+                "the advected flow reached a Courant number max|u| dt/h = {courant:.3} at dt = {} t0, h = {} d, past {COURANT_LIMIT}: take a smaller time step",
                 plan.dt, grid.h
             )));
         }
@@ -423,12 +464,13 @@ pub fn reynolds_forces(
                 .collect()
         };
         let control = (grids.len() > actual).then(|| of_group(actual));
-        Ok((0..actual)
+        let estimates = (0..actual)
             .map(|g| Controlled::of(&of_group(g), control.as_deref()))
-            .collect::<Vec<_>>())
+            .collect::<Vec<_>>();
+        Ok((estimates, courant))
     };
-    let bath = run(&[(bath, 1.0)], settings, 0, settings.advection)?;
-    let internal = run(
+    let (bath, courant) = run(&[(bath, 1.0)], settings, 0, settings.advection)?;
+    let (internal, _) = run(
         &[(internal, 1.0), (twin, -1.0)],
         internal_settings,
         settings.replicas,
@@ -452,6 +494,7 @@ pub fn reynolds_forces(
             bath,
             internal,
             cost,
+            courant,
         })
         .collect())
 }
@@ -489,7 +532,8 @@ struct Member<'a> {
 
 /// The batch means of the Reynolds stress of one replica of each member,
 /// all driven by the same noise stream, summed with their signs into
-/// `groups` stresses per batch.
+/// `groups` stresses per batch; and the largest face speed |u| (d/t0) of
+/// the advected members at the samples.
 fn sample_stress(
     members: &[Member],
     groups: usize,
@@ -497,7 +541,7 @@ fn sample_stress(
     seed: u64,
     replica: u64,
     batches: usize,
-) -> Vec<Vec<Stress>> {
+) -> (Vec<Vec<Stress>>, f64) {
     let mut runs: Vec<Integrator> = members
         .iter()
         .map(|m| {
@@ -510,7 +554,8 @@ fn sample_stress(
         step(&mut runs);
     }
     let cells = members[0].grid.cells();
-    (0..batches)
+    let mut speed = 0.0f64;
+    let stresses = (0..batches)
         .map(|_| {
             let mut sigma = vec![Stress::zeros(cells); groups];
             for _ in 0..plan.per_batch {
@@ -519,6 +564,10 @@ fn sample_stress(
                 }
                 for (m, it) in members.iter().zip(&runs) {
                     sigma[m.group].add_reynolds(m.grid, it.coef.n0, &it.fields, m.sign);
+                    if m.advect {
+                        let f = &it.fields;
+                        speed = f.ux.iter().chain(&f.uy).fold(speed, |s, u| s.max(u.abs()));
+                    }
                 }
             }
             sigma
@@ -526,7 +575,8 @@ fn sample_stress(
                 .for_each(|s| s.scale(1.0 / plan.per_batch as f64));
             sigma
         })
-        .collect()
+        .collect();
+    (stresses, speed)
 }
 
 #[cfg(test)]
