@@ -2,7 +2,9 @@
 //! theory structure` compute it, for arrays of separations and wavenumbers.
 
 use crate::{input_error, to_py};
-use casimir::cli::theory::{control_flag, spacing_flag, state_from_flags, summary_json, wall_flag};
+use casimir::cli::theory::{
+    control_flag, kernel_flag, spacing_flag, state_from_flags, summary_json, wall_flag,
+};
 use casimir::error::{Error, InputError};
 use casimir::theory::boundary;
 use casimir::theory::force::{Geometry, KernelModel, PressureKernel};
@@ -43,12 +45,7 @@ fn state(density: f64, restitution: f64, gamma: f64) -> PyResult<HomogeneousStat
 
 /// The pressure kernel called `name`.
 fn kernel_named(name: &str) -> PyResult<PressureKernel> {
-    PressureKernel::from_name(name).ok_or_else(|| {
-        input_error(
-            "kernel",
-            format!("must be \"elastic\" or \"enskog\", got {name:?}"),
-        )
-    })
+    kernel_flag(name).map_err(|e| renamed(e, &[("--kernel", "kernel")]))
 }
 
 /// `casimir theory --json [--box L,...]` as JSON text.

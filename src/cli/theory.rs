@@ -103,7 +103,7 @@ pub struct ForceArgs {
     pub cutoff_scale: f64,
     /// Pressure kernel: `elastic` expands Henderson's T H(n) (as Cattuto et
     /// al.), `enskog` the inelastic Enskog pressure n T [1 + (1 + α)φχ].
-    #[arg(long, default_value = "elastic", value_parser = ["elastic", "enskog"])]
+    #[arg(long, default_value = "elastic", value_parser = PossibleValuesParser::new(PressureKernel::ALL.map(PressureKernel::name)))]
     pub kernel: String,
     /// `ksum`: the k-sum over two independent rectangles (seconds);
     /// `boundary`: adds `force_boundary`, the linearised hydrodynamics
@@ -542,12 +542,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     }
     let hydro = Hydrodynamics::new(*state);
     let model = PressureModel::new(hydro, Cutoff::for_state(&hydro).scaled(args.cutoff_scale))?;
-    let kernel = PressureKernel::from_name(&args.kernel).ok_or_else(|| {
-        Error::input(
-            "--kernel",
-            format!("must be elastic or enskog, got {}", args.kernel),
-        )
-    })?;
+    let kernel = kernel_flag(&args.kernel)?;
     let model = KernelModel::new(model, kernel)?;
     let reg = Regularisation::SubtractLargeK;
     method_flags(args)?;
@@ -752,30 +747,40 @@ fn measured_force(path: &std::path::Path, box_size: f64) -> Result<Vec<(f64, f64
 
 /// Reads `--control`: one of [`boundary::Control::ALL`]'s names.
 pub fn control_flag(name: &str) -> Result<boundary::Control> {
-    boundary::Control::from_name(name).ok_or_else(|| {
-        Error::input(
-            "--control",
-            format!(
-                "must be one of {}, got {name}",
-                boundary::Control::ALL
-                    .map(boundary::Control::name)
-                    .join(", ")
-            ),
-        )
-    })
+    named(
+        "--control",
+        name,
+        boundary::Control::ALL,
+        boundary::Control::name,
+    )
 }
 
 /// Reads `--wall`: one of [`boundary::Wall::ALL`]'s names.
 pub fn wall_flag(name: &str) -> Result<boundary::Wall> {
-    boundary::Wall::from_name(name).ok_or_else(|| {
-        Error::input(
-            "--wall",
-            format!(
-                "must be one of {}, got {name}",
-                boundary::Wall::ALL.map(boundary::Wall::name).join(", ")
-            ),
-        )
-    })
+    named("--wall", name, boundary::Wall::ALL, boundary::Wall::name)
+}
+
+/// Reads `--kernel`: one of [`PressureKernel::ALL`]'s names.
+pub fn kernel_flag(name: &str) -> Result<PressureKernel> {
+    named("--kernel", name, PressureKernel::ALL, PressureKernel::name)
+}
+
+/// The one of `all` whose name is `name`, or an input error on `flag`
+/// that lists the names.
+fn named<T: Copy, const N: usize>(
+    flag: &str,
+    name: &str,
+    all: [T; N],
+    name_of: fn(T) -> &'static str,
+) -> Result<T> {
+    all.into_iter()
+        .find(|&v| name_of(v) == name)
+        .ok_or_else(|| {
+            Error::input(
+                flag,
+                format!("must be one of {}, got {name}", all.map(name_of).join(", ")),
+            )
+        })
 }
 
 /// The sampled time of each bath replica of `--method momentum` without
@@ -912,7 +917,8 @@ mod tests {
 
     /// The help of `--wall` and `--control` names as default the
     /// condition that `boundary::Settings::default()` holds, which is the
-    /// one an unset flag gets; each name reads back as its own value.
+    /// one an unset flag gets; each name of a wall, control and kernel
+    /// reads back as its own value, and other names are refused.
     #[test]
     fn help_names_the_defaults_that_unset_grid_flags_get() {
         let command = ForceArgs::augment_args(clap::Command::new("force"));
@@ -933,6 +939,10 @@ mod tests {
         for c in boundary::Control::ALL {
             assert_eq!(control_flag(c.name()).unwrap(), c);
         }
+        for k in PressureKernel::ALL {
+            assert_eq!(kernel_flag(k.name()).unwrap(), k);
+        }
         assert!(wall_flag("sticky").is_err() && control_flag("mirror").is_err());
+        assert!(kernel_flag("virial").is_err());
     }
 }

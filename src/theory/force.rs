@@ -52,11 +52,6 @@ impl PressureKernel {
         }
     }
 
-    /// The kernel of a name, if it is one.
-    pub fn from_name(name: &str) -> Option<Self> {
-        PressureKernel::ALL.into_iter().find(|k| k.name() == name)
-    }
-
     /// 𝓗1 = 𝓗′(n) (dimensionless) at density `n` and restitution `alpha`.
     pub fn h1(self, n: f64, alpha: f64) -> f64 {
         match self {

@@ -65,11 +65,6 @@ impl Wall {
             Wall::Slip => "slip",
         }
     }
-
-    /// The condition called `name`, if one is.
-    pub fn from_name(name: &str) -> Option<Wall> {
-        Wall::ALL.into_iter().find(|w| w.name() == name)
-    }
 }
 
 /// The coefficients of the equations above for one homogeneous state.

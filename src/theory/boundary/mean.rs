@@ -207,11 +207,6 @@ impl Control {
             Control::Symmetric => "symmetric",
         }
     }
-
-    /// The control called `name`, if one is.
-    pub fn from_name(name: &str) -> Option<Control> {
-        Control::ALL.into_iter().find(|c| c.name() == name)
-    }
 }
 
 /// A controlled estimate: the mean of the actual batches less β times
