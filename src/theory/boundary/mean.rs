@@ -51,10 +51,27 @@ pub fn steady(
     tolerance: f64,
     max_iterations: usize,
 ) -> Result<Fields> {
-    let cells = grid.cells();
     let op = Operator::forward(coef);
+    bicgstab(grid, &op, source, tolerance, max_iterations).map_err(|residual| {
+        Error::Runtime(format!(
+            "the second-order mean state did not converge in {max_iterations} iterations (residual {residual:.2e} of the source)"
+        ))
+    })
+}
+
+/// J y = −s for the drift `op` (forward or transposed) by BiCGSTAB, to a
+/// residual of `tolerance` times |s|; the relative residual reached when
+/// `max_iterations` run out.
+fn bicgstab(
+    grid: &Grid,
+    op: &Operator,
+    source: &Fields,
+    tolerance: f64,
+    max_iterations: usize,
+) -> std::result::Result<Fields, f64> {
+    let cells = grid.cells();
     let mut scratch = Scratch::new(cells);
-    let mut apply = |v: &Fields, out: &mut Fields| drift(grid, &op, v, out, &mut scratch);
+    let mut apply = |v: &Fields, out: &mut Fields| drift(grid, op, v, out, &mut scratch);
     let b = source.scaled(-1.0);
     let target = tolerance * b.dot(&b).sqrt();
     let mut x = Fields::zeros(cells);
@@ -107,10 +124,7 @@ pub fn steady(
             }
         }
     }
-    Err(Error::Runtime(format!(
-        "the second-order mean state did not converge in {max_iterations} iterations (residual {:.2e} of the source)",
-        r.dot(&r).sqrt() / b.dot(&b).sqrt()
-    )))
+    Err(r.dot(&r).sqrt() / b.dot(&b).sqrt())
 }
 
 /// The steady solve's tolerance on the residual, relative to the source
@@ -172,6 +186,135 @@ pub fn wall_force(g: &Grid, coef: &Coefficients, x: &Fields, sigma: &Stress, whi
         }
     }
     f
+}
+
+/// [`wall_force`] as the weights of a linear form: `which`'s force is
+/// ⟨w_x, x⟩ + ⟨w_σ, σ⟩, term by term as there.
+pub fn wall_force_weights(g: &Grid, coef: &Coefficients, which: usize) -> (Fields, Stress) {
+    let h = g.h;
+    let no_slip = coef.wall == Wall::NoSlip;
+    let owner = |m: usize| g.solid[m].or(g.solid[g.left(m)]);
+    let mut wx = Fields::zeros(g.cells());
+    let mut ws = Stress::zeros(g.cells());
+    // c times the normal stress of cell `m`: p_n δn + p_T δT − ζ D u + Σ_xx.
+    let mut normal = |wx: &mut Fields, m: usize, c: f64| {
+        let [_, right, _, up] = g.nbrs[m];
+        wx.n[m] += c * coef.p_n;
+        wx.t[m] += c * coef.p_t;
+        let d = -c * coef.bulk / h;
+        wx.ux[right] += d;
+        wx.ux[m] -= d;
+        wx.uy[up] += d;
+        wx.uy[m] -= d;
+        ws.xx[m] += c;
+    };
+    let mut xy = Vec::new();
+    for k in 0..g.cells() {
+        if !g.open_x[k] {
+            continue;
+        }
+        let [left, right, down, up] = g.nbrs[k];
+        let tangential = if no_slip { coef.eta } else { 0.0 };
+        if !g.open_x[right] && owner(right) == Some(which) {
+            normal(&mut wx, k, h);
+            wx.ux[k] += coef.eta;
+        }
+        if !g.open_x[left] && owner(left) == Some(which) {
+            normal(&mut wx, left, -h);
+            wx.ux[k] += coef.eta;
+        }
+        if !g.open_x[up] && owner(up) == Some(which) {
+            xy.push((up, h));
+            wx.ux[k] += tangential;
+        }
+        if !g.open_x[down] && owner(down) == Some(which) {
+            xy.push((k, -h));
+            wx.ux[k] += tangential;
+        }
+    }
+    for (m, c) in xy {
+        ws.xy[m] += c;
+    }
+    // The mean state is zero on closed faces and solid cells: weights there
+    // read nothing, and would make the adjoint system inconsistent.
+    for c in 0..g.cells() {
+        if !g.is_fluid(c) {
+            wx.n[c] = 0.0;
+            wx.t[c] = 0.0;
+        }
+        if !g.open_x[c] {
+            wx.ux[c] = 0.0;
+        }
+        if !g.open_y[c] {
+            wx.uy[c] = 0.0;
+        }
+    }
+    (wx, ws)
+}
+
+/// F12·D/T0 of the momentum-balanced mean state as a linear form of the
+/// second-order stress, for one grid.
+///
+/// The force is linear in the mean state x̄ and in Σ, and x̄ = −J⁻¹ s(Σ),
+/// so ⟨w_x, x̄⟩ = −⟨y, s(Σ)⟩ with Jᵀ y = w_x: one adjoint solve per grid,
+/// done before any sampling (a solve that fails, fails at once), gives
+/// every batch's force as two scalar products, in place of a steady solve
+/// per batch. The mass null mode of J is harmless: a uniform pressure
+/// pushes a closed obstacle by zero, so w_x is orthogonal to it and the
+/// adjoint system is consistent.
+#[derive(Debug, Clone)]
+pub struct ForceForm {
+    /// y, the adjoint solution.
+    adjoint: Fields,
+    /// w_σ, the direct weights of the stress.
+    stress: Stress,
+    /// n0, to form the stress's source.
+    n0: f64,
+}
+
+impl ForceForm {
+    /// The form of (F2 − F1)/2 · D/T0 on `g`, intruders of diameter
+    /// `diameter`.
+    pub fn new(g: &Grid, coef: &Coefficients, diameter: f64) -> Result<Self> {
+        let reduce = 0.5 * diameter / coef.t0;
+        let (x0, s0) = wall_force_weights(g, coef, 0);
+        let (mut wx, mut ws) = wall_force_weights(g, coef, 1);
+        wx.combine(|w1, w0, _| reduce * (w1 - w0), &x0, &x0);
+        for (w1, w0) in [
+            (&mut ws.xx, &s0.xx),
+            (&mut ws.yy, &s0.yy),
+            (&mut ws.xy, &s0.xy),
+        ] {
+            w1.iter_mut()
+                .zip(w0)
+                .for_each(|(a, b)| *a = reduce * (*a - b));
+        }
+        let op = Operator::forward(coef).transposed();
+        let adjoint = bicgstab(g, &op, &wx.scaled(-1.0), STEADY_TOLERANCE, STEADY_ITERATIONS)
+            .map_err(|residual| {
+                Error::Runtime(format!(
+                    "the adjoint of the second-order mean state did not converge in {STEADY_ITERATIONS} iterations (residual {residual:.2e} of the wall weights)"
+                ))
+            })?;
+        Ok(ForceForm {
+            adjoint,
+            stress: ws,
+            n0: coef.n0,
+        })
+    }
+
+    /// F12·D/T0 under the stress `sigma` on the grid `g` of the form.
+    pub fn force(&self, g: &Grid, sigma: &Stress) -> f64 {
+        let direct: f64 = [
+            (&self.stress.xx, &sigma.xx),
+            (&self.stress.yy, &sigma.yy),
+            (&self.stress.xy, &sigma.xy),
+        ]
+        .iter()
+        .map(|(w, s)| w.iter().zip(s.iter()).map(|(a, b)| a * b).sum::<f64>())
+        .sum();
+        direct - self.adjoint.dot(&sigma.source(g, self.n0))
+    }
 }
 
 /// The control variate of the sampled momentum balance.
@@ -286,8 +429,8 @@ pub struct ReynoldsForce {
 /// F12·D/T0 of the momentum-balanced mean state of `setup` under the
 /// Reynolds stress sampled from the grid's stochastic equations
 /// (`settings` as for [`super::simulate`]; each batch's mean stress gives
-/// one force through [`steady`] and [`wall_force`], the two intruders
-/// averaged as mirror images, F12 = (F2 − F1)/2), with the control
+/// one force through the grid's [`ForceForm`], the adjoint of [`steady`]
+/// and [`wall_force`], the two intruders averaged as mirror images, F12 = (F2 − F1)/2), with the control
 /// variate of `settings.control` ([`Control`]). One separation of
 /// [`reynolds_forces`].
 ///
@@ -381,19 +524,14 @@ pub fn reynolds_forces(
         ..coef
     };
     let twin = equilibrium_twin(&internal);
-    let reduce = first.diameter / coef.t0;
-    // F12·D/T0 of one batch's stress on grid `g`.
-    let force = |g: &Grid, sigma: &Stress| -> Result<f64> {
-        let x = steady(
-            g,
-            &coef,
-            &sigma.source(g, coef.n0),
-            STEADY_TOLERANCE,
-            STEADY_ITERATIONS,
-        )?;
-        let f = |o| wall_force(g, &coef, &x, sigma, o);
-        Ok(0.5 * (f(1) - f(0)) * reduce)
-    };
+    // Each grid's force as a linear form of the stress (one adjoint solve
+    // a grid, before any sampling).
+    let forms = map_on_threads(settings.threads, &grids, |_, g| {
+        Some(ForceForm::new(g, &coef, first.diameter))
+    })
+    .into_iter()
+    .flatten()
+    .collect::<Result<Vec<_>>>()?;
     let run = |members: &[(Coefficients, f64)], settings: &Settings, offset: usize, advect| {
         let plan = Schedule::of(hydro, grid, &coef, settings)?;
         let replicas: Vec<u64> = (0..settings.replicas)
@@ -446,10 +584,10 @@ pub fn reynolds_forces(
                 plan.dt, grid.h
             )));
         }
-        let forces = map_on_threads(settings.threads, &batches, |_, (group, s)| {
-            Some(force(&grids[*group], s))
-        });
-        let values = forces.into_iter().flatten().collect::<Result<Vec<f64>>>()?;
+        let values: Vec<f64> = batches
+            .iter()
+            .map(|(group, s)| forms[*group].force(&grids[*group], s))
+            .collect();
         let of_group = |g: usize| -> Vec<f64> {
             values
                 .iter()
@@ -738,6 +876,91 @@ mod tests {
                 f[0],
                 f[1]
             );
+        }
+    }
+
+    /// The linear form of [`wall_force_weights`] is [`wall_force`] itself:
+    /// on arbitrary states of the grid and stresses, both walls, both obstacles, to
+    /// round-off (10⁻¹² of the force).
+    #[test]
+    fn wall_force_weights_are_the_linear_form_of_wall_force() {
+        let (hydro, _, g) = setup();
+        for wall in [Wall::NoSlip, Wall::Slip] {
+            let coef = Coefficients::of(&hydro, wall);
+            // A state of the grid: zero on closed faces, as the dynamics keeps it.
+            let open = |f: Vec<f64>, open: &[bool]| -> Vec<f64> {
+                f.iter()
+                    .zip(open)
+                    .map(|(v, o)| if *o { *v } else { 0.0 })
+                    .collect()
+            };
+            let x = Fields {
+                n: field(&g, 0.21, 0.37),
+                t: field(&g, 0.43, 0.19),
+                ux: open(field(&g, 0.29, 0.51), &g.open_x),
+                uy: open(field(&g, 0.17, 0.23), &g.open_y),
+            };
+            let sigma = Stress {
+                xx: field(&g, 0.31, 0.17),
+                yy: field(&g, 0.13, 0.41),
+                xy: field(&g, 0.27, 0.33),
+            };
+            for which in [0, 1] {
+                let direct = wall_force(&g, &coef, &x, &sigma, which);
+                let (wx, ws) = wall_force_weights(&g, &coef, which);
+                let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(a, b)| a * b).sum::<f64>();
+                let form = wx.dot(&x)
+                    + dot(&ws.xx, &sigma.xx)
+                    + dot(&ws.yy, &sigma.yy)
+                    + dot(&ws.xy, &sigma.xy);
+                assert!(
+                    direct.abs() > 0.1,
+                    "{wall:?}, {which}: a force of {direct} tests nothing"
+                );
+                assert!(
+                    (form - direct).abs() < 1e-12 * direct.abs(),
+                    "{wall:?}, obstacle {which}: form {form} against wall_force {direct}"
+                );
+            }
+        }
+    }
+
+    /// One adjoint solve gives the force of the forward route (a steady
+    /// solve of the mean state, then [`wall_force`] on each obstacle) for
+    /// any stress: an anisotropic one, both walls, to 10⁻⁶ of the force
+    /// (both solves stop at a relative residual of 10⁻⁸ or 10⁻¹⁰).
+    #[test]
+    fn the_adjoint_force_form_is_the_forward_solve() {
+        let (hydro, setup, g) = setup();
+        for wall in [Wall::NoSlip, Wall::Slip] {
+            let coef = Coefficients::of(&hydro, wall);
+            let form = ForceForm::new(&g, &coef, setup.diameter).unwrap();
+            for (a, b) in [(0.31, 0.17), (0.53, 0.11)] {
+                let sigma = Stress {
+                    xx: field(&g, a, b),
+                    yy: field(&g, b, a).iter().map(|v| -0.5 * v).collect(),
+                    xy: field(&g, 0.27, 0.33),
+                };
+                let x = steady(
+                    &g,
+                    &coef,
+                    &sigma.source(&g, coef.n0),
+                    TIGHT,
+                    STEADY_ITERATIONS,
+                )
+                .unwrap();
+                let f = [0, 1].map(|o| wall_force(&g, &coef, &x, &sigma, o));
+                let forward = 0.5 * (f[1] - f[0]) * setup.diameter / coef.t0;
+                let adjoint = form.force(&g, &sigma);
+                assert!(
+                    forward.abs() > 1e-3,
+                    "{wall:?}: a force of {forward} tests nothing"
+                );
+                assert!(
+                    (adjoint - forward).abs() < 1e-6 * forward.abs(),
+                    "{wall:?}: adjoint {adjoint} against forward {forward}"
+                );
+            }
         }
     }
 
