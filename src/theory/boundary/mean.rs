@@ -305,15 +305,7 @@ impl ForceForm {
 
     /// F12·D/T0 under the stress `sigma` on the grid `g` of the form.
     pub fn force(&self, g: &Grid, sigma: &Stress) -> f64 {
-        let direct: f64 = [
-            (&self.stress.xx, &sigma.xx),
-            (&self.stress.yy, &sigma.yy),
-            (&self.stress.xy, &sigma.xy),
-        ]
-        .iter()
-        .map(|(w, s)| w.iter().zip(s.iter()).map(|(a, b)| a * b).sum::<f64>())
-        .sum();
-        direct - self.adjoint.dot(&sigma.source(g, self.n0))
+        self.stress.dot(sigma) - self.adjoint.dot(&sigma.source(g, self.n0))
     }
 }
 
@@ -908,11 +900,7 @@ mod tests {
             for which in [0, 1] {
                 let direct = wall_force(&g, &coef, &x, &sigma, which);
                 let (wx, ws) = wall_force_weights(&g, &coef, which);
-                let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(a, b)| a * b).sum::<f64>();
-                let form = wx.dot(&x)
-                    + dot(&ws.xx, &sigma.xx)
-                    + dot(&ws.yy, &sigma.yy)
-                    + dot(&ws.xy, &sigma.xy);
+                let form = wx.dot(&x) + ws.dot(&sigma);
                 assert!(
                     direct.abs() > 0.1,
                     "{wall:?}, {which}: a force of {direct} tests nothing"

@@ -46,6 +46,19 @@ impl Stress {
         }
     }
 
+    /// Σ of the products of the components of `self` and `other`, cell by
+    /// cell and corner by corner.
+    pub fn dot(&self, other: &Stress) -> f64 {
+        [
+            (&self.xx, &other.xx),
+            (&self.yy, &other.yy),
+            (&self.xy, &other.xy),
+        ]
+        .iter()
+        .map(|(a, b)| a.iter().zip(b.iter()).map(|(a, b)| a * b).sum::<f64>())
+        .sum()
+    }
+
     /// Every component times `factor`.
     pub fn scale(&mut self, factor: f64) {
         for v in [&mut self.xx, &mut self.yy, &mut self.xy] {
