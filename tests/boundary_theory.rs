@@ -791,3 +791,39 @@ fn self_advection_keeps_the_bulk_spectrum_of_the_bath_flow() {
         );
     }
 }
+
+/// The advected momentum balance on cut cells stays bounded where the
+/// discs nearly close faces: L = 30 d with the intruders L/2 apart, their
+/// centres on cell centres (x = 7.5 and 22.5 d, the symmetric control's
+/// geometry at R = 15 d), h = 1 d. With the fluid-mean flux velocity
+/// Σ √a w / Σ a this run diverged within its equilibration (about 5
+/// core-seconds); with the fraction-weighted one it completes, and the
+/// force of this mirror-symmetric geometry is zero within 4 of its
+/// standard errors.
+#[test]
+fn cut_cell_advection_stays_bounded_where_discs_nearly_close_faces() {
+    use casimir::theory::boundary::mean;
+    let setup = boundary::Setup {
+        box_size: 30.0,
+        diameter: 8.0,
+        separation: 15.0,
+        shape: boundary::Shape::Discs,
+    };
+    let settings = Settings {
+        wall: Wall::FreeSlip,
+        advection: true,
+        control: mean::Control::None,
+        duration: 20.0,
+        replicas: 2,
+        threads: 2,
+        ..Default::default()
+    };
+    let f = mean::reynolds_force(&hydro(), &setup, &settings, &settings.internal_part()).unwrap();
+    assert!(f.courant > 0.0 && f.courant < mean::COURANT_LIMIT);
+    assert!(
+        f.force.mean.abs() < 4.0 * f.force.stderr,
+        "{} ± {}",
+        f.force.mean,
+        f.force.stderr
+    );
+}

@@ -203,15 +203,31 @@ fn add_cut_reynolds(g: &Grid, sigma: &mut Stress, n0: f64, f: &Fields, weight: f
 
 /// The momentum flux u u of the face fields `f` of a cut grid for the
 /// flow's self-advection ([`super::advection`]): the squares of the
-/// aperture-weighted mean velocities at the cells, their product at the
+/// fraction-weighted mean velocities at the cells, their product at the
 /// corners.
+///
+/// Why fraction-weighted, ½ Σ a u = ½ Σ √a w, and not the fluid mean
+/// Σ a u / Σ a of [`add_cut_reynolds`]: on a nearly closed face the fluid
+/// mean grows as w/√a, and the flux it feeds back into the flow grows
+/// with it: the advection diverged in seconds where a disc nearly closes
+/// a face (L = 30 d with the disc centres on cell centres, at h = 1 and
+/// 0.5 d). The fraction-weighted mean is at most the faces' root mean
+/// square w (√a ≤ 1), so the flux is bounded by the faces' kinetic
+/// energy. The two means differ only on cut cells, whose area vanishes as
+/// h → 0, and are the same in the bulk.
 pub(super) fn cut_momentum_flux(g: &Grid, f: &Fields, flux: &mut Stress) {
+    let (ax, ay) = (&g.aperture_x, &g.aperture_y);
+    let mean = |a: f64, w: f64, b: f64, v: f64| 0.5 * (a.sqrt() * w + b.sqrt() * v);
     for k in 0..g.cells() {
         let [left, right, down, up] = g.nbrs[k];
-        let (cx, cy) = (mean_x(g, f, k, right), mean_y(g, f, k, up));
+        let (cx, cy) = (
+            mean(ax[k], f.ux[k], ax[right], f.ux[right]),
+            mean(ay[k], f.uy[k], ay[up], f.uy[up]),
+        );
         flux.xx[k] = cx * cx;
         flux.yy[k] = cy * cy;
-        flux.xy[k] = mean_x(g, f, k, down) * mean_y(g, f, k, left);
+        flux.xy[k] =
+            mean(ax[k], f.ux[k], ax[down], f.ux[down]) * mean(ay[k], f.uy[k], ay[left], f.uy[left]);
     }
 }
 
@@ -269,5 +285,55 @@ mod tests {
         let cut = Grid::with_boundary(12.0, 10.0, 1.0, &disc, Boundary::Cut).unwrap();
         let (a, b) = (sigma.source(&stair, 0.4), sigma.source(&cut, 0.4));
         assert!(worst(&a.ux, &b.ux) > 1e-3);
+    }
+    /// The advective flux of a cut grid is bounded by the kinetic energy
+    /// of its faces (each component at most the largest w² = a u²), by
+    /// Cauchy–Schwarz on its fraction-weighted means, however nearly a
+    /// disc closes a face. The disc here leaves faces open by less than
+    /// 1% (it nearly covers the face segments at 45° from its centre); the
+    /// fluid mean Σ √a w / Σ a of the Reynolds stress would exceed the
+    /// bound tenfold there (the check can fail).
+    #[test]
+    fn cut_advective_flux_is_bounded_by_the_face_kinetic_energy() {
+        // A centre on a cell centre and a radius just short of the corner
+        // distance √(2.5² + 0.5²) leaves slivers of faces open.
+        let disc = [Obstacle::Disc {
+            x: 10.5,
+            y: 10.5,
+            radius: 2.549,
+        }];
+        let g = Grid::with_boundary(20.0, 20.0, 1.0, &disc, Boundary::Cut).unwrap();
+        let least = g
+            .aperture_x
+            .iter()
+            .chain(&g.aperture_y)
+            .filter(|&&a| a > 0.0)
+            .fold(1.0f64, |m, &a| m.min(a));
+        assert!(least < 1e-2, "least open aperture {least}");
+        let mut f = Fields::zeros(g.cells());
+        for k in 0..g.cells() {
+            let open = |a: f64| if a > 0.0 { 1.0 } else { 0.0 };
+            f.ux[k] = open(g.aperture_x[k]) * (1.7 * k as f64 + 0.3).sin();
+            f.uy[k] = open(g.aperture_y[k]) * (2.3 * k as f64 + 0.9).cos();
+        }
+        let energy = f.ux.iter().chain(&f.uy).fold(0.0f64, |m, w| m.max(w * w));
+        let mut flux = Stress::zeros(g.cells());
+        cut_momentum_flux(&g, &f, &mut flux);
+        let largest = flux
+            .xx
+            .iter()
+            .chain(&flux.yy)
+            .chain(&flux.xy)
+            .fold(0.0f64, |m, s| m.max(s.abs()));
+        assert!(largest <= energy, "flux {largest} above w² {energy}");
+        let fluid_mean = (0..g.cells())
+            .map(|k| {
+                let [_, right, _, up] = g.nbrs[k];
+                mean_x(&g, &f, k, right)
+                    .powi(2)
+                    .max(mean_y(&g, &f, k, up).powi(2))
+            })
+            .fold(0.0f64, f64::max);
+        assert!(fluid_mean > 10.0 * energy, "fluid mean {fluid_mean}");
     }
 }
