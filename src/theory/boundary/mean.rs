@@ -579,11 +579,11 @@ pub fn reynolds_forces(
             .iter()
             .any(|(_, s)| !s.xx.iter().chain(&s.yy).all(|v| v.is_finite()))
         {
-            // On cut cells the advection diverges in some geometries
-            // (docs/model.md, "A wall that converges on free slip"): a
-            // known failure, named as such.
+            // The cut cells' advection is bounded on nearly closed faces
+            // (docs/model.md, section 11, "Bounded advection") but has no
+            // proof of stability: where it still diverges, say so.
             let cause = if advect && grid.boundary == Boundary::Cut {
-                ": the advection on cut cells diverges in some geometries (docs/model.md, section 11): run this one without --advection or on a staircase wall"
+                ": the advection on cut cells diverged (docs/model.md, section 11, \"Bounded advection\"): run this one without --advection or on a staircase wall"
             } else {
                 ": take a smaller time step"
             };

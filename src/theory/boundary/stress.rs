@@ -286,6 +286,7 @@ mod tests {
         let (a, b) = (sigma.source(&stair, 0.4), sigma.source(&cut, 0.4));
         assert!(worst(&a.ux, &b.ux) > 1e-3);
     }
+
     /// The advective flux of a cut grid is bounded by the kinetic energy
     /// of its faces (each component at most the largest w² = a u²), by
     /// Cauchy–Schwarz on its fraction-weighted means, however nearly a
