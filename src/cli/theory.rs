@@ -67,6 +67,9 @@ pub enum TheoryCommand {
     Force(Box<ForceArgs>),
     /// Structure factors S_nn, S_nT, S_TT, S_ll, S_tt against k.
     Structure(StructureArgs),
+    /// The cold layers of heat-sinking intruders in the mean state: the
+    /// radial temperature and density profile, beside a measured field map.
+    Layers(Box<super::layers::LayersArgs>),
 }
 
 /// Flags of `casimir theory force`.
@@ -190,6 +193,7 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
         None => summary(&state, args.json, &args.boxes),
         Some(TheoryCommand::Force(f)) => force_command(&state, f),
         Some(TheoryCommand::Structure(s)) => structure_command(&state, s),
+        Some(TheoryCommand::Layers(l)) => super::layers::layers_command(&state, l),
     }
 }
 

@@ -35,6 +35,7 @@ pub mod mean;
 pub mod operator;
 pub mod sampled;
 pub mod stress;
+pub mod thermal;
 
 pub use langevin::Wall;
 pub use mean::Control;
