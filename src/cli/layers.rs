@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::output::figure::{Plot, Series};
 use crate::theory::boundary::grid::{Boundary, Grid};
+use crate::theory::boundary::langevin::{Coefficients, Wall};
 use crate::theory::boundary::thermal::{self, Sink};
 use crate::theory::boundary::{Setup, Shape};
 use crate::theory::hydro::Hydrodynamics;
@@ -212,12 +213,14 @@ pub fn layers_command(state: &HomogeneousState, args: &LayersArgs) -> Result<()>
     };
     eprintln!(
         "cold layers, h = {h} d: sink {:.4} e0/(d t0) on {:.2} d of wall ({:.3} e0/t0 in all); \
-         wall temperature {:.4} e0 (T0 = {t0:.4} e0); the fluid's mean temperature shifted by {:+.5} e0",
+         wall temperature {:.4} e0 (T0 = {t0:.4} e0); the fluid's mean temperature shifted by {:+.5} e0; \
+         layer thickness {:.3} d (continuum, at fixed pressure)",
         layers.flux,
         layers.wall_length,
         layers.flux * layers.wall_length,
         layers.wall_temperature,
-        layers.mean_shift
+        layers.mean_shift,
+        thermal::layer_thickness(&Coefficients::of(&hydro, Wall::FreeSlip))
     );
     write_profile(args, &theory, measured.as_ref())
 }

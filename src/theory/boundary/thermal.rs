@@ -21,9 +21,10 @@
 //! wall strike it at n_w √(T_w/(2π m)) per unit length and lose
 //! (1 − α_w²) T_w each on average over the flux, and the contact theorem
 //! gives n_w T_w = p, so q = (1 − α_w²) p √(T_w/(2π m)), with T_w the
-//! layer's own temperature at the wall ([`Sink::Kinetic`], solved for
-//! self-consistently). [`Sink::PerLength`] takes a given flux, e.g. the one
-//! measured from the bulk temperature (docs/model.md).
+//! layer's own temperature at each piece of wall ([`Sink::Kinetic`],
+//! solved for self-consistently). [`Sink::PerLength`] takes a given
+//! uniform flux, e.g. the one measured from the bulk temperature
+//! (docs/model.md).
 
 use super::grid::{Boundary, Grid};
 use super::langevin::{Coefficients, Wall};
@@ -50,7 +51,8 @@ pub enum Sink {
 pub struct ColdLayers {
     /// δn̄ and δT̄ on cells (ū = 0 to the solver's tolerance).
     pub fields: Fields,
-    /// The flux q (e0 d⁻¹ t0⁻¹).
+    /// The flux q (e0 d⁻¹ t0⁻¹), its mean over the wall for the local
+    /// kinetic sink.
     pub flux: f64,
     /// The intruders' wall length on the grid, Σ ℓ (d).
     pub wall_length: f64,
@@ -98,13 +100,29 @@ pub fn kinetic_flux(restitution: f64, pressure: f64, wall_temperature: f64) -> f
         * (wall_temperature.max(0.0) / (2.0 * std::f64::consts::PI)).sqrt()
 }
 
-/// Fixed-point iterations of the kinetic flux's wall temperature; each
-/// shrinks the error by |q ∂T_w/∂q|/(2 T_w), below 0.1 for any layer
-/// that stays first order.
-const KINETIC_ITERATIONS: usize = 60;
+/// The continuum layer's thickness ξ = √(κ_e/(n0 (b − a p_T/p_n))) (d)
+/// with κ_e = κ − μ p_T/p_n: the decay length of δT̄ at fixed pressure
+/// (module docs).
+pub fn layer_thickness(coef: &Coefficients) -> f64 {
+    let ratio = coef.p_t / coef.p_n;
+    ((coef.kappa - coef.mu * ratio) / (coef.n0 * (coef.b - coef.a * ratio))).sqrt()
+}
+
+/// Most fixed-point iterations of the kinetic flux; each shrinks the
+/// error by about |∂q/∂T_w · ∂T_w/∂q| = q |∂T_w/∂q|/(2 T_w), 0.1 for the
+/// force table's layers.
+const KINETIC_ITERATIONS: usize = 40;
+
+/// The relative change of the kinetic flux at which its iteration stops.
+const KINETIC_TOLERANCE: f64 = 1e-7;
 
 /// The cold layers of `hydro`'s fluid on `grid` (its obstacles are the
 /// intruders) with the heat sink `sink`.
+///
+/// The kinetic sink is local: each wall cell draws
+/// (1 − α_w²) p √(T_w/2π) at its own temperature, so a wall facing a
+/// colder fluid (the gap between two intruders) draws less. It is solved
+/// by fixed-point iteration, one steady solve per step.
 pub fn cold_layers(grid: &Grid, hydro: &Hydrodynamics, sink: Sink) -> Result<ColdLayers> {
     let wall = match grid.boundary {
         Boundary::Cut => Wall::FreeSlip,
@@ -119,23 +137,25 @@ pub fn cold_layers(grid: &Grid, hydro: &Hydrodynamics, sink: Sink) -> Result<Col
             "the grid holds no wall to draw heat through",
         ));
     }
-    // The response to a unit flux.
-    let mut source = Fields::zeros(grid.cells());
-    let volume = coef.n0 * grid.h * grid.h;
-    for (s, l) in source.t.iter_mut().zip(&lengths) {
-        *s = -l / volume;
-    }
-    let unit = steady(grid, &coef, &source, STEADY_TOLERANCE, STEADY_ITERATIONS)?;
-    let at_wall: f64 = lengths.iter().zip(&unit.t).map(|(l, t)| l * t).sum::<f64>() / total;
-    // The pressure's uniform shift: where mass moves into the layers, the
-    // bulk thins.
     let fluid: Vec<usize> = (0..grid.cells()).filter(|&k| grid.is_fluid(k)).collect();
-    let pressure_shift = fluid
-        .iter()
-        .map(|&k| grid.cell_fraction[k] * (coef.p_n * unit.n[k] + coef.p_t * unit.t[k]))
-        .sum::<f64>()
-        / fluid.iter().map(|&k| grid.cell_fraction[k]).sum::<f64>();
-    let flux = match sink {
+    let weight: f64 = fluid.iter().map(|&k| grid.cell_fraction[k]).sum();
+    let mean = |v: &[f64]| {
+        fluid
+            .iter()
+            .map(|&k| grid.cell_fraction[k] * v[k])
+            .sum::<f64>()
+            / weight
+    };
+    let volume = coef.n0 * grid.h * grid.h;
+    // The steady state of the per-cell fluxes `q` (zero off the wall).
+    let solve = |q: &[f64]| -> Result<Fields> {
+        let mut source = Fields::zeros(grid.cells());
+        for ((s, l), q) in source.t.iter_mut().zip(&lengths).zip(q) {
+            *s = -l * q / volume;
+        }
+        steady(grid, &coef, &source, STEADY_TOLERANCE, STEADY_ITERATIONS)
+    };
+    let fields = match sink {
         Sink::PerLength(q) => {
             if !(q >= 0.0 && q.is_finite()) {
                 return Err(Error::input(
@@ -143,7 +163,7 @@ pub fn cold_layers(grid: &Grid, hydro: &Hydrodynamics, sink: Sink) -> Result<Col
                     format!("must be a flux in [0, ∞) e0/(d t0), got {q}"),
                 ));
             }
-            q
+            solve(&vec![q; grid.cells()])?
         }
         Sink::Kinetic { restitution } => {
             if !(restitution > 0.0 && restitution <= 1.0) {
@@ -152,27 +172,66 @@ pub fn cold_layers(grid: &Grid, hydro: &Hydrodynamics, sink: Sink) -> Result<Col
                     format!("the intruders' restitution must be in (0, 1], got {restitution}"),
                 ));
             }
-            let mut q = 0.0;
+            let mut x = Fields::zeros(grid.cells());
+            let mut q = vec![0.0; grid.cells()];
             for _ in 0..KINETIC_ITERATIONS {
-                let p = hydro.pressure + q * pressure_shift;
-                q = kinetic_flux(restitution, p, coef.t0 + q * at_wall);
+                // The pressure is uniform; where mass moves into the
+                // layers, it shifts by the mean of p_n δn̄ + p_T δT̄.
+                let p = hydro.pressure
+                    + mean(
+                        &(0..grid.cells())
+                            .map(|k| coef.p_n * x.n[k] + coef.p_t * x.t[k])
+                            .collect::<Vec<_>>(),
+                    );
+                let next: Vec<f64> = (0..grid.cells())
+                    .map(|k| {
+                        if lengths[k] > 0.0 {
+                            kinetic_flux(restitution, p, coef.t0 + x.t[k])
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect();
+                let change = next
+                    .iter()
+                    .zip(&q)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                let scale = next.iter().fold(0.0f64, |m, v| m.max(*v));
+                q = next;
+                if scale == 0.0 {
+                    break;
+                }
+                x = solve(&q)?;
+                if change <= KINETIC_TOLERANCE * scale {
+                    break;
+                }
             }
-            q
+            x
         }
     };
-    let fields = unit.scaled(flux);
-    let weight: f64 = fluid.iter().map(|&k| grid.cell_fraction[k]).sum();
-    let mean_shift = fluid
+    let drawn: f64 = match sink {
+        Sink::PerLength(q) => q * total,
+        Sink::Kinetic { .. } => {
+            // Σ n0 h² (a δn̄ + b δT̄) = −Σ q ℓ in the steady state.
+            -fluid
+                .iter()
+                .map(|&k| volume * (coef.a * fields.n[k] + coef.b * fields.t[k]))
+                .sum::<f64>()
+        }
+    };
+    let at_wall: f64 = lengths
         .iter()
-        .map(|&k| grid.cell_fraction[k] * fields.t[k])
+        .zip(&fields.t)
+        .map(|(l, t)| l * t)
         .sum::<f64>()
-        / weight;
+        / total;
     Ok(ColdLayers {
-        fields,
-        flux,
+        mean_shift: mean(&fields.t),
+        flux: drawn / total,
         wall_length: total,
-        wall_temperature: coef.t0 + flux * at_wall,
-        mean_shift,
+        wall_temperature: coef.t0 + at_wall,
+        fields,
     })
 }
 
@@ -335,38 +394,54 @@ mod tests {
         );
     }
 
-    /// The kinetic sink is its own fixed point: the flux it returns is
-    /// (1 − α_w²) p √(T_w/2π) at the wall temperature and pressure it
-    /// returns, to 10⁻¹⁰; it vanishes for elastic walls; and it lowers the
-    /// wall temperature below T0.
+    /// The local kinetic sink is its own fixed point: the heat the fluid's
+    /// cooling gives up is Σ ℓ (1 − α_w²) p √(T_w/2π) with every wall
+    /// cell's own temperature and the pressure the layers leave, to 10⁻⁶
+    /// (the iteration stops at a change of 10⁻⁷);
+    /// two intruders 3 d apart (R = 12 d) draw less than 24 d apart, since
+    /// the walls facing the shared cold gap draw less; the sink vanishes
+    /// for elastic walls.
     #[test]
-    fn kinetic_sink_is_consistent_with_its_own_wall_temperature() {
+    fn kinetic_sink_is_its_own_fixed_point() {
         let hydro = hydro();
-        let discs = [20.0, 44.0].map(|x| Obstacle::Disc {
-            x,
+        let coef = Coefficients::of(&hydro, Wall::FreeSlip);
+        let mut totals = Vec::new();
+        for r in [12.0, 24.0] {
+            let discs = [32.0 - 0.5 * r, 32.0 + 0.5 * r].map(|x| Obstacle::Disc {
+                x,
+                y: 32.0,
+                radius: 4.5,
+            });
+            let g = Grid::with_boundary(64.0, 64.0, 1.0, &discs, Boundary::Cut).unwrap();
+            let layers = cold_layers(&g, &hydro, Sink::Kinetic { restitution: 0.8 }).unwrap();
+            let f = &layers.fields;
+            let fluid: Vec<usize> = (0..g.cells()).filter(|&k| g.is_fluid(k)).collect();
+            let weight: f64 = fluid.iter().map(|&k| g.cell_fraction[k]).sum();
+            let shift = fluid
+                .iter()
+                .map(|&k| g.cell_fraction[k] * (coef.p_n * f.n[k] + coef.p_t * f.t[k]))
+                .sum::<f64>()
+                / weight;
+            let want: f64 = wall_lengths(&g)
+                .iter()
+                .enumerate()
+                .map(|(k, l)| l * kinetic_flux(0.8, hydro.pressure + shift, coef.t0 + f.t[k]))
+                .sum();
+            let drawn = layers.flux * layers.wall_length;
+            assert!(
+                (drawn - want).abs() < 1e-6 * want,
+                "R = {r} d: the fluid gives up {drawn} e0/t0, its walls draw {want}"
+            );
+            assert!(layers.wall_temperature < coef.t0 && layers.mean_shift < 0.0);
+            totals.push(drawn);
+        }
+        assert!(totals[0] < totals[1], "{totals:?}");
+        let disc = Obstacle::Disc {
+            x: 32.0,
             y: 32.0,
             radius: 4.5,
-        });
-        let g = Grid::with_boundary(64.0, 64.0, 1.0, &discs, Boundary::Cut).unwrap();
-        let layers = cold_layers(&g, &hydro, Sink::Kinetic { restitution: 0.8 }).unwrap();
-        let coef = Coefficients::of(&hydro, Wall::FreeSlip);
-        let fluid: Vec<usize> = (0..g.cells()).filter(|&k| g.is_fluid(k)).collect();
-        let weight: f64 = fluid.iter().map(|&k| g.cell_fraction[k]).sum();
-        let shift = fluid
-            .iter()
-            .map(|&k| {
-                let f = &layers.fields;
-                g.cell_fraction[k] * (coef.p_n * f.n[k] + coef.p_t * f.t[k])
-            })
-            .sum::<f64>()
-            / weight;
-        let want = kinetic_flux(0.8, hydro.pressure + shift, layers.wall_temperature);
-        assert!(
-            (layers.flux - want).abs() < 1e-10 * want,
-            "{} against {want}",
-            layers.flux
-        );
-        assert!(layers.wall_temperature < coef.t0 && layers.mean_shift < 0.0);
+        };
+        let g = Grid::with_boundary(64.0, 64.0, 1.0, &[disc], Boundary::Cut).unwrap();
         let elastic = cold_layers(&g, &hydro, Sink::Kinetic { restitution: 1.0 }).unwrap();
         assert_eq!(elastic.flux, 0.0);
     }
