@@ -170,3 +170,63 @@ fn kinetic_sink_is_the_measured_heat_sink() {
     }
     assert_eq!(checked, 6, "points of the elastic-intruder table");
 }
+
+/// Long version, a fresh measurement: paper-l60 at R = 24 d on the exact
+/// engine with another seed (7), 2 replicas of 750 windows (25 050 t0
+/// each after 400 t0), field maps of 0.5 d cells; T(r)/T_bulk on the side
+/// away from the other intruder is the first-order layer's within 0.015
+/// at every bin from 1 d past the surface (half the documented run's
+/// samples, so its scatter is about 0.005; measured: within 0.0095).
+/// About 4.5 minutes on 2 cores.
+#[test]
+#[ignore = "long: an exact-engine run of 1 500 windows with field maps, about 4.5 minutes on 2 cores"]
+fn a_fresh_field_map_has_the_first_order_cold_layer() {
+    let dir = std::env::temp_dir().join(format!("casimir-fresh-layer-{}", std::process::id()));
+    let run = dir.join("run");
+    let status = Command::new(env!("CARGO_BIN_EXE_casimir"))
+        .args(["run", "--preset", "paper-l60", "--quiet", "--threads", "2"])
+        .args(["--set", "intruders.separation=24", "--set", "run.seed=7"])
+        .args([
+            "--set",
+            "run.duration=25050",
+            "--set",
+            "run.equilibration=400",
+        ])
+        .args(["--set", "run.replicas=2", "--set", "observe.grid=[120,120]"])
+        .args(["--set", "observe.velocity_shape=false", "--out"])
+        .arg(&run)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = dir.join("profile.csv");
+    let status = Command::new(env!("CARGO_BIN_EXE_casimir"))
+        .args(["theory", "layers", "--box", "60", "--separation", "24"])
+        .args(["--spacing", "0.5", "--measured"])
+        .arg(run.join("fields.csv"))
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut reader = csv::Reader::from_path(&out).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
+    let (r, t, m) = (
+        col("r_d"),
+        col("temperature_theory_over_bulk"),
+        col("temperature_measured_over_bulk"),
+    );
+    let mut checked = 0;
+    for rec in reader.records() {
+        let rec = rec.unwrap();
+        let [r, t, m]: [f64; 3] = [r, t, m].map(|c| rec[c].parse().unwrap());
+        if r < 5.5 {
+            continue;
+        }
+        eprintln!("r = {r:5.2} d: measured {m:.4}, theory {t:.4}");
+        assert!((m - t).abs() < 0.015, "r = {r} d: measured {m} against {t}");
+        checked += 1;
+    }
+    assert!(checked >= 15, "{checked} bins");
+    std::fs::remove_dir_all(&dir).ok();
+}

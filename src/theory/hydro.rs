@@ -126,6 +126,8 @@ pub struct Hydrodynamics {
     pub transport: Transport,
     /// The noise sources in B(k).
     pub noise: NoiseModel,
+    /// The reference state of the transport coefficients.
+    pub reference: Reference,
     /// (∂p/∂n)_T of the Enskog pressure (e0).
     pub pressure_dn: f64,
     /// (∂p/∂T)_n of the Enskog pressure (d⁻²).
@@ -147,6 +149,7 @@ impl Hydrodynamics {
             state,
             transport: Transport::enskog(&state, reference),
             noise,
+            reference,
             pressure_dn: eos::enskog_pressure_dn(n, t, a),
             pressure_dt: eos::enskog_pressure_dt(n, a),
             pressure: eos::enskog_pressure(n, t, a),

@@ -45,6 +45,24 @@ impl HomogeneousState {
         }
     }
 
+    /// The state at density `density` and temperature `temperature` of a
+    /// fluid under the bath `gamma`, not at its balance Γ = ζT: one point of
+    /// a nonuniform mean state, where conduction carries the difference
+    /// (src/theory/boundary/background.rs). At the driven T0 it is
+    /// [`HomogeneousState::driven`].
+    pub fn at(density: f64, temperature: f64, restitution: f64, gamma: f64) -> Self {
+        let collision_frequency = eos::collision_frequency(density, temperature);
+        HomogeneousState {
+            density,
+            restitution,
+            gamma,
+            temperature,
+            collision_frequency,
+            cooling_rate: 0.5 * (1.0 - restitution * restitution) * collision_frequency,
+            mean_free_path: eos::mean_free_path(density),
+        }
+    }
+
     /// [`HomogeneousState::driven`] after checking 0 < n < n_cp, 0 < α < 1
     /// and Γ > 0; errors name the parameter (`density`, `restitution`,
     /// `gamma`) and its allowed range.

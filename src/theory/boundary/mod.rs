@@ -27,6 +27,7 @@
 
 pub mod adjoint;
 pub mod advection;
+pub mod background;
 pub mod cut;
 pub mod discrete;
 pub mod grid;
