@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::theory::{csv_error, csv_writer, figure_path};
 use crate::error::{Error, Result};
 use crate::output::figure::{Plot, Series};
 use crate::theory::boundary::grid::{Boundary, Grid};
@@ -286,15 +287,8 @@ fn measured_profile(
 /// about 8% warmer: docs/model.md).
 fn write_profile(args: &LayersArgs, theory: &Profile, measured: Option<&Profile>) -> Result<()> {
     let out = &args.out;
-    let path = out.clone().unwrap_or_else(|| PathBuf::from("<stdout>"));
-    let err = |e: csv::Error| Error::Runtime(format!("{}: {e}", path.display()));
-    let sink: Box<dyn std::io::Write> = match out {
-        Some(p) => Box::new(std::io::BufWriter::new(
-            std::fs::File::create(p).map_err(|e| Error::io(p, e))?,
-        )),
-        None => Box::new(std::io::stdout()),
-    };
-    let mut w = csv::Writer::from_writer(sink);
+    let err = |e: csv::Error| csv_error(out, e);
+    let mut w = csv_writer(out)?;
     w.write_record([
         "r_d",
         "temperature_theory_e0",
@@ -328,12 +322,9 @@ fn write_profile(args: &LayersArgs, theory: &Profile, measured: Option<&Profile>
         curves[0].push((r, tt));
         curves[1].push((r, mt_bulk));
     }
-    w.flush().map_err(|e| Error::io(&path, e))?;
-    let figure = args
-        .figure
-        .clone()
-        .or_else(|| out.as_ref().map(|p| p.with_extension("svg")));
-    if let Some(fig) = figure {
+    w.flush()
+        .map_err(|e| Error::io(out.clone().unwrap_or_default(), e))?;
+    if let Some(fig) = figure_path(out, &args.figure) {
         let mut series = vec![Series::new("theory, first order", curves[0].clone())];
         if measured.is_some() {
             let points = curves[1]

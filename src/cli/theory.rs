@@ -453,14 +453,14 @@ fn summary(state: &HomogeneousState, json: bool, boxes: &[f64]) -> Result<()> {
 }
 
 /// Where the figure goes: `--figure`, else `--out` with the extension .svg.
-fn figure_path(out: &Option<PathBuf>, figure: &Option<PathBuf>) -> Option<PathBuf> {
+pub(super) fn figure_path(out: &Option<PathBuf>, figure: &Option<PathBuf>) -> Option<PathBuf> {
     figure
         .clone()
         .or_else(|| out.as_ref().map(|p| p.with_extension("svg")))
 }
 
 /// A CSV writer on `--out` or on stdout.
-fn csv_writer(out: &Option<PathBuf>) -> Result<csv::Writer<Box<dyn Write>>> {
+pub(super) fn csv_writer(out: &Option<PathBuf>) -> Result<csv::Writer<Box<dyn Write>>> {
     let sink: Box<dyn Write> = match out {
         Some(path) => Box::new(std::io::BufWriter::new(
             std::fs::File::create(path).map_err(|e| Error::io(path, e))?,
@@ -470,7 +470,7 @@ fn csv_writer(out: &Option<PathBuf>) -> Result<csv::Writer<Box<dyn Write>>> {
     Ok(csv::Writer::from_writer(sink))
 }
 
-fn csv_error(out: &Option<PathBuf>, e: csv::Error) -> Error {
+pub(super) fn csv_error(out: &Option<PathBuf>, e: csv::Error) -> Error {
     let path = out.clone().unwrap_or_else(|| PathBuf::from("<stdout>"));
     match e.into_kind() {
         csv::ErrorKind::Io(io) => Error::io(path, io),
