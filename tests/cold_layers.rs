@@ -61,7 +61,8 @@ fn theory_profile(separation: f64, side: &str, dir: &Path) -> Vec<(f64, f64)> {
 /// the 3 d gap at R = 12 d (r < 7.5 d), five mean free paths wide, where
 /// the theory is colder by up to 0.026 and is held within 0.035. Nearer
 /// than 1 d the packing of grains against the wall, which no hydrodynamic
-/// theory has, moves the measured bins by up to 0.05. And the documented
+/// theory has, moves the measured bins by up to 0.034 outside and 0.051
+/// at the gap. And the documented
 /// theory column is what the command computes, to the table's four
 /// digits.
 #[test]
@@ -104,7 +105,9 @@ fn cold_layer_is_the_measured_temperature_profile() {
 
 /// "x ± e" of a table cell.
 fn value_and_error(cell: &str) -> (f64, f64) {
-    let (v, e) = cell.split_once('±').unwrap();
+    let (v, e) = cell
+        .split_once('±')
+        .unwrap_or_else(|| panic!("{cell:?} is not a value with its error"));
     let clean = |s: &str| s.trim().replace('−', "-").replace('+', "");
     (clean(v).parse().unwrap(), clean(e).parse().unwrap())
 }
@@ -118,8 +121,9 @@ fn value_and_error(cell: &str) -> (f64, f64) {
 /// L = 80 d). Within 20% of the measured sink or 3 of its standard errors,
 /// whichever is larger: the theory's state is the mean-field one, 8%
 /// colder than the measured, which moves p √T_w by about 12%. (Measured:
-/// 10.8 to 12.0 e0/t0 at L = 60 d, the theory 12.4 to 12.7; 8.4 and 8.8
-/// ± 1.7 at L = 80 d, the theory 12.7.)
+/// 10.8 to 12.0 e0/t0 at L = 60 d, the theory 12.4 to 12.7; 8.4 ± 1.5
+/// and 8.8 ± 1.6 at L = 80 d, the theory 12.7, 2.9 and 2.4 errors above:
+/// the L = 80 d points are the weaker check.)
 #[test]
 fn kinetic_sink_is_the_measured_heat_sink() {
     use casimir::theory::boundary::grid::{Boundary, Grid};
@@ -128,28 +132,36 @@ fn kinetic_sink_is_the_measured_heat_sink() {
     use casimir::theory::hydro::Hydrodynamics;
     use casimir::theory::meanfield::HomogeneousState;
     let doc = std::fs::read_to_string("docs/force-table.md").unwrap();
-    let cells = |l: &str| -> Vec<String> {
-        l.trim_matches('|')
-            .split('|')
-            .map(|c| c.trim().to_string())
-            .collect()
+    let tables = tables(&doc);
+    // The elastic-intruder table's first column is the box; the force
+    // table's is L (d). Both have a "T (e0)" column.
+    let find = |first: &str| {
+        let (header, rows) = tables
+            .iter()
+            .find(|(h, _)| h[0] == first && h.iter().any(|c| c == "T (e0)"))
+            .unwrap_or_else(|| {
+                panic!("docs/force-table.md: no table headed {first:?} with T (e0)")
+            });
+        let t = header.iter().position(|c| c == "T (e0)").unwrap();
+        (rows, t)
     };
+    let (elastic_rows, t_el_col) = find("box");
+    let (inelastic_rows, t_in_col) = find("L (d)");
     let hydro = Hydrodynamics::new(HomogeneousState::driven(0.366, 0.8, 1.0));
     let mut checked = 0;
-    for elastic in doc.lines().filter(|l| l.starts_with("| L = ")).map(cells) {
+    for elastic in elastic_rows {
         let l: f64 = elastic[0]
             .trim_start_matches("L = ")
             .trim_end_matches(" d")
             .parse()
             .unwrap();
         let r: f64 = elastic[1].parse().unwrap();
-        let inelastic = doc
-            .lines()
-            .map(cells)
-            .find(|c| c.len() > 11 && c[0] == format!("{l}") && c[1] == format!("{r}"))
-            .unwrap();
-        let (t_el, e_el) = value_and_error(&elastic[5]);
-        let (t_in, e_in) = value_and_error(&inelastic[11]);
+        let inelastic = inelastic_rows
+            .iter()
+            .find(|c| c[0] == format!("{l}") && c[1] == format!("{r}"))
+            .unwrap_or_else(|| panic!("no inelastic row at L = {l} d, R = {r} d"));
+        let (t_el, e_el) = value_and_error(&elastic[t_el_col]);
+        let (t_in, e_in) = value_and_error(&inelastic[t_in_col]);
         let grains = (0.366 * (l * l - 2.0 * std::f64::consts::PI * 16.0)).round();
         let measured = 1.5 * grains * (t_el - t_in) / t_el;
         let error = 1.5 * grains * e_el.hypot(e_in) / t_el;
@@ -169,6 +181,34 @@ fn kinetic_sink_is_the_measured_heat_sink() {
         checked += 1;
     }
     assert_eq!(checked, 6, "points of the elastic-intruder table");
+}
+
+/// Every markdown table of `doc`: its header cells and its rows' cells.
+fn tables(doc: &str) -> Vec<(Vec<String>, Vec<Vec<String>>)> {
+    let cells = |l: &str| -> Vec<String> {
+        l.trim_matches('|')
+            .split('|')
+            .map(|c| c.trim().to_string())
+            .collect()
+    };
+    let lines: Vec<&str> = doc.lines().collect();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i + 1 < lines.len() {
+        if lines[i].starts_with('|') && lines[i + 1].starts_with("| ---") {
+            let header = cells(lines[i]);
+            let rows: Vec<Vec<String>> = lines[i + 2..]
+                .iter()
+                .take_while(|l| l.starts_with('|'))
+                .map(|l| cells(l))
+                .collect();
+            i += 2 + rows.len();
+            out.push((header, rows));
+        } else {
+            i += 1;
+        }
+    }
+    out
 }
 
 /// Long version, a fresh measurement: paper-l60 at R = 24 d on the exact

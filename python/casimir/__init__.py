@@ -12,7 +12,7 @@ beside the measurements. The Python face of the ``casimir`` command line:
   background and returns a ``Job``; ``resume(out)`` continues a stopped run.
 - ``load(path)`` reads a run folder into a ``Run``; ``load_scan(path)`` reads
   a scan (``casimir scan``) as its merged table.
-- ``casimir.theory``: ``mean_field``, ``force``, ``structure``.
+- ``casimir.theory``: ``mean_field``, ``force``, ``structure``, ``cold_layers``.
 - Bad input raises ``SceneError`` (a ``ValueError``) with the command line's
   one-line message, naming the key; a run that cannot go on (no GPU
   adapter, say) raises ``RunError`` (a ``RuntimeError``).

@@ -221,3 +221,16 @@ def force_momentum(
 
 def structure(k: NDArray[np.float64], density: float, restitution: float, gamma: float) -> list[NDArray[np.float64]]:
     """S_nn (d⁻²), S_nT (e0), S_TT (e0² d²), S_ll, S_tt (e0 d²/m) at |k| (d⁻¹)."""
+
+def cold_layers(
+    box_size: float,
+    diameter: float,
+    separation: float,
+    density: float,
+    restitution: float,
+    gamma: float,
+    spacing: float,
+    intruder_restitution: float | None,
+    sink: float | None,
+) -> tuple[list[NDArray[np.float64]], tuple[float, float, float, float]]:
+    """x, y (d), free fraction, δn̄ (d⁻²), δT̄ (e0) on the fluid cells; flux, wall length, wall temperature, mean shift."""

@@ -21,7 +21,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _casimir
 
-__all__ = ["ForcePrediction", "force", "force_boundary", "force_momentum", "mean_field", "structure"]
+__all__ = [
+    "ColdLayers",
+    "ForcePrediction",
+    "cold_layers",
+    "force",
+    "force_boundary",
+    "force_momentum",
+    "mean_field",
+    "structure",
+]
 
 
 def _flat(values: ArrayLike) -> tuple[tuple[int, ...], NDArray[np.float64]]:
@@ -277,3 +286,74 @@ def structure(
     out = {"k": kk.copy()}
     out.update({name: c.reshape(kk.shape) for name, c in zip(names, cols)})
     return out
+
+
+class ColdLayers(NamedTuple):
+    """The first-order cold layers of two heat-sinking intruders, on the
+    fluid cells of the grid (docs/model.md, section 11, "The cold layers").
+    """
+
+    #: Cell centres x (d).
+    x: NDArray[np.float64]
+    #: Cell centres y (d).
+    y: NDArray[np.float64]
+    #: The fraction of each cell outside the intruders' circles of closest approach.
+    free_fraction: NDArray[np.float64]
+    #: δn̄ (d⁻²) about the mean-field density.
+    delta_density: NDArray[np.float64]
+    #: δT̄ (e0) about the mean-field temperature T0.
+    delta_temperature: NDArray[np.float64]
+    #: The heat flux into the walls per unit length (e0 d⁻¹ t0⁻¹), its mean over the wall.
+    flux: float
+    #: The intruders' wall length on the grid (d).
+    wall_length: float
+    #: T0 plus the wall cells' mean δT̄ (e0).
+    wall_temperature: float
+    #: The fluid's mean δT̄ (e0): the shift of all grains' mean temperature.
+    mean_shift: float
+
+
+def cold_layers(
+    box: float,
+    separation: float,
+    diameter: float = 8.0,
+    spacing: float = 0.5,
+    density: float = 0.366,
+    restitution: float = 0.8,
+    gamma: float = 1.0,
+    intruder_restitution: float | None = None,
+    sink: float | None = None,
+) -> ColdLayers:
+    """The colder, denser layers that inelastic intruders make around them
+    in the mean state, to first order in their heat sink, as ``casimir
+    theory layers`` computes them (cut cells; docs/cold-layers.md measures
+    them). A second or so at L = 60 d and spacing 0.5 d.
+
+    Args:
+        box: box side L (d), a whole number of ``spacing``.
+        separation: centre distance R (d) of the two intruders along x, a
+            whole number of ``spacing``, leaving fluid between them.
+        diameter: intruder diameter D (d).
+        spacing: grid spacing h (d).
+        density: grain number density n (d⁻²).
+        restitution: the grains' normal restitution α, in (0, 1).
+        gamma: bath intensity Γ (e0/t0).
+        intruder_restitution: grain–intruder restitution α_w of the kinetic
+            sink (1 − α_w²) p √(T_w/2πm), in (0, 1] (default: ``restitution``).
+        sink: a given flux q ≥ 0 (e0 d⁻¹ t0⁻¹) in place of the kinetic one.
+
+    Returns:
+        A :class:`ColdLayers`.
+    """
+    cols, (flux, wall_length, wall_temperature, mean_shift) = _casimir.cold_layers(
+        float(box),
+        float(diameter),
+        float(separation),
+        float(density),
+        float(restitution),
+        float(gamma),
+        float(spacing),
+        None if intruder_restitution is None else float(intruder_restitution),
+        None if sink is None else float(sink),
+    )
+    return ColdLayers(*cols, flux, wall_length, wall_temperature, mean_shift)

@@ -288,3 +288,102 @@ pub fn structure<'py>(
         .map(|c| c.into_pyarray(py))
         .collect())
 }
+
+/// The cold layers' fields and their sink, as `casimir theory layers`
+/// computes them: cell centres x, y (d), free fractions, δn̄ (d⁻²) and
+/// δT̄ (e0) on the fluid cells, and (flux e0/(d t0), wall length d, wall
+/// temperature e0, mean shift e0).
+type Layers<'py> = ([Bound<'py, PyArray1<f64>>; 5], (f64, f64, f64, f64));
+
+/// The first-order cold layers of two heat-sinking intruders of diameter
+/// `diameter` (d), centres `separation` (d) apart in a box of side
+/// `box_size` (d), on cut cells of spacing `spacing` (d), with the kinetic
+/// sink of restitution `intruder_restitution` (default: the grains') or a
+/// given `sink` (e0 d⁻¹ t0⁻¹).
+#[pyfunction]
+#[pyo3(signature = (box_size, diameter, separation, density, restitution, gamma, spacing, intruder_restitution, sink))]
+#[allow(clippy::too_many_arguments)]
+pub fn cold_layers<'py>(
+    py: Python<'py>,
+    box_size: f64,
+    diameter: f64,
+    separation: f64,
+    density: f64,
+    restitution: f64,
+    gamma: f64,
+    spacing: f64,
+    intruder_restitution: Option<f64>,
+    sink: Option<f64>,
+) -> PyResult<Layers<'py>> {
+    use boundary::grid::{Boundary, Grid};
+    use boundary::thermal::{self, Sink};
+    let state = state(density, restitution, gamma)?;
+    let sink = match (sink, intruder_restitution) {
+        (Some(_), Some(_)) => {
+            return Err(input_error(
+                "sink",
+                "a given sink takes no intruder_restitution (that sets the kinetic one)",
+            ));
+        }
+        (Some(q), None) => Sink::PerLength(q),
+        (None, a) => Sink::Kinetic {
+            restitution: a.unwrap_or(restitution),
+        },
+    };
+    let result = py.detach(move || -> casimir::error::Result<_> {
+        spacing_flag(spacing, &[box_size], &[separation])?;
+        if !(diameter > 0.0 && diameter.is_finite()) {
+            return Err(Error::input(
+                "diameter",
+                format!("must be in (0, ∞) d, got {diameter}"),
+            ));
+        }
+        if !(separation > diameter + 1.0 && separation < box_size - diameter - 1.0) {
+            return Err(Error::input(
+                "separation",
+                format!(
+                    "must leave fluid between the intruders on both sides: in ({}, {}) d, got {separation}",
+                    diameter + 1.0,
+                    box_size - diameter - 1.0
+                ),
+            ));
+        }
+        let setup = boundary::Setup {
+            box_size,
+            diameter,
+            separation,
+            shape: boundary::Shape::Discs,
+        };
+        let grid = Grid::with_boundary(
+            box_size,
+            box_size,
+            spacing,
+            &setup.obstacles(),
+            Boundary::Cut,
+        )?;
+        let layers = thermal::cold_layers(&grid, &Hydrodynamics::new(state), sink)?;
+        let fluid: Vec<usize> = (0..grid.cells()).filter(|&k| grid.is_fluid(k)).collect();
+        let pick = |f: &dyn Fn(usize) -> f64| fluid.iter().map(|&k| f(k)).collect::<Vec<_>>();
+        let columns = [
+            pick(&|k| grid.centre(k).0),
+            pick(&|k| grid.centre(k).1),
+            pick(&|k| grid.cell_fraction[k]),
+            pick(&|k| layers.fields.n[k]),
+            pick(&|k| layers.fields.t[k]),
+        ];
+        let summary = (
+            layers.flux,
+            layers.wall_length,
+            layers.wall_temperature,
+            layers.mean_shift,
+        );
+        Ok((columns, summary))
+    });
+    let names = [
+        ("--spacing", "spacing"),
+        ("restitution", "intruder_restitution"),
+        ("--separation", "separation"),
+    ];
+    let (columns, summary) = result.map_err(|e| renamed(e, &names))?;
+    Ok((columns.map(|c| c.into_pyarray(py)), summary))
+}

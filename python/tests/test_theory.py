@@ -174,3 +174,39 @@ def test_bad_theory_arguments_name_the_argument() -> None:
             call()
         assert info.value.key == key, str(info.value)
         assert str(info.value).startswith(f"{key}: ")
+
+
+def test_cold_layers_are_casimir_theory_layers(cli: Cli) -> None:
+    # h = 1 d keeps it to a second; the command's outside profile is the
+    # free-area-weighted mean of T0 + δT̄ over 0.5 d bins about the right
+    # intruder (42, 30), in the half plane x > 42, from r0 = 4.5 d.
+    want = _csv(cli("theory", "layers", "--box", 60, "--separation", 24, "--spacing", 1).stdout)
+    got = theory.cold_layers(60, 24, spacing=1)
+    t0 = theory.mean_field(0.366, 0.8)["temperature_mean_field"]
+    assert got.x.dtype == np.float64 and got.x.shape == got.delta_temperature.shape
+    dx, dy = got.x - 42.0, got.y - 30.0
+    r = np.hypot(dx, dy)
+    index = np.floor((r - 4.5) / 0.5)
+    for i, (r_mid, t_want) in enumerate(zip(want["r_d"], want["temperature_theory_e0"])):
+        cells = (index == i) & (dx > 0)
+        w = got.free_fraction[cells]
+        t = np.sum(w * (t0 + got.delta_temperature[cells])) / np.sum(w)
+        assert r_mid == pytest.approx(4.75 + 0.5 * i)
+        assert t == pytest.approx(t_want, rel=1e-12)
+    # The layer is cold and dense at the wall; the kinetic sink is the
+    # first-order flux at the wall's temperature (pressure shift aside).
+    wall = index == 0
+    assert np.all(got.delta_temperature[wall] < 0) and np.all(got.delta_density[wall] > 0)
+    assert got.wall_temperature < t0 and got.flux > 0
+    elastic = theory.cold_layers(60, 24, spacing=1, intruder_restitution=1.0)
+    assert elastic.flux == 0.0 and not np.any(elastic.delta_temperature)
+    for call, key in [
+        (lambda: theory.cold_layers(60, 24, sink=-1.0), "sink"),
+        (lambda: theory.cold_layers(60, 24, sink=0.2, intruder_restitution=0.8), "sink"),
+        (lambda: theory.cold_layers(60, 24, intruder_restitution=1.5), "intruder_restitution"),
+        (lambda: theory.cold_layers(60, 24.3), "spacing"),
+        (lambda: theory.cold_layers(60, 8), "separation"),
+    ]:
+        with pytest.raises(SceneError) as info:
+            call()
+        assert info.value.key == key, str(info.value)

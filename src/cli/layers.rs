@@ -15,9 +15,13 @@ use crate::theory::boundary::{Setup, Shape};
 use crate::theory::hydro::Hydrodynamics;
 use crate::theory::meanfield::HomogeneousState;
 
-/// How far past the surface the profile reaches (d): four layer
-/// thicknesses, where the layer has fallen to a few per cent.
+/// How far past the surface the profile reaches (d): two and a half layer
+/// thicknesses (4.05 d at the force table's state), where the layer has
+/// fallen to about a per cent of the bulk temperature.
 const PROFILE_REACH: f64 = 10.0;
+
+/// The narrowest radial bin (d): a thousand bins over the profile.
+const MIN_BIN: f64 = PROFILE_REACH / 1000.0;
 
 /// Flags of `casimir theory layers`.
 #[derive(clap::Args, Debug, Clone)]
@@ -92,8 +96,11 @@ impl Bin {
 /// Radial bins about the right intruder's centre from `r0`, over the half
 /// plane x > centre.x (`gap` false: the side away from the other
 /// intruder) or x < centre.x; and the bulk, every cell farther than
-/// r0 + [`PROFILE_REACH`] from both intruders.
+/// r0 + [`PROFILE_REACH`] from both intruders. Distances are minimum
+/// images in the periodic box; a cell whose centre lies within r0 (a cut
+/// cell of the wall) is in no bin.
 struct Profile {
+    box_size: f64,
     centres: [(f64, f64); 2],
     gap: bool,
     r0: f64,
@@ -103,9 +110,10 @@ struct Profile {
 }
 
 impl Profile {
-    fn new(centres: [(f64, f64); 2], gap: bool, r0: f64, bin: f64) -> Self {
+    fn new(box_size: f64, centres: [(f64, f64); 2], gap: bool, r0: f64, bin: f64) -> Self {
         let count = (PROFILE_REACH / bin).ceil() as usize;
         Profile {
+            box_size,
             centres,
             gap,
             r0,
@@ -121,12 +129,15 @@ impl Profile {
         if !t.is_finite() || !n.is_finite() {
             return;
         }
-        let [left, right] = self.centres.map(|c| (x - c.0).hypot(y - c.1));
+        let l = self.box_size;
+        let image = |d: f64| d - l * (d / l).round();
+        let [left, right] = self.centres.map(|c| image(x - c.0).hypot(image(y - c.1)));
         let b = if left.min(right) > self.r0 + PROFILE_REACH {
             &mut self.bulk
         } else {
             let i = ((right - self.r0) / self.bin).floor();
-            let side = (x > self.centres[1].0) != self.gap && x != self.centres[1].0;
+            let dx = image(x - self.centres[1].0);
+            let side = (dx > 0.0) != self.gap && dx != 0.0;
             if !side || i < 0.0 || i as usize >= self.bins.len() {
                 return;
             }
@@ -159,6 +170,12 @@ pub fn layers_command(state: &HomogeneousState, args: &LayersArgs) -> Result<()>
     );
     let h = positive("--spacing", args.spacing)?;
     let bin = positive("--bin", args.bin)?;
+    if bin < MIN_BIN {
+        return Err(Error::input(
+            "--bin",
+            format!("must be at least {MIN_BIN} d, got {bin}"),
+        ));
+    }
     let setup = Setup {
         box_size: l,
         diameter: d,
@@ -202,7 +219,7 @@ pub fn layers_command(state: &HomogeneousState, args: &LayersArgs) -> Result<()>
     let centres = [-1.0, 1.0].map(|s| (0.5 * (l + s * args.separation), 0.5 * l));
     let (t0, n0) = (state.temperature, state.density);
     let gap = args.side == "gap";
-    let mut theory = Profile::new(centres, gap, r0, bin);
+    let mut theory = Profile::new(l, centres, gap, r0, bin);
     for k in (0..grid.cells()).filter(|&k| grid.is_fluid(k)) {
         let w = grid.cell_fraction[k];
         let f = &layers.fields;
@@ -223,6 +240,26 @@ pub fn layers_command(state: &HomogeneousState, args: &LayersArgs) -> Result<()>
         layers.mean_shift,
         thermal::layer_thickness(&Coefficients::of(&hydro, Wall::FreeSlip))
     );
+    if theory.bulk.weight_t <= 0.0 {
+        return Err(Error::input(
+            "--box",
+            format!(
+                "leaves no fluid farther than {} d from both intruders, where the bulk temperature is read",
+                r0 + PROFILE_REACH
+            ),
+        ));
+    }
+    if let (Some(m), Some(path)) = (&measured, &args.measured) {
+        if m.bulk.weight_t <= 0.0 {
+            return Err(Error::input(
+                path.display().to_string(),
+                format!(
+                    "has no cell with grains farther than {} d from both intruders, where the bulk temperature is read",
+                    r0 + PROFILE_REACH
+                ),
+            ));
+        }
+    }
     write_profile(args, &theory, measured.as_ref())
 }
 
@@ -260,7 +297,7 @@ fn measured_profile(
             )
         })?;
     }
-    let mut profile = Profile::new(centres, gap, r0, bin);
+    let mut profile = Profile::new(box_size, centres, gap, r0, bin);
     for (line, record) in reader.records().enumerate() {
         let record = record.map_err(|e| Error::input(&key, e.to_string()))?;
         let mut v = [0.0; 6];

@@ -17,14 +17,19 @@
 //! ξ² = κ_e/(n0 (b − a p_T/p_n)): at fixed pressure a colder cell is also
 //! denser, which moves both the conduction and the cooling.
 //!
-//! The flux itself, with no fitted parameter: grains of a Maxwellian at the
-//! wall strike it at n_w √(T_w/(2π m)) per unit length and lose
-//! (1 − α_w²) T_w each on average over the flux, and the contact theorem
-//! gives n_w T_w = p, so q = (1 − α_w²) p √(T_w/(2π m)), with T_w the
-//! layer's own temperature at each piece of wall ([`Sink::Kinetic`],
-//! solved for self-consistently). [`Sink::PerLength`] takes a given
-//! uniform flux, e.g. the one measured from the bulk temperature
-//! (docs/model.md).
+//! The flux itself, with no fitted parameter, to first order in 1 − α_w:
+//! grains of a Maxwellian at the wall strike it at n_w √(T_w/(2π m)) per
+//! unit length and lose (1 − α_w²) T_w each on average over the flux, and
+//! the elastic wall's contact theorem gives n_w T_w = p, so
+//! q = (1 − α_w²) p √(T_w/(2π m)), with T_w the layer's own temperature at
+//! each piece of wall ([`Sink::Kinetic`], solved for self-consistently).
+//! This is the form docs/model.md took for its estimate of the sink before
+//! the layers were measured. Its second order is not small at α_w = 0.8:
+//! an incoming half-Maxwellian pushes the wall with (1 + α_w)/2 of its
+//! n_w T_w, which gives 2/(1 + α_w) = 1.11 times this flux; the measured
+//! sink and layers lie at or below the first-order one (docs/model.md,
+//! "The cold layers"). [`Sink::PerLength`] takes a given uniform flux,
+//! e.g. the one measured from the bulk temperature.
 
 use super::grid::{Boundary, Grid};
 use super::langevin::{Coefficients, Wall};
@@ -58,9 +63,10 @@ pub struct ColdLayers {
     pub wall_length: f64,
     /// T0 + the wall-length-weighted δT̄ of the wall cells (e0).
     pub wall_temperature: f64,
-    /// The fluid's mean δT̄ (e0), weighted by each cell's fluid fraction:
-    /// the change of the mean kinetic temperature of all grains (Σ δn̄ = 0,
-    /// so the density's share cancels to first order).
+    /// The fluid's mean δT̄ (e0) over its cells, each of area h² as the
+    /// drift counts them: the change of the mean kinetic temperature of all
+    /// grains (the drift keeps Σ δn̄ = 0 over the same cells, so the
+    /// density's share cancels to first order).
     pub mean_shift: f64,
 }
 
@@ -69,7 +75,10 @@ pub struct ColdLayers {
 /// On cut cells the surface in a cell is a segment, whose outward normal
 /// times length the cell's open faces give exactly (the normals of a
 /// closed curve sum to zero): ℓ = h |(a_right − a_left, a_up − a_down)|.
-/// On a staircase it is h per face between the cell and a solid one.
+/// On a staircase it is h per face between the cell and a solid one, so a
+/// disc's steps are 4/π times its perimeter and a given flux per unit
+/// length draws that much more heat there; `casimir theory layers` takes
+/// cut cells.
 pub fn wall_lengths(g: &Grid) -> Vec<f64> {
     let (ax, ay) = (&g.aperture_x, &g.aperture_y);
     (0..g.cells())
@@ -137,15 +146,10 @@ pub fn cold_layers(grid: &Grid, hydro: &Hydrodynamics, sink: Sink) -> Result<Col
             "the grid holds no wall to draw heat through",
         ));
     }
+    // Means over the fluid cells, each of area h² as the drift counts them
+    // (its mass is Σ δn̄ over them).
     let fluid: Vec<usize> = (0..grid.cells()).filter(|&k| grid.is_fluid(k)).collect();
-    let weight: f64 = fluid.iter().map(|&k| grid.cell_fraction[k]).sum();
-    let mean = |v: &[f64]| {
-        fluid
-            .iter()
-            .map(|&k| grid.cell_fraction[k] * v[k])
-            .sum::<f64>()
-            / weight
-    };
+    let mean = |v: &[f64]| fluid.iter().map(|&k| v[k]).sum::<f64>() / fluid.len() as f64;
     let volume = coef.n0 * grid.h * grid.h;
     // The steady state of the per-cell fluxes `q` (zero off the wall).
     let solve = |q: &[f64]| -> Result<Fields> {
@@ -154,6 +158,7 @@ pub fn cold_layers(grid: &Grid, hydro: &Hydrodynamics, sink: Sink) -> Result<Col
             *s = -l * q / volume;
         }
         steady(grid, &coef, &source, STEADY_TOLERANCE, STEADY_ITERATIONS)
+            .map_err(|e| Error::Runtime(format!("the cold layers' steady state: {e}")))
     };
     let fields = match sink {
         Sink::PerLength(q) => {
@@ -174,9 +179,11 @@ pub fn cold_layers(grid: &Grid, hydro: &Hydrodynamics, sink: Sink) -> Result<Col
             }
             let mut x = Fields::zeros(grid.cells());
             let mut q = vec![0.0; grid.cells()];
+            let mut converged = false;
             for _ in 0..KINETIC_ITERATIONS {
                 // The pressure is uniform; where mass moves into the
-                // layers, it shifts by the mean of p_n δn̄ + p_T δT̄.
+                // layers, it shifts by p_n δn̄ + p_T δT̄ (the same in every
+                // cell once ū = 0, so its mean is it).
                 let p = hydro.pressure
                     + mean(
                         &(0..grid.cells())
@@ -200,12 +207,19 @@ pub fn cold_layers(grid: &Grid, hydro: &Hydrodynamics, sink: Sink) -> Result<Col
                 let scale = next.iter().fold(0.0f64, |m, v| m.max(*v));
                 q = next;
                 if scale == 0.0 {
+                    converged = true;
                     break;
                 }
                 x = solve(&q)?;
                 if change <= KINETIC_TOLERANCE * scale {
+                    converged = true;
                     break;
                 }
+            }
+            if !converged {
+                return Err(Error::Runtime(format!(
+                    "the kinetic sink did not settle in {KINETIC_ITERATIONS} iterations: the layers are too deep for a first-order mean state (take a sink closer to elastic)"
+                )));
             }
             x
         }
