@@ -26,27 +26,46 @@ fn table(doc: &str, heading: &str) -> Vec<Vec<String>> {
         .collect()
 }
 
-/// `casimir theory layers` for one geometry: (r, T/T_bulk) of the theory.
-fn theory_profile(separation: f64, side: &str, dir: &Path) -> Vec<(f64, f64)> {
-    let out = dir.join(format!("layers-{separation}-{side}.csv"));
+/// Runs `casimir theory layers` with `args` into `out` and reads the
+/// columns `names` of its CSV.
+fn layers_columns<const N: usize>(args: &[&str], out: &Path, names: [&str; N]) -> Vec<[f64; N]> {
     let status = Command::new(env!("CARGO_BIN_EXE_casimir"))
-        .args(["theory", "layers", "--box", "60", "--spacing", "0.5"])
-        .args(["--separation", &separation.to_string(), "--side", side])
+        .args(["theory", "layers"])
+        .args(args)
         .arg("--out")
-        .arg(&out)
+        .arg(out)
         .status()
         .unwrap();
     assert!(status.success());
-    let mut reader = csv::Reader::from_path(&out).unwrap();
+    let mut reader = csv::Reader::from_path(out).unwrap();
     let headers = reader.headers().unwrap().clone();
-    let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
-    let (r, t) = (col("r_d"), col("temperature_theory_over_bulk"));
+    let cols = names.map(|name| headers.iter().position(|h| h == name).unwrap());
     reader
         .records()
         .map(|rec| {
             let rec = rec.unwrap();
-            (rec[r].parse().unwrap(), rec[t].parse().unwrap())
+            cols.map(|c| rec[c].parse().unwrap())
         })
+        .collect()
+}
+
+/// `casimir theory layers` for one geometry: (r, T/T_bulk) of the theory.
+fn theory_profile(separation: f64, side: &str, dir: &Path) -> Vec<(f64, f64)> {
+    let out = dir.join(format!("layers-{separation}-{side}.csv"));
+    let separation = separation.to_string();
+    let args = [
+        "--box",
+        "60",
+        "--spacing",
+        "0.5",
+        "--separation",
+        &separation,
+        "--side",
+        side,
+    ];
+    layers_columns(&args, &out, ["r_d", "temperature_theory_over_bulk"])
+        .into_iter()
+        .map(|[r, t]| (r, t))
         .collect()
 }
 
@@ -239,27 +258,24 @@ fn a_fresh_field_map_has_the_first_order_cold_layer() {
         .unwrap();
     assert!(status.success());
     let out = dir.join("profile.csv");
-    let status = Command::new(env!("CARGO_BIN_EXE_casimir"))
-        .args(["theory", "layers", "--box", "60", "--separation", "24"])
-        .args(["--spacing", "0.5", "--measured"])
-        .arg(run.join("fields.csv"))
-        .arg("--out")
-        .arg(&out)
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let mut reader = csv::Reader::from_path(&out).unwrap();
-    let headers = reader.headers().unwrap().clone();
-    let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
-    let (r, t, m) = (
-        col("r_d"),
-        col("temperature_theory_over_bulk"),
-        col("temperature_measured_over_bulk"),
-    );
+    let fields = run.join("fields.csv");
+    let args = [
+        "--box",
+        "60",
+        "--separation",
+        "24",
+        "--spacing",
+        "0.5",
+        "--measured",
+        fields.to_str().unwrap(),
+    ];
+    let names = [
+        "r_d",
+        "temperature_theory_over_bulk",
+        "temperature_measured_over_bulk",
+    ];
     let mut checked = 0;
-    for rec in reader.records() {
-        let rec = rec.unwrap();
-        let [r, t, m]: [f64; 3] = [r, t, m].map(|c| rec[c].parse().unwrap());
+    for [r, t, m] in layers_columns(&args, &out, names) {
         if r < 5.5 {
             continue;
         }

@@ -338,22 +338,13 @@ pub fn cold_layers<'py>(
                 format!("must be in (0, ∞) d, got {diameter}"),
             ));
         }
-        if !(separation > diameter + 1.0 && separation < box_size - diameter - 1.0) {
-            return Err(Error::input(
-                "separation",
-                format!(
-                    "must leave fluid between the intruders on both sides: in ({}, {}) d, got {separation}",
-                    diameter + 1.0,
-                    box_size - diameter - 1.0
-                ),
-            ));
-        }
         let setup = boundary::Setup {
             box_size,
             diameter,
             separation,
             shape: boundary::Shape::Discs,
         };
+        setup.check(spacing)?;
         let grid = Grid::with_boundary(
             box_size,
             box_size,
@@ -382,7 +373,6 @@ pub fn cold_layers<'py>(
     let names = [
         ("--spacing", "spacing"),
         ("restitution", "intruder_restitution"),
-        ("--separation", "separation"),
     ];
     let (columns, summary) = result.map_err(|e| renamed(e, &names))?;
     Ok((columns.map(|c| c.into_pyarray(py)), summary))

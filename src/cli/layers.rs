@@ -183,17 +183,10 @@ pub fn layers_command(state: &HomogeneousState, args: &LayersArgs) -> Result<()>
         shape: Shape::Discs,
     };
     super::theory::spacing_flag(h, &[l], &[args.separation])?;
-    if !(args.separation > d + 1.0 && args.separation < l - d - 1.0) {
-        return Err(Error::input(
-            "--separation",
-            format!(
-                "must leave fluid between the intruders on both sides: in ({}, {}) d, got {}",
-                d + 1.0,
-                l - d - 1.0,
-                args.separation
-            ),
-        ));
-    }
+    setup.check(h).map_err(|e| match e {
+        Error::Input(i) if i.key == "separation" => Error::input("--separation", i.message),
+        other => other,
+    })?;
     let sink = match (args.sink, args.intruder_restitution) {
         (Some(_), Some(_)) => {
             return Err(Error::input(

@@ -33,7 +33,25 @@ impl HomogeneousState {
     pub fn driven(density: f64, restitution: f64, gamma: f64) -> Self {
         let nu1 = eos::collision_frequency(density, 1.0);
         let temperature = (2.0 * gamma / ((1.0 - restitution * restitution) * nu1)).powf(2.0 / 3.0);
-        let collision_frequency = nu1 * temperature.sqrt();
+        Self::with_frequency(
+            density,
+            restitution,
+            gamma,
+            temperature,
+            nu1 * temperature.sqrt(),
+        )
+    }
+
+    /// The state of (n, α, Γ) at `temperature` with the collision
+    /// frequency `collision_frequency` (its cooling rate and mean free path
+    /// follow).
+    fn with_frequency(
+        density: f64,
+        restitution: f64,
+        gamma: f64,
+        temperature: f64,
+        collision_frequency: f64,
+    ) -> Self {
         HomogeneousState {
             density,
             restitution,
@@ -51,16 +69,8 @@ impl HomogeneousState {
     /// (src/theory/boundary/background.rs). At the driven T0 it is
     /// [`HomogeneousState::driven`].
     pub fn at(density: f64, temperature: f64, restitution: f64, gamma: f64) -> Self {
-        let collision_frequency = eos::collision_frequency(density, temperature);
-        HomogeneousState {
-            density,
-            restitution,
-            gamma,
-            temperature,
-            collision_frequency,
-            cooling_rate: 0.5 * (1.0 - restitution * restitution) * collision_frequency,
-            mean_free_path: eos::mean_free_path(density),
-        }
+        let nu = eos::collision_frequency(density, temperature);
+        Self::with_frequency(density, restitution, gamma, temperature, nu)
     }
 
     /// [`HomogeneousState::driven`] after checking 0 < n < n_cp, 0 < α < 1

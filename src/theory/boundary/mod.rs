@@ -173,7 +173,7 @@ impl Setup {
     /// and their centres must sit on grid lines or cell centres (R/h and
     /// L/h whole numbers), so that each is mirror-symmetric on the grid
     /// and the grid's local fluctuations cancel on its two sides.
-    fn check(&self, h: f64) -> Result<()> {
+    pub fn check(&self, h: f64) -> Result<()> {
         let (l, r, d) = (self.box_size, self.separation, self.diameter);
         let reach = match self.shape {
             Shape::Discs => d + 1.0,

@@ -149,7 +149,8 @@ pub fn cold_layers(grid: &Grid, hydro: &Hydrodynamics, sink: Sink) -> Result<Col
     // Means over the fluid cells, each of area h² as the drift counts them
     // (its mass is Σ δn̄ over them).
     let fluid: Vec<usize> = (0..grid.cells()).filter(|&k| grid.is_fluid(k)).collect();
-    let mean = |v: &[f64]| fluid.iter().map(|&k| v[k]).sum::<f64>() / fluid.len() as f64;
+    let mean =
+        |v: &dyn Fn(usize) -> f64| fluid.iter().map(|&k| v(k)).sum::<f64>() / fluid.len() as f64;
     let volume = coef.n0 * grid.h * grid.h;
     // The steady state of the per-cell fluxes `q` (zero off the wall).
     let solve = |q: &[f64]| -> Result<Fields> {
@@ -184,12 +185,7 @@ pub fn cold_layers(grid: &Grid, hydro: &Hydrodynamics, sink: Sink) -> Result<Col
                 // The pressure is uniform; where mass moves into the
                 // layers, it shifts by p_n δn̄ + p_T δT̄ (the same in every
                 // cell once ū = 0, so its mean is it).
-                let p = hydro.pressure
-                    + mean(
-                        &(0..grid.cells())
-                            .map(|k| coef.p_n * x.n[k] + coef.p_t * x.t[k])
-                            .collect::<Vec<_>>(),
-                    );
+                let p = hydro.pressure + mean(&|k| coef.p_n * x.n[k] + coef.p_t * x.t[k]);
                 let next: Vec<f64> = (0..grid.cells())
                     .map(|k| {
                         if lengths[k] > 0.0 {
@@ -241,7 +237,7 @@ pub fn cold_layers(grid: &Grid, hydro: &Hydrodynamics, sink: Sink) -> Result<Col
         .sum::<f64>()
         / total;
     Ok(ColdLayers {
-        mean_shift: mean(&fields.t),
+        mean_shift: mean(&|k| fields.t[k]),
         flux: drawn / total,
         wall_length: total,
         wall_temperature: coef.t0 + at_wall,
