@@ -346,7 +346,7 @@ fn theory_force_method_boundary_writes_the_library_value() {
 }
 
 /// `casimir theory force --method momentum` adds `force_momentum` and its
-/// error, the library's `mean::reynolds_force` for the same settings (the
+/// error, the library's `balance::reynolds_force` for the same settings (the
 /// bath's part on 4 replicas of --duration, the internal part on 2 of
 /// half of it), bit for bit since both are seeded alike, with each
 /// `--wall` and `--control`, another `--seed` and `--advection`, and
@@ -355,7 +355,7 @@ fn theory_force_method_boundary_writes_the_library_value() {
 fn theory_force_method_momentum_writes_the_library_value() {
     use casimir::cli::theory;
     use casimir::error::Error;
-    use casimir::theory::boundary::mean;
+    use casimir::theory::boundary::balance;
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("m.csv");
     let out = path.to_str().unwrap();
@@ -415,7 +415,7 @@ fn theory_force_method_momentum_writes_the_library_value() {
         replicas: 2,
         ..settings
     };
-    let want = mean::reynolds_force(&hydro(), &setup, &settings, &internal).unwrap();
+    let want = balance::reynolds_force(&hydro(), &setup, &settings, &internal).unwrap();
     assert_eq!((row[4], row[5]), (want.force.mean, want.force.stderr));
     assert!(want.force.stderr > 0.0 && want.force.mean.is_finite());
     let svg = std::fs::read_to_string(dir.path().join("m.svg")).unwrap();
@@ -434,7 +434,8 @@ fn theory_force_method_momentum_writes_the_library_value() {
         wall: boundary::Wall::Slip,
         ..internal
     };
-    let want_slip = mean::reynolds_force(&hydro(), &setup, &slip_settings, &slip_internal).unwrap();
+    let want_slip =
+        balance::reynolds_force(&hydro(), &setup, &slip_settings, &slip_internal).unwrap();
     assert_eq!(row[4], want_slip.force.mean);
     assert_ne!(want_slip.force.mean, want.force.mean);
     // `--wall free-slip` reaches it on cut cells, where the uniform-mean
@@ -461,7 +462,7 @@ fn theory_force_method_momentum_writes_the_library_value() {
         ..setup
     };
     let want_free =
-        mean::reynolds_force(&hydro(), &free_setup, &free_settings, &free_internal).unwrap();
+        balance::reynolds_force(&hydro(), &free_setup, &free_settings, &free_internal).unwrap();
     assert!(row[3].is_nan());
     assert_eq!(row[4], want_free.force.mean);
     assert_ne!(want_free.force.mean, want_slip.force.mean);
@@ -486,7 +487,7 @@ fn theory_force_method_momentum_writes_the_library_value() {
         ..internal
     };
     let want_plain =
-        mean::reynolds_force(&hydro(), &setup, &plain_settings, &plain_internal).unwrap();
+        balance::reynolds_force(&hydro(), &setup, &plain_settings, &plain_internal).unwrap();
     assert_eq!(row[4], want_plain.force.mean);
     assert_ne!(want_plain.force.mean, want.force.mean);
     // `--advection` reaches it: the bath's flow advects itself, the
@@ -500,7 +501,7 @@ fn theory_force_method_momentum_writes_the_library_value() {
         ..settings
     };
     let want_advected =
-        mean::reynolds_force(&hydro(), &setup, &advected_settings, &internal).unwrap();
+        balance::reynolds_force(&hydro(), &setup, &advected_settings, &internal).unwrap();
     assert_eq!(row[4], want_advected.force.mean);
     assert_ne!(want_advected.force.mean, want.force.mean);
     assert_eq!(want_advected.internal, want.internal);
@@ -509,12 +510,64 @@ fn theory_force_method_momentum_writes_the_library_value() {
     // are a fraction of the thermal speed, docs/model.md, section 11).
     assert_eq!(want.courant, 0.0);
     assert!(
-        want_advected.courant > 0.0 && want_advected.courant < 0.2 * mean::COURANT_LIMIT,
+        want_advected.courant > 0.0 && want_advected.courant < 0.2 * balance::COURANT_LIMIT,
         "Courant number {}",
         want_advected.courant
     );
     assert!(parse(&[&flags[..], &["--wall", "rough"]].concat()).is_err());
     assert!(parse(&[&flags[..], &["--control", "mirror"]].concat()).is_err());
+    // `--intruder-restitution` samples the bath's part again on the cold
+    // layers, beside an adiabatic part that stays bit for bit the same.
+    let layered_flags = [&flags[..], &["--intruder-restitution", "0.7"]].concat();
+    theory::run(&parse(&layered_flags).unwrap()).unwrap();
+    let (header, row) = table();
+    assert!(header.ends_with(
+        "force_momentum_stderr,force_layers,force_layers_stderr,layers_shift,layers_shift_stderr"
+    ));
+    let layered_settings = Settings {
+        layers: Some(boundary::thermal::Sink::Kinetic { restitution: 0.7 }),
+        ..settings
+    };
+    let want_layered =
+        balance::reynolds_force(&hydro(), &setup, &layered_settings, &internal).unwrap();
+    let l = want_layered.layered.unwrap();
+    assert_eq!(want_layered.force, want.force);
+    assert_eq!(row[4], want.force.mean);
+    assert_eq!(
+        row[6..10],
+        [
+            l.force.mean,
+            l.force.stderr,
+            l.shift.estimate.mean,
+            l.shift.estimate.stderr
+        ]
+    );
+    assert!(l.shift.estimate.mean != 0.0 && l.shift.estimate.stderr > 0.0);
+    for (extra, bad) in [
+        (
+            &["--intruder-restitution", "1.5"][..],
+            "--intruder-restitution",
+        ),
+        (
+            &["--intruder-restitution", "0"][..],
+            "--intruder-restitution",
+        ),
+    ] {
+        match parse(&[&flags[..], extra].concat()).map(|a| theory::run(&a)) {
+            Ok(Err(Error::Input(e))) => assert_eq!(e.key, bad),
+            other => panic!("expected an input error, got {other:?}"),
+        }
+    }
+    let boundary_flags: Vec<&str> = [&flags[..], &["--intruder-restitution", "0.7"]]
+        .concat()
+        .into_iter()
+        .map(|f| if f == "momentum" { "boundary" } else { f })
+        .filter(|f| *f != "--duration" && *f != "40")
+        .collect();
+    match parse(&boundary_flags).map(|a| theory::run(&a)) {
+        Ok(Err(Error::Input(e))) => assert_eq!(e.key, "--intruder-restitution"),
+        other => panic!("expected an input error, got {other:?}"),
+    }
     flags[16] = "0";
     match parse(&flags).map(|a| theory::run(&a)) {
         Ok(Err(Error::Input(e))) => assert_eq!(e.key, "--duration"),
@@ -676,7 +729,7 @@ fn documented_boundary_column_holds_at_every_point() {
 #[test]
 #[ignore]
 fn advected_momentum_balance_meets_the_measured_force_at_long_range() {
-    use casimir::theory::boundary::mean;
+    use casimir::theory::boundary::balance;
     let settings = Settings {
         wall: Wall::Slip,
         advection: true,
@@ -699,7 +752,7 @@ fn advected_momentum_balance_meets_the_measured_force_at_long_range() {
         })
         .collect();
     let forces =
-        mean::reynolds_forces(&hydro(), &setups, &settings, &settings.internal_part()).unwrap();
+        balance::reynolds_forces(&hydro(), &setups, &settings, &settings.internal_part()).unwrap();
     for (row, f) in rows.iter().zip(&forces) {
         let tolerance = (0.2 * row[2].abs()).max(row[3]);
         assert!(
@@ -802,7 +855,7 @@ fn self_advection_keeps_the_bulk_spectrum_of_the_bath_flow() {
 /// standard errors.
 #[test]
 fn cut_cell_advection_stays_bounded_where_discs_nearly_close_faces() {
-    use casimir::theory::boundary::mean;
+    use casimir::theory::boundary::balance;
     let setup = boundary::Setup {
         box_size: 30.0,
         diameter: 8.0,
@@ -812,14 +865,15 @@ fn cut_cell_advection_stays_bounded_where_discs_nearly_close_faces() {
     let settings = Settings {
         wall: Wall::FreeSlip,
         advection: true,
-        control: mean::Control::None,
+        control: balance::Control::None,
         duration: 20.0,
         replicas: 2,
         threads: 2,
         ..Default::default()
     };
-    let f = mean::reynolds_force(&hydro(), &setup, &settings, &settings.internal_part()).unwrap();
-    assert!(f.courant > 0.0 && f.courant < mean::COURANT_LIMIT);
+    let f =
+        balance::reynolds_force(&hydro(), &setup, &settings, &settings.internal_part()).unwrap();
+    assert!(f.courant > 0.0 && f.courant < balance::COURANT_LIMIT);
     assert!(
         f.force.mean.abs() < 4.0 * f.force.stderr,
         "{} ± {}",

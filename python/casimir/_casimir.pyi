@@ -219,6 +219,24 @@ def force_momentum(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """F2·D/T0 of the momentum balance and its standard error."""
 
+def force_layers(
+    box_size: float,
+    diameter: float,
+    separations: NDArray[np.float64],
+    density: float,
+    restitution: float,
+    gamma: float,
+    spacing: float,
+    wall: str,
+    duration: float,
+    control: str,
+    seed: int,
+    advection: bool,
+    intruder_restitution: float,
+    threads: int | None,
+) -> list[NDArray[np.float64]]:
+    """F2·D/T0 adiabatic and on the cold layers, and the layers' shift, each with its standard error."""
+
 def structure(k: NDArray[np.float64], density: float, restitution: float, gamma: float) -> list[NDArray[np.float64]]:
     """S_nn (d⁻²), S_nT (e0), S_TT (e0² d²), S_ll, S_tt (e0 d²/m) at |k| (d⁻¹)."""
 

@@ -27,6 +27,7 @@ __all__ = [
     "cold_layers",
     "force",
     "force_boundary",
+    "force_layers",
     "force_momentum",
     "mean_field",
     "structure",
@@ -256,6 +257,72 @@ def force_momentum(
         _threads(threads),
     )
     return mean.reshape(shape), stderr.reshape(shape)
+
+
+def force_layers(
+    box: float,
+    diameter: float,
+    separations: ArrayLike,
+    intruder_restitution: float = 0.8,
+    density: float = 0.366,
+    restitution: float = 0.8,
+    gamma: float = 1.0,
+    spacing: float = 1.0,
+    wall: str = "free-slip",
+    duration: float = 4000.0,
+    control: str = "symmetric",
+    seed: int = 2026,
+    advection: bool = True,
+    threads: int | None = None,
+) -> dict[str, NDArray[np.float64]]:
+    """The momentum balance with the bath's fluctuations on the cold layers
+    of heat-sinking intruders, beside the adiabatic one on the same noise,
+    as ``casimir theory force --method momentum --intruder-restitution``
+    computes it (docs/model.md, section 11, "Fluctuations on the cold
+    layers"). The bath's part costs about three times what it costs in
+    :func:`force_momentum`.
+
+    Args:
+        box, diameter, separations, density, restitution, gamma, spacing,
+            wall, duration, control, seed, advection, threads: as for
+            :func:`force_momentum` (here the free-slip cut cells and the
+            advection by default, the force table's settings).
+        intruder_restitution: grain–intruder restitution α_w, in (0, 1]:
+            the kinetic sink (1 − α_w²) p √(T_w/2πm) that makes the layers.
+
+    Returns:
+        {"force_momentum", "force_momentum_stderr", "force_layers",
+        "force_layers_stderr", "layers_shift", "layers_shift_stderr"}:
+        float64 arrays shaped like ``separations``, F2·D/T0 (dimensionless)
+        adiabatic and on the layers, and the layers' shift of the bath's
+        part (layered less adiabatic, batch by batch on the same noise).
+    """
+    shape, flat = _flat(separations)
+    cols = _casimir.force_layers(
+        float(box),
+        float(diameter),
+        flat,
+        float(density),
+        float(restitution),
+        float(gamma),
+        float(spacing),
+        str(wall),
+        float(duration),
+        str(control),
+        int(seed),
+        bool(advection),
+        float(intruder_restitution),
+        _threads(threads),
+    )
+    names = [
+        "force_momentum",
+        "force_momentum_stderr",
+        "force_layers",
+        "force_layers_stderr",
+        "layers_shift",
+        "layers_shift_stderr",
+    ]
+    return {name: c.reshape(shape) for name, c in zip(names, cols)}
 
 
 def structure(

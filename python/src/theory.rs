@@ -6,7 +6,7 @@ use casimir::cli::theory::{
     control_flag, kernel_flag, spacing_flag, state_from_flags, summary_json, wall_flag,
 };
 use casimir::error::{Error, InputError};
-use casimir::theory::boundary;
+use casimir::theory::boundary::{self, balance, thermal};
 use casimir::theory::force::{Geometry, KernelModel, PressureKernel};
 use casimir::theory::hydro::Hydrodynamics;
 use casimir::theory::ksum::{Cutoff, PressureModel, Regularisation, Spectrum};
@@ -190,12 +190,48 @@ pub fn force_boundary<'py>(
         .into_pyarray(py))
 }
 
+/// The momentum balance at each separation R (d) of `separations`, as
+/// `casimir theory force --method momentum` samples it (the bath's part on
+/// 4 replicas of `duration` t0, the internal part on 2 of half of it, with
+/// the `control` variate, the noise of `seed`, with `advection` the bath's
+/// flow advecting its own momentum and, with `layers`, the bath's part
+/// sampled again on the cold layers of that sink).
+#[allow(clippy::too_many_arguments)]
+fn momentum_forces(
+    state: HomogeneousState,
+    box_size: f64,
+    diameter: f64,
+    rs: &[f64],
+    spacing: f64,
+    wall: &str,
+    duration: f64,
+    control: &str,
+    seed: u64,
+    advection: bool,
+    layers: Option<thermal::Sink>,
+    threads: usize,
+) -> casimir::error::Result<Vec<balance::ReynoldsForce>> {
+    let (settings, setups) = boundary_plan(box_size, diameter, rs, spacing, wall, threads)?;
+    if !(duration > 0.0 && duration.is_finite()) {
+        return Err(Error::input(
+            "--duration",
+            format!("must be in (0, ∞) t0, got {duration}"),
+        ));
+    }
+    let settings = boundary::Settings {
+        duration,
+        control: control_flag(control)?,
+        seed,
+        advection,
+        layers,
+        ..settings
+    };
+    let internal = settings.internal_part();
+    balance::reynolds_forces(&Hydrodynamics::new(state), &setups, &settings, &internal)
+}
+
 /// The momentum balance's F2·D/T0 and its standard error at each
-/// separation R (d) of `separations`, as `casimir theory force --method
-/// momentum` computes them (the bath's part on 4 replicas of `duration`
-/// t0, the internal part on 2 of half of it, with the `control` variate,
-/// the noise of `seed` and, with `advection`, the bath's flow advecting
-/// its own momentum).
+/// separation R (d) of `separations` ([`momentum_forces`]).
 #[pyfunction]
 #[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, wall, duration, control, seed, advection, threads))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
@@ -220,23 +256,10 @@ pub fn force_momentum<'py>(
     let rs: Vec<f64> = separations.as_array().to_vec();
     let (wall, control) = (wall.to_string(), control.to_string());
     let result = py.detach(move || -> casimir::error::Result<(Vec<f64>, Vec<f64>)> {
-        let (settings, setups) = boundary_plan(box_size, diameter, &rs, spacing, &wall, threads)?;
-        if !(duration > 0.0 && duration.is_finite()) {
-            return Err(Error::input(
-                "--duration",
-                format!("must be in (0, ∞) t0, got {duration}"),
-            ));
-        }
-        let settings = boundary::Settings {
-            duration,
-            control: control_flag(&control)?,
-            seed,
-            advection,
-            ..settings
-        };
-        let internal = settings.internal_part();
-        let hydro = Hydrodynamics::new(state);
-        let forces = boundary::mean::reynolds_forces(&hydro, &setups, &settings, &internal)?;
+        let forces = momentum_forces(
+            state, box_size, diameter, &rs, spacing, &wall, duration, &control, seed, advection,
+            None, threads,
+        )?;
         Ok(forces
             .iter()
             .map(|f| (f.force.mean, f.force.stderr))
@@ -244,6 +267,85 @@ pub fn force_momentum<'py>(
     });
     let (mean, stderr) = result.map_err(|e| renamed(e, &BOUNDARY_NAMES))?;
     Ok((mean.into_pyarray(py), stderr.into_pyarray(py)))
+}
+
+/// The momentum balance with the bath's fluctuations also on the cold
+/// layers of a kinetic sink of grain–intruder restitution
+/// `intruder_restitution` ([`momentum_forces`]): at each separation the
+/// adiabatic force, the layered force and the layers' shift of the bath's
+/// part, each with its standard error, as the columns `force_momentum`,
+/// `force_layers` and `layers_shift` of `casimir theory force --method
+/// momentum --intruder-restitution`.
+#[pyfunction]
+#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, wall, duration, control, seed, advection, intruder_restitution, threads))]
+#[allow(clippy::too_many_arguments)]
+pub fn force_layers<'py>(
+    py: Python<'py>,
+    box_size: f64,
+    diameter: f64,
+    separations: PyReadonlyArray1<'py, f64>,
+    density: f64,
+    restitution: f64,
+    gamma: f64,
+    spacing: f64,
+    wall: &str,
+    duration: f64,
+    control: &str,
+    seed: u64,
+    advection: bool,
+    intruder_restitution: f64,
+    threads: Option<usize>,
+) -> PyResult<Vec<Bound<'py, PyArray1<f64>>>> {
+    let state = state(density, restitution, gamma)?;
+    let threads = casimir::parallel::threads_flag(threads, "threads").map_err(to_py)?;
+    if !(intruder_restitution > 0.0 && intruder_restitution <= 1.0) {
+        return Err(input_error(
+            "intruder_restitution",
+            format!("must be in (0, 1], got {intruder_restitution}"),
+        ));
+    }
+    let rs: Vec<f64> = separations.as_array().to_vec();
+    let (wall, control) = (wall.to_string(), control.to_string());
+    let sink = thermal::Sink::Kinetic {
+        restitution: intruder_restitution,
+    };
+    let result = py.detach(move || -> casimir::error::Result<[Vec<f64>; 6]> {
+        let forces = momentum_forces(
+            state,
+            box_size,
+            diameter,
+            &rs,
+            spacing,
+            &wall,
+            duration,
+            &control,
+            seed,
+            advection,
+            Some(sink),
+            threads,
+        )?;
+        let mut cols: [Vec<f64>; 6] = Default::default();
+        for f in &forces {
+            let l = f
+                .layered
+                .ok_or_else(|| Error::Runtime("the layered balance was not sampled".into()))?;
+            let row = [
+                f.force.mean,
+                f.force.stderr,
+                l.force.mean,
+                l.force.stderr,
+                l.shift.estimate.mean,
+                l.shift.estimate.stderr,
+            ];
+            cols.iter_mut().zip(row).for_each(|(c, v)| c.push(v));
+        }
+        Ok(cols)
+    });
+    Ok(result
+        .map_err(|e| renamed(e, &BOUNDARY_NAMES))?
+        .into_iter()
+        .map(|c| c.into_pyarray(py))
+        .collect())
 }
 
 /// S_nn, S_nT, S_TT, S_ll, S_tt at each |k| (d⁻¹) of `k`, as `casimir

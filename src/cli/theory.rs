@@ -151,6 +151,15 @@ pub struct ForceArgs {
     /// (docs/model.md, section 11).
     #[arg(long)]
     pub advection: bool,
+    /// Grain–intruder restitution α_w of `--method momentum`: samples the
+    /// bath's part a second time with its fluctuations on the cold layers
+    /// of the intruders' kinetic heat sink (1 − α_w²) p √(T_w/2πm), in
+    /// lockstep with the adiabatic one on the same noise, and adds
+    /// `force_layers`, `layers_shift` (layered less adiabatic, F·D/T0) and
+    /// their standard errors (docs/model.md, section 11, "Fluctuations on
+    /// the cold layers"; the bath's part costs about three times as much).
+    #[arg(long, allow_negative_numbers = true)]
+    pub intruder_restitution: Option<f64>,
     /// Grid spacing h (d) of `--method boundary` and `momentum`; L and R
     /// must be whole numbers of it [default: 1].
     #[arg(long, allow_negative_numbers = true)]
@@ -566,6 +575,9 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             control: control_flag(control)?,
             seed: args.seed.unwrap_or(defaults.seed),
             advection: args.advection,
+            layers: args
+                .intruder_restitution
+                .map(|restitution| boundary::thermal::Sink::Kinetic { restitution }),
             ..defaults
         }),
         other => {
@@ -576,6 +588,20 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         }
     };
     let momentum = args.method == "momentum";
+    if let Some(a) = args.intruder_restitution {
+        if !momentum {
+            return Err(Error::input(
+                "--intruder-restitution",
+                "the cold layers' fluctuations are sampled by --method momentum only",
+            ));
+        }
+        if !(a > 0.0 && a <= 1.0) {
+            return Err(Error::input(
+                "--intruder-restitution",
+                format!("must be in (0, 1], got {a}"),
+            ));
+        }
+    }
     if momentum && !(duration > 0.0 && duration.is_finite()) {
         return Err(Error::input(
             "--duration",
@@ -594,6 +620,14 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     }
     if momentum {
         header.extend(["force_momentum", "force_momentum_stderr"]);
+    }
+    if args.intruder_restitution.is_some() {
+        header.extend([
+            "force_layers",
+            "force_layers_stderr",
+            "layers_shift",
+            "layers_shift_stderr",
+        ]);
     }
     writer
         .write_record(&header)
@@ -616,7 +650,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             Some(settings) if momentum => {
                 let internal = settings.internal_part();
                 let setups: Vec<_> = rs.iter().map(|&r| setup(r)).collect();
-                boundary::mean::reynolds_forces(&hydro, &setups, settings, &internal)?
+                boundary::balance::reynolds_forces(&hydro, &setups, settings, &internal)?
             }
             _ => Vec::new(),
         };
@@ -644,7 +678,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
                     walls.push((r, fb));
                 }
                 if let Some(m) = sampled.get(i) {
-                    let part = |p: &boundary::mean::Controlled| {
+                    let part = |p: &boundary::balance::Controlled| {
                         format!(
                             "{:.4} ± {:.4} (plain {:.4} ± {:.4}, control {:.4} ± {:.4}, correlation {:.3})",
                             p.estimate.mean,
@@ -674,6 +708,22 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
                         m.cost.seconds
                     );
                     record.extend([m.force.mean.to_string(), m.force.stderr.to_string()]);
+                    if let Some(l) = &m.layered {
+                        eprintln!(
+                            "momentum balance on the cold layers: L = {} d, R = {r} d: F·D/T0 = {:.4} ± {:.4}; bath {}; shift of the bath's part {}",
+                            g.box_size,
+                            l.force.mean,
+                            l.force.stderr,
+                            part(&l.bath),
+                            part(&l.shift)
+                        );
+                        record.extend([
+                            l.force.mean.to_string(),
+                            l.force.stderr.to_string(),
+                            l.shift.estimate.mean.to_string(),
+                            l.shift.estimate.stderr.to_string(),
+                        ]);
+                    }
                     balanced.push((r, m.force.mean));
                     balanced_err.push(m.force.stderr);
                 }

@@ -35,6 +35,7 @@
 use super::advection::Advection;
 use super::cut;
 use super::grid::{Boundary, Grid};
+use super::layered::LayeredDrift;
 use super::operator::{Fields, Operator, Scratch, drift};
 use crate::theory::hydro::{Hydrodynamics, NoiseModel};
 use rand::{RngExt, SeedableRng};
@@ -170,6 +171,9 @@ pub struct Integrator {
     scratch: Scratch,
     /// The flow's self-advection, when the equations keep it.
     advection: Option<Advection>,
+    /// The cold layers' local coefficients, when the fluctuations live on
+    /// them.
+    layers: Option<Box<LayeredDrift>>,
 }
 
 /// √3: the half width of the uniform variate of unit variance.
@@ -191,7 +195,21 @@ impl Integrator {
             op: Operator::forward(&coef),
             scratch: Scratch::new(cells),
             advection: None,
+            layers: None,
         }
+    }
+
+    /// The same with the fluctuations on the cold layers' local
+    /// coefficients ([`super::layered`]); the bath's noise only.
+    pub fn with_layers(mut self, layers: LayeredDrift) -> crate::error::Result<Self> {
+        if self.coef.noise.internal {
+            return Err(crate::error::Error::input(
+                "noise",
+                "the cold layers' local drift takes the bath's noise only",
+            ));
+        }
+        self.layers = Some(Box::new(layers));
+        Ok(self)
     }
 
     /// The same with the flow's advection of its own momentum, −∇·(u u)
@@ -215,7 +233,7 @@ impl Integrator {
     /// not, in an order set by the cell index alone: two grids of the same
     /// size with the same seed and replica then see the same noise on
     /// every face, cell and link they share. That is what makes the
-    /// control geometry of [`super::mean::reynolds_force`] a control: its
+    /// control geometry of [`super::balance::reynolds_force`] a control: its
     /// fluctuations follow the actual run's wherever the walls do not
     /// differ.
     fn draw_noise(&mut self) {
@@ -311,6 +329,9 @@ impl Integrator {
     /// ψ' = ψ + dt/2 [f(ψ) + f(ψ*)] + ΔW.
     pub fn step(&mut self) {
         self.draw_noise();
+        if let Some(l) = &self.layers {
+            l.scale_noise(&mut self.noise);
+        }
         let dt = self.dt;
         drift(
             &self.grid,
@@ -319,6 +340,14 @@ impl Integrator {
             &mut self.rate,
             &mut self.scratch,
         );
+        if let Some(l) = &mut self.layers {
+            l.add(
+                &self.grid,
+                &self.fields,
+                self.scratch.divergence(),
+                &mut self.rate,
+            );
+        }
         if let Some(a) = &mut self.advection {
             a.add(&self.grid, &self.fields, &mut self.rate);
         }
@@ -344,6 +373,14 @@ impl Integrator {
             &mut self.rate,
             &mut self.scratch,
         );
+        if let Some(l) = &mut self.layers {
+            l.add(
+                &self.grid,
+                &self.predicted,
+                self.scratch.divergence(),
+                &mut self.rate,
+            );
+        }
         if let Some(a) = &mut self.advection {
             a.add(&self.grid, &self.predicted, &mut self.rate);
         }

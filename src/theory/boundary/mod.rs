@@ -28,18 +28,20 @@
 pub mod adjoint;
 pub mod advection;
 pub mod background;
+pub mod balance;
 pub mod cut;
 pub mod discrete;
 pub mod grid;
 pub mod langevin;
+pub mod layered;
 pub mod mean;
 pub mod operator;
 pub mod sampled;
 pub mod stress;
 pub mod thermal;
 
+pub use balance::Control;
 pub use langevin::Wall;
-pub use mean::Control;
 pub use sampled::{Batch, Estimate, Samples, simulate};
 
 use self::grid::{Grid, Obstacle};
@@ -89,6 +91,12 @@ pub struct Settings {
     /// fluctuations stay linear, their advection being in the transport
     /// coefficients.
     pub advection: bool,
+    /// The intruders' heat sink: when set, the momentum balance samples
+    /// the bath's part a second time with its fluctuations on the cold
+    /// layers' local coefficients ([`layered`]), in lockstep with the
+    /// adiabatic one on the same noise, so that the layers' shift of the
+    /// force is known better than either force.
+    pub layers: Option<thermal::Sink>,
 }
 
 impl Settings {
@@ -120,6 +128,7 @@ impl Default for Settings {
             threads: 1,
             control: Control::Symmetric,
             advection: false,
+            layers: None,
         }
     }
 }

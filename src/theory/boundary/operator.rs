@@ -160,6 +160,12 @@ impl Scratch {
             pressure: vec![0.0; cells],
         }
     }
+
+    /// D u of the fields the last [`drift`] took, on every cell (zero on
+    /// solid ones).
+    pub fn divergence(&self) -> &[f64] {
+        &self.div
+    }
 }
 
 /// `out` = J f on `grid`.
