@@ -369,8 +369,9 @@ pub fn reynolds_forces(
         };
         Ok(((0..groups).map(of_group).collect::<Vec<_>>(), courant))
     };
-    // Each actual grid's controlled estimate from the batch values of its
-    // groups `g` and of the control's `c` (when there is a control).
+    // Each actual grid's controlled estimate: the batch values of group
+    // `of(g)` for grid g, controlled by those of `of(control grid)` when
+    // there is a control.
     let controlled = |values: &[Vec<f64>], of: &dyn Fn(usize) -> usize| -> Vec<Controlled> {
         let control = (grids.len() > actual).then(|| values[of(actual)].clone());
         (0..actual)
