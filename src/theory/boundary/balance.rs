@@ -539,23 +539,11 @@ fn sample_stress(
 
 #[cfg(test)]
 mod tests {
+    use super::super::mean::tests::setup;
     use super::*;
+    use crate::theory::boundary::adjoint;
     use crate::theory::boundary::langevin::Wall;
-    use crate::theory::boundary::{Shape, adjoint};
     use crate::theory::hydro;
-    use crate::theory::meanfield::HomogeneousState;
-
-    fn setup() -> (Hydrodynamics, Setup, Grid) {
-        let hydro = Hydrodynamics::new(HomogeneousState::driven(0.366, 0.8, 1.0));
-        let setup = Setup {
-            box_size: 20.0,
-            diameter: 4.0,
-            separation: 8.0,
-            shape: Shape::Discs,
-        };
-        let grid = Grid::new(20.0, 20.0, 1.0, &setup.obstacles()).unwrap();
-        (hydro, setup, grid)
-    }
 
     /// The twin is an equilibrium: the exact (adjoint) covariance at a
     /// fluid cell touching a disc and at one far from it is the Gibbs

@@ -168,12 +168,35 @@ pub struct Integrator {
     rate: Fields,
     predicted: Fields,
     op: Operator,
+    /// The drift's work arrays and the terms added to it.
+    terms: Terms,
+}
+
+/// What makes the rate of a state beyond the homogeneous drift, and the
+/// drift's work arrays: the one place the two stages of Heun's step take
+/// their rates from.
+#[derive(Debug, Clone)]
+struct Terms {
     scratch: Scratch,
-    /// The flow's self-advection, when the equations keep it.
-    advection: Option<Advection>,
     /// The cold layers' local coefficients, when the fluctuations live on
     /// them.
     layers: Option<Box<LayeredDrift>>,
+    /// The flow's self-advection, when the equations keep it.
+    advection: Option<Advection>,
+}
+
+impl Terms {
+    /// `rate` = the rate of `f`: the drift of `op`, the layers' correction
+    /// (which reads the drift's D u) and the advection, in that order.
+    fn rate(&mut self, g: &Grid, op: &Operator, f: &Fields, rate: &mut Fields) {
+        drift(g, op, f, rate, &mut self.scratch);
+        if let Some(l) = &mut self.layers {
+            l.add(g, f, self.scratch.divergence(), rate);
+        }
+        if let Some(a) = &mut self.advection {
+            a.add(g, f, rate);
+        }
+    }
 }
 
 /// √3: the half width of the uniform variate of unit variance.
@@ -193,9 +216,11 @@ impl Integrator {
             rate: Fields::zeros(cells),
             predicted: Fields::zeros(cells),
             op: Operator::forward(&coef),
-            scratch: Scratch::new(cells),
-            advection: None,
-            layers: None,
+            terms: Terms {
+                scratch: Scratch::new(cells),
+                layers: None,
+                advection: None,
+            },
         }
     }
 
@@ -208,7 +233,7 @@ impl Integrator {
                 "the cold layers' local drift takes the bath's noise only",
             ));
         }
-        self.layers = Some(Box::new(layers));
+        self.terms.layers = Some(Box::new(layers));
         Ok(self)
     }
 
@@ -216,7 +241,7 @@ impl Integrator {
     /// ([`super::advection`]), added to the drift: the equations are then
     /// no longer linear, and their noise's parts no longer add.
     pub fn with_advection(mut self) -> Self {
-        self.advection = Some(Advection::new(self.grid.cells()));
+        self.terms.advection = Some(Advection::new(self.grid.cells()));
         self
     }
 
@@ -329,28 +354,12 @@ impl Integrator {
     /// ψ' = ψ + dt/2 [f(ψ) + f(ψ*)] + ΔW.
     pub fn step(&mut self) {
         self.draw_noise();
-        if let Some(l) = &self.layers {
+        if let Some(l) = &self.terms.layers {
             l.scale_noise(&mut self.noise);
         }
         let dt = self.dt;
-        drift(
-            &self.grid,
-            &self.op,
-            &self.fields,
-            &mut self.rate,
-            &mut self.scratch,
-        );
-        if let Some(l) = &mut self.layers {
-            l.add(
-                &self.grid,
-                &self.fields,
-                self.scratch.divergence(),
-                &mut self.rate,
-            );
-        }
-        if let Some(a) = &mut self.advection {
-            a.add(&self.grid, &self.fields, &mut self.rate);
-        }
+        self.terms
+            .rate(&self.grid, &self.op, &self.fields, &mut self.rate);
         let parts = self.predicted.parts_mut().into_iter().zip(
             self.fields
                 .parts()
@@ -366,24 +375,8 @@ impl Integrator {
         for (f, r) in self.fields.parts_mut().into_iter().zip(self.rate.parts()) {
             f.iter_mut().zip(r).for_each(|(f, r)| *f += 0.5 * dt * r);
         }
-        drift(
-            &self.grid,
-            &self.op,
-            &self.predicted,
-            &mut self.rate,
-            &mut self.scratch,
-        );
-        if let Some(l) = &mut self.layers {
-            l.add(
-                &self.grid,
-                &self.predicted,
-                self.scratch.divergence(),
-                &mut self.rate,
-            );
-        }
-        if let Some(a) = &mut self.advection {
-            a.add(&self.grid, &self.predicted, &mut self.rate);
-        }
+        self.terms
+            .rate(&self.grid, &self.op, &self.predicted, &mut self.rate);
         let parts = self
             .fields
             .parts_mut()

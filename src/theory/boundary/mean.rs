@@ -303,7 +303,7 @@ impl ForceForm {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::theory::boundary::{Setup, Shape};
     use crate::theory::hydro::Hydrodynamics;
@@ -312,7 +312,9 @@ mod tests {
     /// The steady solves of the tests, on a 20 d box, reach 10⁻¹⁰.
     const TIGHT: f64 = 1e-10;
 
-    fn setup() -> (Hydrodynamics, Setup, Grid) {
+    /// Two discs of 4 d, 8 d apart, on a 20 d staircase grid of h = 1 d,
+    /// in the force table's fluid (also the sampled balance's tests').
+    pub(in crate::theory::boundary) fn setup() -> (Hydrodynamics, Setup, Grid) {
         let hydro = Hydrodynamics::new(HomogeneousState::driven(0.366, 0.8, 1.0));
         let setup = Setup {
             box_size: 20.0,
