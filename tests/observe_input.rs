@@ -101,6 +101,32 @@ fn bad_sampling_keys_are_refused_naming_the_key() {
         set(&format!("observe.grid={v}"), "observe.grid");
     }
     set("observe.grid=[1.5, 2]", "observe.grid");
+    for v in ["0", "-3", "3601", "1.5", "[4]"] {
+        set(&format!("observe.wall_profile={v}"), "observe.wall_profile");
+    }
+    // A wall profile needs a wall, and the GPU engine does not bin its
+    // contacts by angle.
+    for (preset, engine) in [("elastic-disks", "event"), ("paper-l60", "gpu")] {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("out");
+        let engine = format!("run.engine={engine}");
+        assert_refused(
+            &[
+                "run",
+                "--preset",
+                preset,
+                "--set",
+                "observe.wall_profile=36",
+                "--set",
+                &engine,
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+            ],
+            "observe.wall_profile",
+            &out,
+        );
+    }
     set("observe.colour=1", "observe");
 
     let s = "observe.structure";

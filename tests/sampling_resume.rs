@@ -18,12 +18,15 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 /// The sampling keys of these tests: a snapshot every 4 t0, 12 × 12 field
-/// cells, structure factors every 1 t0 up to k = 1 d⁻¹.
-const SAMPLING: [&str; 4] = [
+/// cells, structure factors every 1 t0 up to k = 1 d⁻¹, and a wall stress
+/// profile of 36 bins (tallied, not sampled, but kept in the same
+/// checkpoint).
+const SAMPLING: [&str; 5] = [
     "run.snapshots.every=4",
     "observe.grid=[12,12]",
     "observe.structure.every=1",
     "observe.structure.kmax=1",
+    "observe.wall_profile=36",
 ];
 
 fn with_sampling(sets: &[&str]) -> Vec<String> {
@@ -34,15 +37,19 @@ fn with_sampling(sets: &[&str]) -> Vec<String> {
         .collect()
 }
 
-/// Asserts that two run folders hold the same results, bit for bit.
+/// Asserts that two run folders hold the same results, bit for bit (the
+/// wall profile where the runs have one).
 fn assert_same_outputs(a: &Path, b: &Path) {
-    let files = [
+    let mut files = vec![
         "force.csv",
         "scene.toml",
         "snapshots.extxyz",
         "fields.csv",
         "structure.csv",
     ];
+    if a.join("wall_profile.csv").exists() {
+        files.push("wall_profile.csv");
+    }
     assert_same(a, b, &files);
 }
 
@@ -104,6 +111,8 @@ fn killed_run_resumes_with_the_same_samples() {
                 "observe.structure.every=2",
                 "--set",
                 "observe.structure.kmax=0.8",
+                "--set",
+                "observe.wall_profile=24",
             ])
             .arg("--out")
             .arg(dir)
@@ -267,9 +276,14 @@ fn sampling_costs_nothing_when_absent_and_disturbs_nothing() {
     assert!(reads_sampled[1] > 0);
     assert!(!p.samplers.active());
     for other in [&v, &s] {
-        assert_eq!(p.recorder.windows, other.recorder.windows);
+        // The same windows, but for the wall profile's bins that only the
+        // sampled run tallies.
+        let mut windows = other.recorder.windows.clone();
+        windows.iter_mut().for_each(|w| w.wall_stress.clear());
+        assert_eq!(p.recorder.windows, windows);
         assert_eq!(p.counts, other.counts);
     }
+    assert!(s.recorder.windows.iter().all(|w| w.wall_stress.len() == 72));
     assert_eq!(v.recorder.observables(), s.recorder.observables());
     assert!(p.recorder.observables().velocity_kurtosis.is_none());
 

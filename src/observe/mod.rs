@@ -14,6 +14,7 @@ pub mod series;
 pub mod structure;
 mod tally;
 pub mod velocity;
+pub mod wall;
 
 pub use blocks::{SeriesStats, pooled_stats, series_stats};
 pub use series::IntervalSeries;
@@ -42,6 +43,10 @@ pub struct WindowRecord {
     pub intruder_force: Vec<[f64; 2]>,
     /// Grain–grain collisions in the window.
     pub collisions: u64,
+    /// The wall stress profile over the window, each intruder's bins in
+    /// turn (e0/d², `observe::wall`); empty without `observe.wall_profile`.
+    #[serde(default)]
+    pub wall_stress: Vec<f64>,
 }
 
 /// Accumulates tallies of a run and computes its observables.
@@ -302,6 +307,7 @@ impl Recorder {
             force_y: fy,
             intruder_force: per,
             collisions: t.collisions,
+            wall_stress: wall::window_stress(&t.wall_impulse, &self.intruders, tau, self.units),
         }
     }
 
@@ -440,6 +446,16 @@ impl Recorder {
     /// Per replica, the F12 of each window in order (e0/d).
     pub fn force_series(&self) -> Vec<Vec<f64>> {
         self.series(|w| w.force_x)
+    }
+
+    /// The intruders' wall stress profile over the windows (empty when the
+    /// scene asks for none).
+    pub fn wall_profile(&self) -> Vec<wall::WallBin> {
+        let mut per: Vec<Vec<&[f64]>> = vec![Vec::new(); self.replicas as usize];
+        for w in self.windows.iter().filter(|w| !w.wall_stress.is_empty()) {
+            per[w.replica as usize].push(&w.wall_stress);
+        }
+        wall::profile(&per, self.intruders.len())
     }
 
     /// The F12 values of all windows (e0/d).

@@ -52,6 +52,11 @@ pub struct Tally {
     pub energy_drift_removed: f64,
     /// Momentum received by each intruder, [x, y].
     pub intruder_momentum: Vec<[f64; 2]>,
+    /// Normal momentum Σ Δp·n̂ the grains took from each intruder's wall,
+    /// by contact angle (intruder after intruder, `observe.wall_profile`
+    /// bins each; empty when the scene asks for no profile).
+    #[serde(default)]
+    pub wall_impulse: Vec<f64>,
 }
 
 impl Tally {
@@ -89,6 +94,25 @@ impl Tally {
             a[0] += b[0];
             a[1] += b[1];
         }
+        if self.wall_impulse.len() < o.wall_impulse.len() {
+            self.wall_impulse.resize(o.wall_impulse.len(), 0.0);
+        }
+        for (a, b) in self.wall_impulse.iter_mut().zip(&o.wall_impulse) {
+            *a += b;
+        }
+    }
+
+    /// Adds a contact's normal momentum `jn` at outward normal `n` of
+    /// intruder `k` to the wall profile of `bins` bins per intruder (angle
+    /// from +x, counter-clockwise, bins from 0).
+    pub fn add_wall_impulse(&mut self, k: usize, n: [f64; 2], jn: f64, bins: usize) {
+        let need = (k + 1) * bins;
+        if self.wall_impulse.len() < need {
+            self.wall_impulse.resize(need, 0.0);
+        }
+        let turn = n[1].atan2(n[0]).rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU;
+        let b = ((turn * bins as f64) as usize).min(bins - 1);
+        self.wall_impulse[k * bins + b] += jn;
     }
 
     /// Time-averaged temperature of `grains` grains in the centre-of-mass
@@ -131,5 +155,27 @@ mod tests {
         let old: Tally = serde_json::from_value(v).unwrap();
         assert_eq!(old.normal_speed2, 0.0);
         assert_eq!(old.collisions, 5);
+    }
+
+    /// Each contact lands in the bin of its angle from +x, counter-clockwise:
+    /// just above 0 in bin 0, just below 2π in the last, a quarter turn at
+    /// the start of the second of four; each intruder has its own bins,
+    /// and merging adds them.
+    #[test]
+    fn wall_impulses_land_in_their_angles_bin() {
+        let mut t = Tally::start(2, 1.0);
+        let at = |deg: f64| {
+            let r = f64::to_radians(deg);
+            [r.cos(), r.sin()]
+        };
+        t.add_wall_impulse(0, at(0.1), 1.0, 4);
+        t.add_wall_impulse(0, at(-0.1), 2.0, 4);
+        t.add_wall_impulse(0, [0.0, 1.0], 4.0, 4);
+        t.add_wall_impulse(1, at(180.5), 8.0, 4);
+        assert_eq!(t.wall_impulse, vec![1.0, 4.0, 0.0, 2.0, 0.0, 0.0, 8.0, 0.0]);
+        let mut u = Tally::start(2, 1.0);
+        u.merge(&t);
+        u.merge(&t);
+        assert_eq!(u.wall_impulse[6], 16.0);
     }
 }

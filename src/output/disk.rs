@@ -7,8 +7,9 @@
 //! frame per sampling period, [`crate::scene::SNAPSHOT_LINE_BYTES`] a
 //! particle), force.csv (a row per window and replica), the checkpoint
 //! twice (it is written beside the old one, then renamed: the grains'
-//! state, the interval series and the window records), the field and
-//! structure tables, and a few MB of summary and figures.
+//! state, the interval series and the window records with their wall
+//! stress bins), the field, structure and wall-profile tables, and a few
+//! MB of summary and figures.
 
 use crate::error::{Error, Result};
 use crate::scene::{SNAPSHOT_LINE_BYTES, Scene, schedule};
@@ -47,15 +48,18 @@ pub fn needed(scene: &Scene) -> f64 {
         frames * (particles * SNAPSHOT_LINE_BYTES + 400.0)
     });
     let rows = windows * replicas * csv_row(scene.intruders.len());
+    // Each window record keeps its wall stress bins, and wall_profile.csv
+    // a row of about 120 characters per bin.
+    let wall_bins = scene.observe.wall_profile.unwrap_or(0) as f64 * scene.intruders.len() as f64;
     let checkpoint = replicas
         * (scene.grains as f64 * STATE_PER_GRAIN
             + intervals * INTERVAL_BYTES
-            + windows * (64.0 + 16.0 * scene.intruders.len() as f64));
+            + windows * (64.0 + 16.0 * scene.intruders.len() as f64 + 8.0 * wall_bins));
     let fields = scene
         .observe
         .grid
         .map_or(0.0, |[nx, ny]| (nx * ny) as f64 * 200.0);
-    FIXED_BYTES + snapshots + rows + 2.0 * checkpoint + 2.0 * fields
+    FIXED_BYTES + snapshots + rows + 2.0 * checkpoint + 2.0 * fields + 120.0 * wall_bins
 }
 
 /// Free bytes of the file system holding `dir` (or its nearest existing

@@ -13,6 +13,7 @@ pub mod progress;
 pub mod render;
 pub mod sampled;
 pub mod summary;
+pub mod wall;
 
 pub use outcome::RunOutcome;
 pub use progress::Progress;
@@ -57,6 +58,7 @@ pub fn write_run(dir: &Path, scene: &Scene, out: &RunOutcome, summary: &Summary)
     if let Some(s) = &out.samplers.structure {
         sampled::write_structure(dir, scene, s, temperature)?;
     }
+    wall::write_wall_profile(dir, &out.recorder.wall_profile())?;
     Ok(())
 }
 

@@ -165,6 +165,10 @@ pub struct ObserveSection {
     /// Cell sides (d) of the local frames in which the velocity shape is
     /// also measured at every interval end (`observe::local_shape`).
     pub local_shape: Option<Vec<f64>>,
+    /// Angular bins of each intruder's wall stress profile: the normal
+    /// momentum grains deliver to the intruder, by contact angle (event
+    /// engine only; `observe::wall`).
+    pub wall_profile: Option<i64>,
 }
 
 /// `observe.structure = { every = T, kmax = K }`.

@@ -185,6 +185,10 @@ pub struct Observe {
     /// Cell sides (d) of the local frames of `observe.local_shape`, if
     /// asked for.
     pub local_shape: Option<Vec<f64>>,
+    /// Angular bins of each intruder's wall stress profile
+    /// (`observe.wall_profile`), if asked for. Tallied from the contacts
+    /// themselves, not sampled: it reads no configuration.
+    pub wall_profile: Option<usize>,
 }
 
 impl Observe {

@@ -193,6 +193,10 @@ pub struct EventEngine {
     alpha: f64,
     /// Restitution of grain–intruder contacts.
     alpha_intruder: f64,
+    /// Angular bins of the wall profile (0: none). Checked once per
+    /// intruder contact, a few per cent of the events, so a run without a
+    /// profile pays one well-predicted branch there and nothing elsewhere.
+    wall_bins: usize,
     collapse_speed: f64,
     bath: Option<Bath>,
     intruders: Vec<Intruder>,
@@ -259,6 +263,7 @@ impl EventEngine {
             ly: scene.ly,
             alpha: scene.restitution,
             alpha_intruder: scene.intruder_restitution,
+            wall_bins: scene.observe.wall_profile.unwrap_or(0),
             collapse_speed: scene.collapse_speed,
             bath: scene.bath,
             intruders: scene.intruders.clone(),
@@ -623,6 +628,9 @@ impl EventEngine {
                     let p = &mut tally.intruder_momentum[k];
                     p[0] -= c.impulse.x;
                     p[1] -= c.impulse.y;
+                    if self.wall_bins > 0 {
+                        tally.add_wall_impulse(k, [n.x, n.y], c.impulse.dot(n), self.wall_bins);
+                    }
                     self.counts.intruder_collisions += 1;
                     self.counts.guarded += c.guarded as u64;
                 }

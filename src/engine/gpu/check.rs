@@ -22,6 +22,13 @@ impl GpuEngine {
                 ),
             ));
         }
+        if scene.observe.wall_profile.is_some() {
+            return Err(Error::input(
+                "observe.wall_profile",
+                "the GPU engine does not bin its intruder contacts by angle; run this scene on \
+                 the event engine",
+            ));
+        }
         check_step(scene)?;
         check_geometry(scene)?;
         check_indices(scene)

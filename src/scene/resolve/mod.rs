@@ -169,7 +169,7 @@ impl Sections {
         )?;
         let gpu = resolve_gpu(&f.gpu.clone().unwrap_or_default())?;
         check_kick_count(bath.as_ref(), &grains, &run, &gpu)?;
-        let observe = resolve_observe(f.observe.as_ref(), &bx, &run)?;
+        let observe = resolve_observe(f.observe.as_ref(), &bx, &run, intruders.len())?;
         Ok(Sections {
             bx,
             intruders,
@@ -238,6 +238,7 @@ impl Sections {
             observe: Observe {
                 velocity_shape: self.observe.velocity_shape,
                 local_shape: self.observe.local_shape.clone(),
+                wall_profile: self.observe.wall_profile,
                 grid: self.observe.grid,
                 structure: self
                     .observe

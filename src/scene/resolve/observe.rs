@@ -11,6 +11,7 @@ pub(super) struct ObserveE0 {
     pub(super) structure: Option<(f64, f64)>,
     pub(super) velocity_shape: bool,
     pub(super) local_shape: Option<Vec<f64>>,
+    pub(super) wall_profile: Option<usize>,
 }
 
 /// Most cell sizes `observe.local_shape` may list.
@@ -46,10 +47,34 @@ pub(super) fn observe_local_shape(sides: &[f64], bx: &BoxDims) -> Result<Vec<f64
     Ok(sides.to_vec())
 }
 
+/// Most angular bins `observe.wall_profile` may ask for (a tenth of a
+/// degree each).
+pub const MAX_WALL_BINS: usize = 3600;
+
+/// `observe.wall_profile = B`: B in [1, [`MAX_WALL_BINS`]] bins, and the
+/// scene must have an intruder to profile.
+pub(super) fn observe_wall_profile(bins: i64, intruders: usize) -> Result<usize> {
+    let key = "observe.wall_profile";
+    if !(1..=MAX_WALL_BINS as i64).contains(&bins) {
+        return Err(Error::input(
+            key,
+            format!("must be a number of angular bins in [1, {MAX_WALL_BINS}], got {bins}"),
+        ));
+    }
+    if intruders == 0 {
+        return Err(Error::input(
+            key,
+            "profiles the intruders' walls, but the scene has no intruders",
+        ));
+    }
+    Ok(bins as usize)
+}
+
 pub(super) fn resolve_observe(
     o: Option<&ObserveSection>,
     bx: &BoxDims,
     run: &Run,
+    intruders: usize,
 ) -> Result<ObserveE0> {
     let Some(o) = o else {
         return Ok(ObserveE0 {
@@ -57,6 +82,7 @@ pub(super) fn resolve_observe(
             structure: None,
             velocity_shape: true,
             local_shape: None,
+            wall_profile: None,
         });
     };
     let grid = o.grid.as_ref().map(|g| observe_grid(g)).transpose()?;
@@ -70,11 +96,16 @@ pub(super) fn resolve_observe(
         .as_ref()
         .map(|l| observe_local_shape(l, bx))
         .transpose()?;
+    let wall_profile = o
+        .wall_profile
+        .map(|b| observe_wall_profile(b, intruders))
+        .transpose()?;
     Ok(ObserveE0 {
         grid,
         structure,
         velocity_shape: o.velocity_shape.unwrap_or(true),
         local_shape,
+        wall_profile,
     })
 }
 
@@ -164,6 +195,7 @@ impl ObserveE0 {
             }),
             velocity_shape: Some(self.velocity_shape),
             local_shape: self.local_shape.clone(),
+            wall_profile: self.wall_profile.map(|b| b as i64),
         })
     }
 }
