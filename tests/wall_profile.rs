@@ -1,5 +1,6 @@
 //! The intruders' wall stress profile (`observe.wall_profile`): its bins
-//! add up to the force the engine's momentum tally gives, window by window,
+//! add up to the force the engine's momentum tally gives, window by window
+//! and half by half,
 //! and in a dilute elastic gas every bin presses with the gas's pressure
 //! from the second virial coefficient of a disc against a curved wall.
 
@@ -11,7 +12,10 @@ use casimir::observe::wall::{contact_radius, implied_force};
 /// each window's bins imply each intruder's force within the binning's
 /// bound, Σ σ_b a Δθ · Δθ/2 (a contact's n̂ is at most Δθ/2 from its bin's
 /// middle), while the forces themselves are many times that bound (so a
-/// wrong angle, sign or radius would show).
+/// wrong angle, sign or radius would show). The halves facing and away
+/// from the neighbour add up to each intruder's mean push away from it, and
+/// the pair's mean push to F12, within twice the mean per-window bound (the
+/// two intruders' bounds are alike).
 #[test]
 fn wall_profile_adds_up_to_each_intruders_force() {
     let bins = 3600;
@@ -61,6 +65,33 @@ fn wall_profile_adds_up_to_each_intruders_force() {
     let mean: f64 = windows.iter().map(|w| w.wall_stress[5]).sum::<f64>() / 10.0;
     assert!((profile[5].stress.mean - mean).abs() <= 1e-12 * mean.abs().max(1.0));
     assert_eq!((profile[bins].intruder, profile[bins].bin), (1, 0));
+    // The halves: intruder 0 (x = 24 d) has its neighbour at +x, intruder 1
+    // at −x; the near half pushes each away, the far half toward, and both
+    // together give the tally's push away, −F·ê, whose pair mean is F12.
+    let halves = out.recorder.wall_halves();
+    assert_eq!(halves.len(), 2);
+    assert_eq!((halves[0].toward, halves[1].toward), (0.0, 180.0));
+    let mean_of = |f: &dyn Fn(&casimir::observe::WindowRecord) -> f64| {
+        windows.iter().map(f).sum::<f64>() / windows.len() as f64
+    };
+    let away = [
+        -mean_of(&|w| w.intruder_force[0][0]),
+        mean_of(&|w| w.intruder_force[1][0]),
+    ];
+    let bound = bound_scale / (2.0 * windows.len() as f64);
+    for (h, want) in halves.iter().zip(away) {
+        assert!(h.near.mean > 0.0 && h.far.mean < 0.0, "{h:?}");
+        assert!((h.near.mean + h.far.mean - h.total.mean).abs() < 1e-9);
+        assert!(
+            (h.total.mean - want).abs() <= bound,
+            "intruder {}: {} vs {want}",
+            h.intruder,
+            h.total.mean
+        );
+    }
+    let f12 = mean_of(&|w| w.force_x);
+    let pair = 0.5 * (halves[0].total.mean + halves[1].total.mean);
+    assert!((pair - f12).abs() <= bound, "{pair} vs F12 {f12}");
 }
 
 /// Area of the lens where a disc of radius r centred on a circle of radius

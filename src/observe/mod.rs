@@ -54,6 +54,8 @@ pub struct WindowRecord {
 pub struct Recorder {
     grains: usize,
     free_area: f64,
+    /// The box (d), for the intruders' minimum-image directions.
+    size: [f64; 2],
     units: Units,
     intruders: Vec<Intruder>,
     replicas: u32,
@@ -171,6 +173,7 @@ impl Recorder {
         Recorder {
             grains: scene.grains,
             free_area: scene.free_area(),
+            size: [scene.lx, scene.ly],
             units: scene.units,
             intruders: scene.intruders.clone(),
             replicas: scene.replicas,
@@ -451,11 +454,23 @@ impl Recorder {
     /// The intruders' wall stress profile over the windows (empty when the
     /// scene asks for none).
     pub fn wall_profile(&self) -> Vec<wall::WallBin> {
+        wall::profile(&self.wall_series(), self.intruders.len())
+    }
+
+    /// Each intruder's push from the half of its wall facing its nearest
+    /// neighbour and from the far half (empty without a wall profile or a
+    /// second intruder; `observe::wall::WallHalves`), in e0/d.
+    pub fn wall_halves(&self) -> Vec<wall::WallHalves> {
+        wall::halves(&self.wall_series(), &self.intruders, self.size)
+    }
+
+    /// Per replica, each window's wall stress bins.
+    fn wall_series(&self) -> Vec<Vec<&[f64]>> {
         let mut per: Vec<Vec<&[f64]>> = vec![Vec::new(); self.replicas as usize];
         for w in self.windows.iter().filter(|w| !w.wall_stress.is_empty()) {
             per[w.replica as usize].push(&w.wall_stress);
         }
-        wall::profile(&per, self.intruders.len())
+        per
     }
 
     /// The F12 values of all windows (e0/d).

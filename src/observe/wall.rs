@@ -98,3 +98,91 @@ pub fn implied_force(stress: &[f64], radius: f64) -> [f64; 2] {
     }
     f
 }
+
+/// The force on one intruder along the line to its nearest neighbour,
+/// from the half of its wall that faces that neighbour and from the half
+/// away from it (e0/d, positive pushing it away from the neighbour: the
+/// near half's push is the gap's, the far half's the outside's).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WallHalves {
+    /// Intruder (its place in the scene's list).
+    pub intruder: usize,
+    /// Direction of its nearest other intruder (degrees from +x,
+    /// counter-clockwise, minimum image).
+    pub toward: f64,
+    /// Push of the bins whose middles face the neighbour (within 90° of
+    /// `toward`).
+    pub near: SeriesStats,
+    /// Push of the other bins (negative: they press it toward the
+    /// neighbour).
+    pub far: SeriesStats,
+    /// The two together: the force pushing it away, whose mean over the
+    /// two intruders of a pair is F12.
+    pub total: SeriesStats,
+}
+
+/// Direction (radians from +x) from intruder `k` to its nearest other
+/// intruder in a periodic lx × ly box; `None` without another intruder.
+pub fn toward_nearest(intruders: &[Intruder], k: usize, size: [f64; 2]) -> Option<f64> {
+    use crate::physics::lattice::min_image_x;
+    let me = &intruders[k];
+    intruders
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| j != k)
+        .map(|(_, o)| {
+            let dx = min_image_x(o.x - me.x, size[0]);
+            let dy = min_image_x(o.y - me.y, size[1]);
+            (dx * dx + dy * dy, dy.atan2(dx))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, phi)| phi)
+}
+
+/// Each intruder's near- and far-half push (see [`WallHalves`]) from each
+/// replica's windows (`series[r][w]`: all intruders' bins of window w), in
+/// the stresses' units times d.
+pub fn halves(series: &[Vec<&[f64]>], intruders: &[Intruder], size: [f64; 2]) -> Vec<WallHalves> {
+    let width = series.iter().flatten().map(|w| w.len()).max().unwrap_or(0);
+    if width == 0 || intruders.len() < 2 {
+        return Vec::new();
+    }
+    let bins = width / intruders.len();
+    let dtheta = std::f64::consts::TAU / bins as f64;
+    (0..intruders.len())
+        .map(|k| {
+            let phi = toward_nearest(intruders, k, size).expect("two intruders or more");
+            let a = contact_radius(&intruders[k]);
+            // Per bin: the push away from the neighbour per unit stress,
+            // a ∫ n̂·ê_φ dθ over the bin, and whether its middle faces it.
+            let weight: Vec<(f64, bool)> = (0..bins)
+                .map(|b| {
+                    let (t0, t1) = (b as f64 * dtheta - phi, (b + 1) as f64 * dtheta - phi);
+                    (a * (t1.sin() - t0.sin()), (0.5 * (t0 + t1)).cos() > 0.0)
+                })
+                .collect();
+            let push = |w: &[f64], near: Option<bool>| -> f64 {
+                w[k * bins..(k + 1) * bins]
+                    .iter()
+                    .zip(&weight)
+                    .filter(|(_, (_, faces))| near.is_none_or(|n| n == *faces))
+                    .map(|(s, (c, _))| s * c)
+                    .sum()
+            };
+            let stats = |near: Option<bool>| {
+                let per: Vec<Vec<f64>> = series
+                    .iter()
+                    .map(|r| r.iter().map(|w| push(w, near)).collect())
+                    .collect();
+                pooled_stats(&per)
+            };
+            WallHalves {
+                intruder: k,
+                toward: phi.to_degrees().rem_euclid(360.0),
+                near: stats(Some(true)),
+                far: stats(Some(false)),
+                total: stats(None),
+            }
+        })
+        .collect()
+}

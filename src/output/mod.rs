@@ -59,6 +59,7 @@ pub fn write_run(dir: &Path, scene: &Scene, out: &RunOutcome, summary: &Summary)
         sampled::write_structure(dir, scene, s, temperature)?;
     }
     wall::write_wall_profile(dir, &out.recorder.wall_profile())?;
+    wall::write_wall_halves(dir, &out.recorder.wall_halves())?;
     Ok(())
 }
 

@@ -89,7 +89,7 @@ fn clear(dir: &Path, resume: bool) -> Result<()> {
     if !resume {
         stale.extend([CHECKPOINT_FILE, "summary.json"]);
         stale.extend(output::SAMPLED_OUTPUTS);
-        stale.push(output::wall::WALL_PROFILE_FILE);
+        stale.extend(output::wall::WALL_OUTPUTS);
     }
     for stale in stale {
         let p = dir.join(stale);
