@@ -58,8 +58,10 @@ pub fn write_run(dir: &Path, scene: &Scene, out: &RunOutcome, summary: &Summary)
     if let Some(s) = &out.samplers.structure {
         sampled::write_structure(dir, scene, s, temperature)?;
     }
-    wall::write_wall_profile(dir, &out.recorder.wall_profile())?;
-    wall::write_wall_halves(dir, &out.recorder.wall_halves())?;
+    let (profile, halves) = (out.recorder.wall_profile(), out.recorder.wall_halves());
+    wall::write_wall_profile(dir, &profile)?;
+    wall::write_wall_halves(dir, &halves)?;
+    wall::write_wall_figure(dir, &profile, &halves)?;
     Ok(())
 }
 

@@ -6,13 +6,58 @@
 
 use std::path::Path;
 
+use super::figure::{Plot, Series};
 use super::{csv_err, write_atomic};
 use crate::error::{Error, Result};
 use crate::observe::SeriesStats;
 use crate::observe::wall::{WallBin, WallHalves};
 
 /// The files a run with a wall profile writes.
-pub const WALL_OUTPUTS: [&str; 2] = ["wall_profile.csv", "wall_halves.csv"];
+pub const WALL_OUTPUTS: [&str; 4] = [
+    "wall_profile.csv",
+    "wall_halves.csv",
+    "wall_profile.svg",
+    "wall_profile.png",
+];
+
+/// `wall_profile.svg` (+ `.png`): each intruder's stress against the angle
+/// from the direction of its nearest neighbour (ψ = 0 faces the gap; from
+/// +x with one intruder), with block-averaged error bars.
+pub fn write_wall_figure(dir: &Path, profile: &[WallBin], halves: &[WallHalves]) -> Result<()> {
+    let intruders = profile.iter().map(|b| b.intruder + 1).max().unwrap_or(0);
+    if intruders == 0 || profile.iter().all(|b| b.stress.count == 0) {
+        return Ok(());
+    }
+    let series: Vec<Series> = (0..intruders)
+        .map(|k| {
+            let toward = halves.get(k).map_or(0.0, |h| h.toward);
+            let mut pts: Vec<(f64, f64, f64)> = profile
+                .iter()
+                .filter(|b| b.intruder == k)
+                .map(|b| {
+                    let psi = (0.5 * (b.theta_from + b.theta_to) - toward + 180.0)
+                        .rem_euclid(360.0)
+                        - 180.0;
+                    (psi, b.stress.mean, b.stress.stderr)
+                })
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            Series::new(
+                format!("intruder {k}"),
+                pts.iter().map(|p| (p.0, p.1)).collect(),
+            )
+            .with_errors(pts.iter().map(|p| p.2).collect())
+            .colour(k)
+        })
+        .collect();
+    let x_label = if halves.is_empty() {
+        "θ from +x (degrees)"
+    } else {
+        "ψ: angle from the direction of the nearest intruder (degrees)"
+    };
+    Plot::new("Wall stress by contact angle", x_label, "σ (e0/d²)")
+        .draw(&dir.join(WALL_OUTPUTS[2]), &series)
+}
 
 /// Writes the profile into `dir` (nothing when it is empty).
 pub fn write_wall_profile(dir: &Path, profile: &[WallBin]) -> Result<()> {
