@@ -1,8 +1,9 @@
 //! Field maps (`observe.grid`): what the cells hold adds up to what the
 //! box holds, numbers that the maps do not compute: the scene's grain
 //! count, the area the intruders leave to grain centres, the zero total
-//! momentum of the centre-of-mass frame, and the elastic gas's conserved
-//! temperature. And `fields.csv` is the maps as written.
+//! momentum of the centre-of-mass frame, the elastic gas's conserved
+//! temperature and its equipartition. And `fields.csv` is the maps as
+//! written.
 
 mod common;
 
@@ -42,6 +43,26 @@ fn elastic_maps_add_up_to_the_box() {
         .sum::<f64>()
         / n;
     assert!((e / t - 1.0).abs() < 1e-9, "{e} vs {t}");
+    // The kinetic stress: its trace is n T in each cell (its definition),
+    // and equipartition in the elastic gas shares it equally between x
+    // and y: each of the box's Σ P_ii A_c is N T within 3% (per sample the
+    // x share of the kinetic energy scatters by √(2/N) = 5.8%, so over 50
+    // nearly independent samples by 0.8%), and Σ P_xy A_c is 0 within 3%
+    // of N T.
+    for c in &cells {
+        let trace = 0.5 * (c.pxx + c.pyy);
+        assert!(
+            (trace - c.density * c.temperature).abs() < 1e-9 * trace,
+            "{c:?}"
+        );
+    }
+    let sum = |f: &dyn Fn(&FieldCell) -> f64| cells.iter().map(|c| f(c) * cell_area).sum::<f64>();
+    let nt = n * t;
+    for (name, v) in [("P_xx", sum(&|c| c.pxx)), ("P_yy", sum(&|c| c.pyy))] {
+        assert!((v / nt - 1.0).abs() < 0.03, "{name}: {v} vs N T = {nt}");
+    }
+    let xy = sum(&|c| c.pxy);
+    assert!(xy.abs() < 0.03 * nt, "P_xy: {xy} vs N T = {nt}");
     // Rows from y = 0, x fastest, cell centres on the 5 d × 8 d grid.
     assert_eq!((cells[9].ix, cells[9].iy), (1, 1));
     assert_eq!((cells[9].x, cells[9].y), (7.5, 12.0));
@@ -95,7 +116,10 @@ fn maps_with_intruders_leave_them_out() {
             "density_per_d2",
             "temperature_e0",
             "ux_sqrt_e0_per_m",
-            "uy_sqrt_e0_per_m"
+            "uy_sqrt_e0_per_m",
+            "pxx_kinetic_e0_per_d2",
+            "pyy_kinetic_e0_per_d2",
+            "pxy_kinetic_e0_per_d2"
         ]
     );
     let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
@@ -104,6 +128,8 @@ fn maps_with_intruders_leave_them_out() {
         let t: f64 = r[7].parse().unwrap();
         assert!(t == c.temperature || (t.is_nan() && c.temperature.is_nan()));
         assert_eq!(r[5].parse::<f64>().unwrap(), c.grains);
+        let pxy: f64 = r[12].parse().unwrap();
+        assert!(pxy == c.pxy || (pxy.is_nan() && c.pxy.is_nan()));
     }
     for f in [
         "fields_density.png",

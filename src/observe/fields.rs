@@ -11,7 +11,12 @@
 //!   thinned by the part no grain can enter;
 //! - flow u = Σ (v − V) / Σ 1 over the grains the cell held;
 //! - temperature T = Σ m|v − V|²/2 / Σ 1 − m|u|²/2: the mean kinetic energy
-//!   per grain in the cell's own frame (two degrees of freedom, T/2 each).
+//!   per grain in the cell's own frame (two degrees of freedom, T/2 each);
+//! - kinetic stress P_ij = n m (⟨w_i w_j⟩ − u_i u_j), w = v − V: the
+//!   momentum the grains carry across a line per unit length and time, in
+//!   the cell's frame, so (P_xx + P_yy)/2 = n T. Its anisotropy is what a
+//!   wall's Knudsen layer leaves (docs/model.md §11); the collisional part
+//!   of the stress is not in it.
 //!
 //! Cells entirely inside intruders, or that no grain ever visited, have no
 //! value (NaN).
@@ -30,6 +35,8 @@ pub struct FieldSums {
     /// Per cell (row by row from y = 0, x fastest): grains, Σ vx, Σ vy and
     /// Σ |v|²/2 (internal units, centre-of-mass frame).
     pub cells: Vec<[f64; 4]>,
+    /// Per cell: Σ vx², Σ vy² and Σ vx vy (the same frame and units).
+    pub stress: Vec<[f64; 3]>,
 }
 
 /// One cell of the maps (reported units).
@@ -56,6 +63,12 @@ pub struct FieldCell {
     pub ux: f64,
     /// Flow velocity y (√(e0/m)).
     pub uy: f64,
+    /// Kinetic stress P_xx in the cell's frame (e0/d²).
+    pub pxx: f64,
+    /// Kinetic stress P_yy (e0/d²).
+    pub pyy: f64,
+    /// Kinetic stress P_xy (e0/d²).
+    pub pxy: f64,
 }
 
 /// Accumulates the field maps of a scene.
@@ -83,6 +96,7 @@ impl FieldMaps {
             sums: FieldSums {
                 samples: 0,
                 cells: vec![[0.0; 4]; grid[0] * grid[1]],
+                stress: vec![[0.0; 3]; grid[0] * grid[1]],
             },
         }
     }
@@ -90,10 +104,12 @@ impl FieldMaps {
     /// The maps continuing from saved sums; `None` if they do not fit the grid.
     pub fn restored(scene: &Scene, grid: [usize; 2], sums: FieldSums) -> Option<Self> {
         let mut m = Self::new(scene, grid);
-        (sums.cells.len() == m.sums.cells.len()).then(|| {
-            m.sums = sums;
-            m
-        })
+        (sums.cells.len() == m.sums.cells.len() && sums.stress.len() == m.sums.cells.len()).then(
+            || {
+                m.sums = sums;
+                m
+            },
+        )
     }
 
     /// What a checkpoint saves.
@@ -140,6 +156,10 @@ impl FieldMaps {
                 s[1] += w.x;
                 s[2] += w.y;
                 s[3] += 0.5 * w.norm2();
+                let q = &mut self.sums.stress[c];
+                q[0] += w.x * w.x;
+                q[1] += w.y * w.y;
+                q[2] += w.x * w.y;
             }
             self.sums.samples += 1;
         }
@@ -206,6 +226,15 @@ impl FieldMaps {
                 } else {
                     (f64::NAN, f64::NAN, f64::NAN)
                 };
+                // n m (⟨w_i w_j⟩ − u_i u_j), NaN where no grain was.
+                let q = &self.sums.stress[iy * self.nx + ix];
+                let kinetic = |sum: f64, ui: f64, uj: f64| {
+                    if s[0] > 0.0 {
+                        density * (sum / s[0] - ui * uj) / self.energy
+                    } else {
+                        f64::NAN
+                    }
+                };
                 out.push(FieldCell {
                     ix,
                     iy,
@@ -217,6 +246,9 @@ impl FieldMaps {
                     temperature: temperature / self.energy,
                     ux: ux / speed,
                     uy: uy / speed,
+                    pxx: kinetic(q[0], ux, ux),
+                    pyy: kinetic(q[1], uy, uy),
+                    pxy: kinetic(q[2], ux, uy),
                 });
             }
         }

@@ -53,6 +53,9 @@ pub fn write_fields(dir: &Path, maps: &FieldMaps) -> Result<()> {
         "temperature_e0",
         "ux_sqrt_e0_per_m",
         "uy_sqrt_e0_per_m",
+        "pxx_kinetic_e0_per_d2",
+        "pyy_kinetic_e0_per_d2",
+        "pxy_kinetic_e0_per_d2",
     ])
     .map_err(|e| csv_err(&path, e))?;
     for c in &cells {
@@ -67,6 +70,9 @@ pub fn write_fields(dir: &Path, maps: &FieldMaps) -> Result<()> {
             c.temperature.to_string(),
             c.ux.to_string(),
             c.uy.to_string(),
+            c.pxx.to_string(),
+            c.pyy.to_string(),
+            c.pxy.to_string(),
         ])
         .map_err(|e| csv_err(&path, e))?;
     }
