@@ -26,7 +26,9 @@ from ._errors import scene_error
 
 #: Columns read as int64 wherever they appear (all others float64, but
 #: those of BOOL_COLUMNS and the text columns of a merged scan).
-INT_COLUMNS = frozenset({"replica", "window", "collisions", "ix", "iy", "modes", "samples", "count", "index"})
+INT_COLUMNS = frozenset(
+    {"replica", "window", "collisions", "ix", "iy", "modes", "samples", "count", "index", "intruder", "bin", "windows"}
+)
 #: Columns of "true"/"false", read as bool.
 BOOL_COLUMNS = frozenset({"stderr_reliable", "f_stderr_reliable"})
 
@@ -120,8 +122,17 @@ class Run:
             names), or None when the scene sampled no structure factors.
         fields: fields.csv as {column: array}, one entry per cell (``ix``,
             ``iy`` int64; ``x_d``, ``y_d``, ``density_per_d2``,
-            ``temperature_e0``, ``ux_sqrt_e0_per_m``, ...), or None when the
-            scene made no field maps.
+            ``temperature_e0``, ``ux_sqrt_e0_per_m``, the kinetic stress
+            ``pxx_kinetic_e0_per_d2``, ...), or None when the scene made no
+            field maps.
+        wall_profile: wall_profile.csv as {column: array}, one entry per
+            intruder and angular bin (``intruder``, ``bin`` int64;
+            ``theta_from_deg``, ``stress_e0_per_d2``, its stderr, ...), or
+            None when the scene asked for no ``observe.wall_profile``.
+        wall_halves: wall_halves.csv as {column: array}: each intruder's push
+            away from its nearest neighbour (e0/d) from the ``near``, ``far``
+            and ``both`` halves of its wall (``half`` str), or None without a
+            wall profile or a second intruder.
     """
 
     path: Path
@@ -131,6 +142,8 @@ class Run:
     histogram: Columns
     structure: Columns | None
     fields: Columns | None
+    wall_profile: Columns | None
+    wall_halves: Columns | None
 
     def __init__(self, path: str | os.PathLike[str], _keep: tempfile.TemporaryDirectory[str] | None = None):
         path = Path(path)
@@ -152,6 +165,9 @@ class Run:
         self.histogram = _histogram(read_csv(path / "force_histogram.csv"))
         self.structure = read_csv(path / "structure.csv") if (path / "structure.csv").is_file() else None
         self.fields = read_csv(path / "fields.csv") if (path / "fields.csv").is_file() else None
+        self.wall_profile = read_csv(path / "wall_profile.csv") if (path / "wall_profile.csv").is_file() else None
+        halves = path / "wall_halves.csv"
+        self.wall_halves = read_csv(halves, infer_text=True) if halves.is_file() else None
 
     @property
     def complete(self) -> bool:

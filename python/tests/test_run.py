@@ -19,13 +19,15 @@ from conftest import SMALL, Cli, cli_sets, small, without_wall_clock
 import casimir
 from casimir import Scene, SceneError
 
-#: SMALL with snapshots every 5 t0, 4 × 4 field maps and structure factors.
+#: SMALL with snapshots every 5 t0, 4 × 4 field maps, structure factors
+#: and a wall profile of 12 bins.
 SAMPLED = {
     **SMALL,
     "run.snapshots.every": 5,
     "observe.grid": [4, 4],
     "observe.structure.every": 2,
     "observe.structure.kmax": 1.0,
+    "observe.wall_profile": 12,
 }
 
 #: Files whose bytes do not depend on the wall clock.
@@ -36,6 +38,8 @@ EXACT_FILES = [
     "snapshots.extxyz",
     "fields.csv",
     "structure.csv",
+    "wall_profile.csv",
+    "wall_halves.csv",
     "done",
 ]
 
@@ -52,7 +56,7 @@ def assert_same_run(a: casimir.Run, b: casimir.Run) -> None:
         np.testing.assert_array_equal(a.force[k], b.force[k])
     for k in a.histogram:
         np.testing.assert_array_equal(a.histogram[k], b.histogram[k])
-    for name in ("structure", "fields"):
+    for name in ("structure", "fields", "wall_profile", "wall_halves"):
         x, y = getattr(a, name), getattr(b, name)
         assert (x is None) == (y is None)
         if x is not None:
@@ -149,9 +153,20 @@ def test_arrays_have_the_documented_shapes_dtypes_and_units() -> None:
     assert run.fields["ix"].dtype == np.int64 and run.fields["density_per_d2"].dtype == np.float64
     assert run.structure is not None and run.structure["k_per_d"].dtype == np.float64
     assert run.structure["stderr_reliable"].dtype == np.bool_
+    assert run.fields["pxx_kinetic_e0_per_d2"].dtype == np.float64
+    w = run.wall_profile
+    assert w is not None and w["intruder"].dtype == np.int64 and w["bin"].shape == (24,)
+    assert w["stress_e0_per_d2"].dtype == np.float64 and np.all(w["stress_e0_per_d2"] > 0)
+    h = run.wall_halves
+    assert h is not None and list(h["half"]) == ["near", "far", "both"] * 2
+    assert h["push_e0_per_d"].dtype == np.float64 and h["windows"].dtype == np.int64
+    # The near half pushes each intruder away from the other, the far half toward it.
+    push = h["push_e0_per_d"]
+    assert push[0] > 0 > push[1] and push[3] > 0 > push[4]
     # Without the samplers: None.
     plain = casimir.run(small(), progress=False)
     assert plain.structure is None and plain.fields is None
+    assert plain.wall_profile is None and plain.wall_halves is None
     assert list(plain.snapshots()) == [] and plain.snapshot_file is None
 
 
