@@ -179,3 +179,58 @@ wall_profile = 8
         n * t_lab
     );
 }
+
+/// Windows (0.2 t0, about 0.1 contacts each) in which a grain touches an
+/// intruder, or none does: every
+/// window still has all bins of both intruders, zero where nothing
+/// touched, so that no window is left out of the mean or binned wrong.
+#[test]
+fn windows_without_contacts_keep_every_bin() {
+    let scene = common::scene_text(
+        r#"
+version = 1
+[box]
+lx = 100.0
+ly = 100.0
+[grains]
+count = 400
+[collisions]
+restitution = 1.0
+[[intruders.list]]
+x = 30.0
+y = 50.0
+diameter = 4.0
+[[intruders.list]]
+x = 70.0
+y = 50.0
+diameter = 4.0
+[initial]
+temperature = 1.0
+[run]
+duration = 40.0
+equilibration = 1.0
+window = 0.2
+seed = 5
+engine = "event"
+[observe]
+velocity_shape = false
+wall_profile = 6
+"#,
+        &[],
+    );
+    let out = common::run(&scene);
+    let windows = &out.recorder.windows;
+    assert_eq!(windows.len(), 200);
+    assert!(windows.iter().all(|w| w.wall_stress.len() == 12));
+    let empty = windows
+        .iter()
+        .filter(|w| w.wall_stress.iter().all(|&s| s == 0.0))
+        .count();
+    assert!(empty > 0 && empty < 200, "{empty} windows without contacts");
+    assert!(
+        out.recorder
+            .wall_profile()
+            .iter()
+            .all(|b| b.stress.count == 200)
+    );
+}

@@ -102,14 +102,19 @@ impl Tally {
         }
     }
 
+    /// Gives the wall profile at least `bins` bins (all intruders'), zero
+    /// where nothing was added yet.
+    pub fn size_wall_profile(&mut self, bins: usize) {
+        if self.wall_impulse.len() < bins {
+            self.wall_impulse.resize(bins, 0.0);
+        }
+    }
+
     /// Adds a contact's normal momentum `jn` at outward normal `n` of
     /// intruder `k` to the wall profile of `bins` bins per intruder (angle
     /// from +x, counter-clockwise, bins from 0).
     pub fn add_wall_impulse(&mut self, k: usize, n: [f64; 2], jn: f64, bins: usize) {
-        let need = (k + 1) * bins;
-        if self.wall_impulse.len() < need {
-            self.wall_impulse.resize(need, 0.0);
-        }
+        self.size_wall_profile((k + 1) * bins);
         let turn = n[1].atan2(n[0]).rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU;
         let b = ((turn * bins as f64) as usize).min(bins - 1);
         self.wall_impulse[k * bins + b] += jn;

@@ -774,6 +774,11 @@ impl Engine for EventEngine {
         if self.t > REBASE_AFTER {
             self.resync();
         }
+        if self.wall_bins > 0 {
+            // Every bin present even in an interval no grain touched some
+            // intruder in: a window's profile always has all of them.
+            tally.size_wall_profile(self.intruders.len() * self.wall_bins);
+        }
         self.run_until(until, tally);
         if self.bath.is_some_and(|b| b.remove_drift) {
             self.synchronise();
