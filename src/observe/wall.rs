@@ -91,12 +91,17 @@ pub fn implied_force(stress: &[f64], radius: f64) -> [f64; 2] {
     let dtheta = std::f64::consts::TAU / stress.len() as f64;
     let mut f = [0.0; 2];
     for (b, s) in stress.iter().enumerate() {
-        let (t0, t1) = (b as f64 * dtheta, (b + 1) as f64 * dtheta);
-        // ∫ (cos θ, sin θ) dθ over the bin.
-        f[0] -= s * radius * (t1.sin() - t0.sin());
-        f[1] -= s * radius * (t0.cos() - t1.cos());
+        let n = swept_normal(b as f64 * dtheta, (b + 1) as f64 * dtheta);
+        f[0] -= s * radius * n[0];
+        f[1] -= s * radius * n[1];
     }
     f
+}
+
+/// ∫ (cos θ, sin θ) dθ from `t0` to `t1` (radians): a bin's outward
+/// normal summed over its arc, in the frame its angles are measured in.
+fn swept_normal(t0: f64, t1: f64) -> [f64; 2] {
+    [t1.sin() - t0.sin(), t0.cos() - t1.cos()]
 }
 
 /// The force on one intruder along the line to its nearest neighbour,
@@ -158,7 +163,7 @@ pub fn halves(series: &[Vec<&[f64]>], intruders: &[Intruder], size: [f64; 2]) ->
             let weight: Vec<(f64, bool)> = (0..bins)
                 .map(|b| {
                     let (t0, t1) = (b as f64 * dtheta - phi, (b + 1) as f64 * dtheta - phi);
-                    (a * (t1.sin() - t0.sin()), (0.5 * (t0 + t1)).cos() > 0.0)
+                    (a * swept_normal(t0, t1)[0], (0.5 * (t0 + t1)).cos() > 0.0)
                 })
                 .collect();
             let push = |w: &[f64], near: Option<bool>| -> f64 {

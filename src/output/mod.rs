@@ -218,6 +218,13 @@ pub(crate) fn csv_err(path: &Path, e: csv::Error) -> Error {
     Error::io(path, std::io::Error::other(e.to_string()))
 }
 
+/// The bytes a CSV writer into memory holds, for `path` (named in the
+/// error if the last flush fails).
+pub(crate) fn csv_bytes(path: &Path, w: csv::Writer<Vec<u8>>) -> Result<Vec<u8>> {
+    w.into_inner()
+        .map_err(|e| Error::io(path, std::io::Error::other(e.to_string())))
+}
+
 /// The header of `force.csv`.
 fn force_header(scene: &Scene) -> Vec<String> {
     let mut header: Vec<String> = [
@@ -265,8 +272,7 @@ fn force_csv_bytes(path: &Path, scene: &Scene, recorder: &Recorder) -> Result<Ve
     for r in &recorder.windows {
         w.write_record(force_row(r)).map_err(|e| csv_err(path, e))?;
     }
-    w.into_inner()
-        .map_err(|e| Error::io(path, std::io::Error::other(e.to_string())))
+    csv_bytes(path, w)
 }
 
 fn write_force_csv(path: &Path, scene: &Scene, out: &RunOutcome) -> Result<()> {
@@ -359,8 +365,5 @@ fn write_histogram_csv(path: &Path, out: &RunOutcome) -> Result<()> {
         ])
         .map_err(|e| csv_err(path, e))?;
     }
-    let bytes = w
-        .into_inner()
-        .map_err(|e| Error::io(path, std::io::Error::other(e.to_string())))?;
-    write_atomic(path, &bytes)
+    write_atomic(path, &csv_bytes(path, w)?)
 }

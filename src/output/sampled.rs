@@ -8,7 +8,7 @@
 use std::path::Path;
 
 use super::figure::{self, HeatMap, Series};
-use super::{csv_err, write_atomic};
+use super::{csv_bytes, csv_err, write_atomic};
 use crate::error::Result;
 use crate::observe::fields::{FieldCell, FieldMaps};
 use crate::observe::structure::{StructureSampler, StructureShell};
@@ -31,11 +31,6 @@ pub const SAMPLED_OUTPUTS: [&str; 11] = [
     "structure_k2.svg",
     "structure_k2.png",
 ];
-
-fn bytes_of(path: &Path, w: csv::Writer<Vec<u8>>) -> Result<Vec<u8>> {
-    w.into_inner()
-        .map_err(|e| crate::error::Error::io(path, std::io::Error::other(e.to_string())))
-}
 
 /// `fields.csv` (one row per cell) and the four heat maps.
 pub fn write_fields(dir: &Path, maps: &FieldMaps) -> Result<()> {
@@ -76,7 +71,7 @@ pub fn write_fields(dir: &Path, maps: &FieldMaps) -> Result<()> {
         ])
         .map_err(|e| csv_err(&path, e))?;
     }
-    write_atomic(&path, &bytes_of(&path, w)?)?;
+    write_atomic(&path, &csv_bytes(&path, w)?)?;
     if maps.samples() == 0 {
         return Ok(());
     }
@@ -286,7 +281,7 @@ pub fn write_structure(
         }
         w.write_record(&row).map_err(|e| csv_err(&path, e))?;
     }
-    write_atomic(&path, &bytes_of(&path, w)?)?;
+    write_atomic(&path, &csv_bytes(&path, w)?)?;
     if sampler.samples() >= 2 && !shells.is_empty() {
         structure_figure(dir, scene, &shells, theory.as_ref(), sampler.samples())?;
     }

@@ -7,8 +7,8 @@
 use std::path::Path;
 
 use super::figure::{Plot, Series};
-use super::{csv_err, write_atomic};
-use crate::error::{Error, Result};
+use super::{csv_bytes, csv_err, write_atomic};
+use crate::error::Result;
 use crate::observe::SeriesStats;
 use crate::observe::wall::{WallBin, WallHalves};
 
@@ -90,7 +90,7 @@ pub fn write_wall_profile(dir: &Path, profile: &[WallBin]) -> Result<()> {
         ])
         .map_err(|e| csv_err(&path, e))?;
     }
-    finish(&path, w)
+    write_atomic(&path, &csv_bytes(&path, w)?)
 }
 
 /// Writes the halves into `dir` (nothing when there are none).
@@ -125,12 +125,5 @@ pub fn write_wall_halves(dir: &Path, halves: &[WallHalves]) -> Result<()> {
             .map_err(|e| csv_err(&path, e))?;
         }
     }
-    finish(&path, w)
-}
-
-fn finish(path: &Path, w: csv::Writer<Vec<u8>>) -> Result<()> {
-    let bytes = w
-        .into_inner()
-        .map_err(|e| Error::io(path, std::io::Error::other(e.to_string())))?;
-    write_atomic(path, &bytes)
+    write_atomic(&path, &csv_bytes(&path, w)?)
 }

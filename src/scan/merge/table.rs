@@ -3,8 +3,8 @@
 
 use super::Row;
 use super::read::Measured;
-use crate::error::{Error, Result};
-use crate::output::csv_err;
+use crate::error::Result;
+use crate::output::{csv_bytes, csv_err};
 use crate::scan::Manifest;
 use std::path::Path;
 
@@ -81,6 +81,5 @@ pub(super) fn table(manifest: &Manifest, rows: &[Row], path: &Path) -> Result<Ve
         }
         w.write_record(&rec).map_err(|e| csv_err(path, e))?;
     }
-    w.into_inner()
-        .map_err(|e| Error::io(path, std::io::Error::other(e.to_string())))
+    csv_bytes(path, w)
 }
