@@ -32,6 +32,7 @@ pub mod balance;
 pub mod cut;
 pub mod discrete;
 pub mod grid;
+pub mod knudsen;
 pub mod langevin;
 pub mod layered;
 pub mod mean;
