@@ -127,6 +127,28 @@ fn bad_sampling_keys_are_refused_naming_the_key() {
             &out,
         );
     }
+    for v in ["0", "-3", "3601", "1.5", "[4]"] {
+        set(&format!("observe.plane_stress={v}"), "observe.plane_stress");
+    }
+    // The GPU engine does not tally momentum through planes.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    assert_refused(
+        &[
+            "run",
+            "--preset",
+            "paper-l60",
+            "--set",
+            "observe.plane_stress=12",
+            "--set",
+            "run.engine=gpu",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+        "observe.plane_stress",
+        &out,
+    );
     set("observe.colour=1", "observe");
 
     let s = "observe.structure";

@@ -19,14 +19,15 @@ use std::time::{Duration, Instant};
 
 /// The sampling keys of these tests: a snapshot every 4 t0, 12 × 12 field
 /// cells, structure factors every 1 t0 up to k = 1 d⁻¹, and a wall stress
-/// profile of 36 bins (tallied, not sampled, but kept in the same
-/// checkpoint).
-const SAMPLING: [&str; 5] = [
+/// profile of 36 bins and a plane stress of 10 (both tallied, not sampled,
+/// but kept in the same checkpoint).
+const SAMPLING: [&str; 6] = [
     "run.snapshots.every=4",
     "observe.grid=[12,12]",
     "observe.structure.every=1",
     "observe.structure.kmax=1",
     "observe.wall_profile=36",
+    "observe.plane_stress=10",
 ];
 
 fn with_sampling(sets: &[&str]) -> Vec<String> {
@@ -38,7 +39,7 @@ fn with_sampling(sets: &[&str]) -> Vec<String> {
 }
 
 /// Asserts that two run folders hold the same results, bit for bit (the
-/// wall profile where the runs have one).
+/// wall profile and the plane stress where the runs have them).
 fn assert_same_outputs(a: &Path, b: &Path) {
     let mut files = vec![
         "force.csv",
@@ -49,6 +50,9 @@ fn assert_same_outputs(a: &Path, b: &Path) {
     ];
     if a.join("wall_profile.csv").exists() {
         files.push("wall_profile.csv");
+    }
+    if a.join("plane_stress.csv").exists() {
+        files.extend(["plane_stress.csv", "plane_force.csv"]);
     }
     assert_same(a, b, &files);
 }
@@ -113,6 +117,8 @@ fn killed_run_resumes_with_the_same_samples() {
                 "observe.structure.kmax=0.8",
                 "--set",
                 "observe.wall_profile=24",
+                "--set",
+                "observe.plane_stress=12",
             ])
             .arg("--out")
             .arg(dir)
@@ -276,14 +282,23 @@ fn sampling_costs_nothing_when_absent_and_disturbs_nothing() {
     assert!(reads_sampled[1] > 0);
     assert!(!p.samplers.active());
     for other in [&v, &s] {
-        // The same windows, but for the wall profile's bins that only the
-        // sampled run tallies.
+        // The same windows, but for the wall profile's and the plane
+        // stress's bins that only the sampled run tallies.
         let mut windows = other.recorder.windows.clone();
-        windows.iter_mut().for_each(|w| w.wall_stress.clear());
+        windows.iter_mut().for_each(|w| {
+            w.wall_stress.clear();
+            w.plane_stress.clear();
+        });
         assert_eq!(p.recorder.windows, windows);
         assert_eq!(p.counts, other.counts);
     }
     assert!(s.recorder.windows.iter().all(|w| w.wall_stress.len() == 72));
+    assert!(
+        s.recorder
+            .windows
+            .iter()
+            .all(|w| w.plane_stress.len() == 40)
+    );
     assert_eq!(v.recorder.observables(), s.recorder.observables());
     assert!(p.recorder.observables().velocity_kurtosis.is_none());
 

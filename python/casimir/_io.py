@@ -133,6 +133,14 @@ class Run:
             away from its nearest neighbour (e0/d) from the ``near``, ``far``
             and ``both`` halves of its wall (``half`` str), or None without a
             wall profile or a second intruder.
+        plane_stress: plane_stress.csv as {column: array}: P_xx through the
+            midline x = L/2 and the edge x = 0 by height (``plane`` str,
+            ``bin`` int64; ``y_from_d``, ``kinetic_e0_per_d2``,
+            ``collisional_e0_per_d2``, ``total_e0_per_d2`` and their stderr),
+            or None when the scene asked for no ``observe.plane_stress``.
+        plane_force: plane_force.csv as {column: array}: F12 as the planes
+            carry it, ∫ [P_xx(L/2) − P_xx(0)] dy (e0/d), by ``part`` (str:
+            kinetic, collisional, total), or None without a plane stress.
     """
 
     path: Path
@@ -144,6 +152,8 @@ class Run:
     fields: Columns | None
     wall_profile: Columns | None
     wall_halves: Columns | None
+    plane_stress: Columns | None
+    plane_force: Columns | None
 
     def __init__(self, path: str | os.PathLike[str], _keep: tempfile.TemporaryDirectory[str] | None = None):
         path = Path(path)
@@ -168,6 +178,9 @@ class Run:
         self.wall_profile = read_csv(path / "wall_profile.csv") if (path / "wall_profile.csv").is_file() else None
         halves = path / "wall_halves.csv"
         self.wall_halves = read_csv(halves, infer_text=True) if halves.is_file() else None
+        planes, plane_force = path / "plane_stress.csv", path / "plane_force.csv"
+        self.plane_stress = read_csv(planes, infer_text=True) if planes.is_file() else None
+        self.plane_force = read_csv(plane_force, infer_text=True) if plane_force.is_file() else None
 
     @property
     def complete(self) -> bool:

@@ -28,6 +28,7 @@ SAMPLED = {
     "observe.structure.every": 2,
     "observe.structure.kmax": 1.0,
     "observe.wall_profile": 12,
+    "observe.plane_stress": 6,
 }
 
 #: Files whose bytes do not depend on the wall clock.
@@ -40,6 +41,8 @@ EXACT_FILES = [
     "structure.csv",
     "wall_profile.csv",
     "wall_halves.csv",
+    "plane_stress.csv",
+    "plane_force.csv",
     "done",
 ]
 
@@ -56,7 +59,7 @@ def assert_same_run(a: casimir.Run, b: casimir.Run) -> None:
         np.testing.assert_array_equal(a.force[k], b.force[k])
     for k in a.histogram:
         np.testing.assert_array_equal(a.histogram[k], b.histogram[k])
-    for name in ("structure", "fields", "wall_profile", "wall_halves"):
+    for name in ("structure", "fields", "wall_profile", "wall_halves", "plane_stress", "plane_force"):
         x, y = getattr(a, name), getattr(b, name)
         assert (x is None) == (y is None)
         if x is not None:
@@ -163,10 +166,19 @@ def test_arrays_have_the_documented_shapes_dtypes_and_units() -> None:
     # The near half pushes each intruder away from the other, the far half toward it.
     push = h["push_e0_per_d"]
     assert push[0] > 0 > push[1] and push[3] > 0 > push[4]
+    ps = run.plane_stress
+    assert ps is not None and list(ps["plane"]) == ["midline"] * 6 + ["edge"] * 6
+    assert ps["bin"].dtype == np.int64 and ps["total_e0_per_d2"].dtype == np.float64
+    # Both parts of the stress push in +x: positive.
+    assert np.all(ps["kinetic_e0_per_d2"] > 0) and np.all(ps["collisional_e0_per_d2"] > 0)
+    pf = run.plane_force
+    assert pf is not None and list(pf["part"]) == ["kinetic", "collisional", "total"]
+    assert pf["windows"].dtype == np.int64
     # Without the samplers: None.
     plain = casimir.run(small(), progress=False)
     assert plain.structure is None and plain.fields is None
     assert plain.wall_profile is None and plain.wall_halves is None
+    assert plain.plane_stress is None and plain.plane_force is None
     assert list(plain.snapshots()) == [] and plain.snapshot_file is None
 
 

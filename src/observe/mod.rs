@@ -9,6 +9,7 @@ pub mod fields;
 pub mod histogram;
 pub mod ks;
 pub mod local_shape;
+pub mod plane;
 pub mod sampling;
 pub mod series;
 pub mod structure;
@@ -47,6 +48,10 @@ pub struct WindowRecord {
     /// turn (e0/d², `observe::wall`); empty without `observe.wall_profile`.
     #[serde(default)]
     pub wall_stress: Vec<f64>,
+    /// P_xx through the midline and the edge over the window, by height
+    /// (e0/d², `observe::plane`); empty without `observe.plane_stress`.
+    #[serde(default)]
+    pub plane_stress: Vec<f64>,
 }
 
 /// Accumulates tallies of a run and computes its observables.
@@ -311,6 +316,7 @@ impl Recorder {
             intruder_force: per,
             collisions: t.collisions,
             wall_stress: wall::window_stress(&t.wall_impulse, &self.intruders, tau, self.units),
+            plane_stress: plane::window_stress(&t.plane_momentum, self.size[1], tau, self.units),
         }
     }
 
@@ -466,9 +472,29 @@ impl Recorder {
 
     /// Per replica, each window's wall stress bins.
     fn wall_series(&self) -> Vec<Vec<&[f64]>> {
+        self.bins_series(|w| &w.wall_stress)
+    }
+
+    /// P_xx through the midline and the edge by height, over the windows
+    /// (empty when the scene asks for none).
+    pub fn plane_profile(&self) -> Vec<plane::PlaneBin> {
+        plane::profile(&self.bins_series(|w| &w.plane_stress), self.size[1])
+    }
+
+    /// F12 as the planes carry it, by part (`None` without plane bins).
+    pub fn plane_force(&self) -> Option<plane::PlaneForce> {
+        plane::force(&self.bins_series(|w| &w.plane_stress), self.size[1])
+    }
+
+    /// Per replica, each window's bins of one binned observable (windows
+    /// without them left out).
+    fn bins_series<'a>(
+        &'a self,
+        bins: impl Fn(&'a WindowRecord) -> &'a Vec<f64>,
+    ) -> Vec<Vec<&'a [f64]>> {
         let mut per: Vec<Vec<&[f64]>> = vec![Vec::new(); self.replicas as usize];
-        for w in self.windows.iter().filter(|w| !w.wall_stress.is_empty()) {
-            per[w.replica as usize].push(&w.wall_stress);
+        for w in self.windows.iter().filter(|w| !bins(w).is_empty()) {
+            per[w.replica as usize].push(bins(w));
         }
         per
     }

@@ -57,7 +57,18 @@ pub struct Tally {
     /// bins each; empty when the scene asks for no profile).
     #[serde(default)]
     pub wall_impulse: Vec<f64>,
+    /// The x-momentum carried in +x through the planes x = L/2 and x = 0,
+    /// by height y (`observe.plane_stress` bins each): [`PLANE_PARTS`]
+    /// blocks, plane by plane, each the kinetic part (grains crossing)
+    /// then the collisional part (contacts whose line of centres crosses);
+    /// empty when the scene asks for none.
+    #[serde(default)]
+    pub plane_momentum: Vec<f64>,
 }
+
+/// Blocks of [`Tally::plane_momentum`]: two planes (x = L/2, then x = 0),
+/// two parts each (kinetic, collisional).
+pub const PLANE_PARTS: usize = 4;
 
 impl Tally {
     /// An empty tally for `intruders` intruders, starting at kinetic energy `ke`.
@@ -100,6 +111,36 @@ impl Tally {
         for (a, b) in self.wall_impulse.iter_mut().zip(&o.wall_impulse) {
             *a += b;
         }
+        if self.plane_momentum.len() < o.plane_momentum.len() {
+            self.plane_momentum.resize(o.plane_momentum.len(), 0.0);
+        }
+        for (a, b) in self.plane_momentum.iter_mut().zip(&o.plane_momentum) {
+            *a += b;
+        }
+    }
+
+    /// Gives the plane stress its [`PLANE_PARTS`] blocks of `bins` bins,
+    /// zero where nothing was added yet.
+    pub fn size_plane_stress(&mut self, bins: usize) {
+        if self.plane_momentum.len() < PLANE_PARTS * bins {
+            self.plane_momentum.resize(PLANE_PARTS * bins, 0.0);
+        }
+    }
+
+    /// Adds x-momentum `px` carried in +x through plane `plane` (0: x =
+    /// L/2, 1: x = 0) at height fraction `y` ∈ [0, 1) of the box, to the
+    /// kinetic (`collisional` false) or collisional part of `bins` bins.
+    pub fn add_plane_momentum(
+        &mut self,
+        plane: usize,
+        collisional: bool,
+        y: f64,
+        px: f64,
+        bins: usize,
+    ) {
+        self.size_plane_stress(bins);
+        let b = ((y.rem_euclid(1.0) * bins as f64) as usize).min(bins - 1);
+        self.plane_momentum[(2 * plane + collisional as usize) * bins + b] += px;
     }
 
     /// Gives the wall profile at least `bins` bins (all intruders'), zero

@@ -48,9 +48,11 @@ pub fn needed(scene: &Scene) -> f64 {
         frames * (particles * SNAPSHOT_LINE_BYTES + 400.0)
     });
     let rows = windows * replicas * csv_row(scene.intruders.len());
-    // Each window record keeps its wall stress bins, and wall_profile.csv
-    // a row of about 120 characters per bin.
-    let wall_bins = scene.observe.wall_profile.unwrap_or(0) as f64 * scene.intruders.len() as f64;
+    // Each window record keeps its wall stress and plane stress bins (four
+    // blocks of the plane's), and their tables a row of about 120
+    // characters per bin.
+    let wall_bins = scene.observe.wall_profile.unwrap_or(0) as f64 * scene.intruders.len() as f64
+        + 4.0 * scene.observe.plane_stress.unwrap_or(0) as f64;
     let checkpoint = replicas
         * (scene.grains as f64 * STATE_PER_GRAIN
             + intervals * INTERVAL_BYTES

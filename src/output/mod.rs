@@ -9,6 +9,7 @@ pub mod disk;
 pub mod extxyz;
 pub mod figure;
 pub mod outcome;
+pub mod plane;
 pub mod progress;
 pub mod render;
 pub mod sampled;
@@ -62,6 +63,8 @@ pub fn write_run(dir: &Path, scene: &Scene, out: &RunOutcome, summary: &Summary)
     wall::write_wall_profile(dir, &profile)?;
     wall::write_wall_halves(dir, &halves)?;
     wall::write_wall_figure(dir, &profile, &halves)?;
+    let plane_force = out.recorder.plane_force();
+    plane::write_plane_stress(dir, &out.recorder.plane_profile(), plane_force.as_ref())?;
     Ok(())
 }
 

@@ -169,6 +169,10 @@ pub struct ObserveSection {
     /// momentum grains deliver to the intruder, by contact angle (event
     /// engine only; `observe::wall`).
     pub wall_profile: Option<i64>,
+    /// Height bins of the normal stress P_xx through the midline x = L/2
+    /// and the edge x = 0, kinetic and collisional (event engine only;
+    /// `observe::plane`).
+    pub plane_stress: Option<i64>,
 }
 
 /// `observe.structure = { every = T, kmax = K }`.

@@ -189,6 +189,9 @@ pub struct Observe {
     /// (`observe.wall_profile`), if asked for. Tallied from the contacts
     /// themselves, not sampled: it reads no configuration.
     pub wall_profile: Option<usize>,
+    /// Height bins of the plane stress (`observe.plane_stress`), if asked
+    /// for. Tallied from crossings and contacts, not sampled.
+    pub plane_stress: Option<usize>,
 }
 
 impl Observe {

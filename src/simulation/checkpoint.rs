@@ -84,7 +84,7 @@ const CHECKPOINT_MAGIC: &[u8; 20] = b"casimir checkpoint\n\0";
 /// no longer be the uninterrupted one), the payload's length and FNV-1a
 /// hash, and the payload in postcard (every number as its bits, so NaN, ±∞
 /// and every f64 come back exactly, which JSON cannot do).
-const CHECKPOINT_VERSION: u32 = 5;
+const CHECKPOINT_VERSION: u32 = 6;
 /// The program version written into checkpoints and required of them.
 pub const PROGRAM_VERSION: &str = env!("CARGO_PKG_VERSION");
 

@@ -90,6 +90,7 @@ fn clear(dir: &Path, resume: bool) -> Result<()> {
         stale.extend([CHECKPOINT_FILE, "summary.json"]);
         stale.extend(output::SAMPLED_OUTPUTS);
         stale.extend(output::wall::WALL_OUTPUTS);
+        stale.extend(output::plane::PLANE_OUTPUTS);
     }
     for stale in stale {
         let p = dir.join(stale);

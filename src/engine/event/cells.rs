@@ -58,9 +58,21 @@ pub struct Cells {
 }
 
 impl Cells {
-    /// A grid with cells of at least `min_width` (≥ d), all empty.
-    pub fn new(lx: f64, ly: f64, min_width: f64, intruders: &[Intruder]) -> Self {
-        let nx = ((lx / min_width).floor() as usize).max(1);
+    /// A grid with cells of at least `min_width` (≥ d), all empty. With
+    /// `even_columns` the columns are an even number (one fewer when the
+    /// widest fit is odd), so that the midline x = L/2 is a cell boundary
+    /// and every grain crossing it has an event there (`observe.plane_stress`).
+    pub fn new(
+        lx: f64,
+        ly: f64,
+        min_width: f64,
+        intruders: &[Intruder],
+        even_columns: bool,
+    ) -> Self {
+        let mut nx = ((lx / min_width).floor() as usize).max(1);
+        if even_columns && nx % 2 == 1 && nx > 1 {
+            nx -= 1;
+        }
         let ny = ((ly / min_width).floor() as usize).max(1);
         let (wx, wy) = (lx / nx as f64, ly / ny as f64);
         // An intruder image is listed in a cell if a grain centre in the
@@ -342,7 +354,7 @@ mod tests {
     /// grain's own, both taken from the exact `stencil`.
     #[test]
     fn far_cells_are_the_partners_stencil_less_the_own() {
-        let cells = Cells::new(10.0, 8.0, 1.0, &[]);
+        let cells = Cells::new(10.0, 8.0, 1.0, &[], false);
         let set = |c: usize| -> BTreeSet<usize> {
             cells.stencil(c).iter().map(|&(k, _)| k as usize).collect()
         };
@@ -365,7 +377,7 @@ mod tests {
     /// `stencil_hint` names, in every cell of the grid (edges included).
     #[test]
     fn stencil_heads_are_the_heads_of_the_stencil_hint() {
-        let mut cells = Cells::new(7.0, 5.0, 1.0, &[]);
+        let mut cells = Cells::new(7.0, 5.0, 1.0, &[], false);
         let n = cells.nx * cells.ny;
         let mut recs: Vec<Rec> = (0..n).map(|_| Rec(NONE)).collect();
         // Every other cell holds one grain, numbered unlike the cell.

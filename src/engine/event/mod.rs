@@ -197,6 +197,10 @@ pub struct EventEngine {
     /// intruder contact, a few per cent of the events, so a run without a
     /// profile pays one well-predicted branch there and nothing elsewhere.
     wall_bins: usize,
+    /// Height bins of the plane stress (0: none). Checked once per
+    /// grain–grain contact and once per column crossing; a run without it
+    /// pays those well-predicted branches and nothing else.
+    plane_bins: usize,
     collapse_speed: f64,
     bath: Option<Bath>,
     intruders: Vec<Intruder>,
@@ -264,6 +268,7 @@ impl EventEngine {
             alpha: scene.restitution,
             alpha_intruder: scene.intruder_restitution,
             wall_bins: scene.observe.wall_profile.unwrap_or(0),
+            plane_bins: scene.observe.plane_stress.unwrap_or(0),
             collapse_speed: scene.collapse_speed,
             bath: scene.bath,
             intruders: scene.intruders.clone(),
@@ -290,7 +295,13 @@ impl EventEngine {
             }),
             // Sized below, once the engine knows whether it prefetches.
             queue: EventQueue::new(0, 1),
-            cells: Cells::new(scene.lx, scene.ly, MIN_CELL, &scene.intruders),
+            cells: Cells::new(
+                scene.lx,
+                scene.ly,
+                MIN_CELL,
+                &scene.intruders,
+                scene.observe.plane_stress.is_some(),
+            ),
             kinetic: 0.0,
             momentum: Vec2::ZERO,
             counts: EventCounts::default(),
@@ -598,6 +609,9 @@ impl EventEngine {
                     }
                     tally.energy_dissipated += c.dissipated;
                     tally.virial += dist * c.impulse.dot(n);
+                    if self.plane_bins > 0 {
+                        self.add_contact_to_planes(i, r, c.impulse, tally);
+                    }
                     tally.guarded_contacts += c.guarded as u64;
                     self.counts.collisions += 1;
                     self.counts.guarded += c.guarded as u64;
@@ -658,11 +672,56 @@ impl EventEngine {
             }
             cross => {
                 self.drift(i, te);
+                if self.plane_bins > 0 {
+                    self.add_crossing_to_planes(i, cross, tally);
+                }
                 self.cross(i, cross);
                 self.counts.bookkeeping += 1;
                 self.predict::<BATH, INTRUDERS>(i);
             }
         }
+    }
+
+    /// Adds to the plane stress the x-impulse of a contact whose line of
+    /// centres crosses the midline or the edge: grain `i` at its position,
+    /// its partner at `pos_i − r`, `impulse` the one grain `i` received.
+    /// The grain on the −x side receives −impulse_x·(sign) and gives the
+    /// +x side the opposite, which is the momentum carried in +x.
+    fn add_contact_to_planes(&self, i: usize, r: Vec2, impulse: Vec2, tally: &mut Tally) {
+        let (xi, yi) = (self.g[i].pos.x, self.g[i].pos.y);
+        let (xj, yj) = (xi - r.x, yi - r.y);
+        // The x-momentum the −x grain gives the +x one.
+        let carried = if xi < xj { -impulse.x } else { impulse.x };
+        for (plane, x) in [(0, 0.5 * self.lx), (1, 0.0), (1, self.lx)] {
+            if (xi - x) * (xj - x) < 0.0 {
+                let y = yi + (x - xi) / (xj - xi) * (yj - yi);
+                tally.add_plane_momentum(plane, true, y / self.ly, carried, self.plane_bins);
+            }
+        }
+    }
+
+    /// Adds to the plane stress the momentum m|v_x| of grain `i` crossing
+    /// the midline or the edge: with an even number of columns
+    /// ([`Cells::new`]) both are column boundaries, so the crossing is the
+    /// cell event `kind` out of column 0, nx/2 − 1, nx/2 or nx − 1.
+    fn add_crossing_to_planes(&self, i: usize, kind: EventKind, tally: &mut Tally) {
+        let nx = self.cells.nx;
+        let cx = self.s[i].cell as usize % nx;
+        let plane = match kind {
+            EventKind::CrossXPlus if cx + 1 == nx => 1,
+            EventKind::CrossXPlus if cx + 1 == nx / 2 => 0,
+            EventKind::CrossXMinus if cx == 0 => 1,
+            EventKind::CrossXMinus if cx == nx / 2 => 0,
+            _ => return,
+        };
+        let g = &self.g[i];
+        tally.add_plane_momentum(
+            plane,
+            false,
+            g.pos.y / self.ly,
+            g.vel.x.abs(),
+            self.plane_bins,
+        );
     }
 
     /// Moves grain `i` into the neighbouring cell, wrapping its position
@@ -778,6 +837,9 @@ impl Engine for EventEngine {
             // Every bin present even in an interval no grain touched some
             // intruder in: a window's profile always has all of them.
             tally.size_wall_profile(self.intruders.len() * self.wall_bins);
+        }
+        if self.plane_bins > 0 {
+            tally.size_plane_stress(self.plane_bins);
         }
         self.run_until(until, tally);
         if self.bath.is_some_and(|b| b.remove_drift) {

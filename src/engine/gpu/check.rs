@@ -22,6 +22,13 @@ impl GpuEngine {
                 ),
             ));
         }
+        if scene.observe.plane_stress.is_some() {
+            return Err(Error::input(
+                "observe.plane_stress",
+                "the GPU engine does not tally momentum through planes; run this scene on the \
+                 event engine",
+            ));
+        }
         if scene.observe.wall_profile.is_some() {
             return Err(Error::input(
                 "observe.wall_profile",

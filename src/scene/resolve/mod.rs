@@ -239,6 +239,7 @@ impl Sections {
                 velocity_shape: self.observe.velocity_shape,
                 local_shape: self.observe.local_shape.clone(),
                 wall_profile: self.observe.wall_profile,
+                plane_stress: self.observe.plane_stress,
                 grid: self.observe.grid,
                 structure: self
                     .observe

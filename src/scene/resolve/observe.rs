@@ -12,6 +12,7 @@ pub(super) struct ObserveE0 {
     pub(super) velocity_shape: bool,
     pub(super) local_shape: Option<Vec<f64>>,
     pub(super) wall_profile: Option<usize>,
+    pub(super) plane_stress: Option<usize>,
 }
 
 /// Most cell sizes `observe.local_shape` may list.
@@ -70,6 +71,20 @@ pub(super) fn observe_wall_profile(bins: i64, intruders: usize) -> Result<usize>
     Ok(bins as usize)
 }
 
+/// Most height bins `observe.plane_stress` may ask for.
+pub const MAX_PLANE_BINS: usize = 3600;
+
+/// `observe.plane_stress = B`: B in [1, [`MAX_PLANE_BINS`]] bins.
+pub(super) fn observe_plane_stress(bins: i64) -> Result<usize> {
+    if !(1..=MAX_PLANE_BINS as i64).contains(&bins) {
+        return Err(Error::input(
+            "observe.plane_stress",
+            format!("must be a number of height bins in [1, {MAX_PLANE_BINS}], got {bins}"),
+        ));
+    }
+    Ok(bins as usize)
+}
+
 pub(super) fn resolve_observe(
     o: Option<&ObserveSection>,
     bx: &BoxDims,
@@ -83,6 +98,7 @@ pub(super) fn resolve_observe(
             velocity_shape: true,
             local_shape: None,
             wall_profile: None,
+            plane_stress: None,
         });
     };
     let grid = o.grid.as_ref().map(|g| observe_grid(g)).transpose()?;
@@ -100,12 +116,14 @@ pub(super) fn resolve_observe(
         .wall_profile
         .map(|b| observe_wall_profile(b, intruders))
         .transpose()?;
+    let plane_stress = o.plane_stress.map(observe_plane_stress).transpose()?;
     Ok(ObserveE0 {
         grid,
         structure,
         velocity_shape: o.velocity_shape.unwrap_or(true),
         local_shape,
         wall_profile,
+        plane_stress,
     })
 }
 
@@ -196,6 +214,7 @@ impl ObserveE0 {
             velocity_shape: Some(self.velocity_shape),
             local_shape: self.local_shape.clone(),
             wall_profile: self.wall_profile.map(|b| b as i64),
+            plane_stress: self.plane_stress.map(|b| b as i64),
         })
     }
 }
