@@ -685,8 +685,8 @@ impl EventEngine {
     /// Adds to the plane stress the x-impulse of a contact whose line of
     /// centres crosses the midline or the edge: grain `i` at its position,
     /// its partner at `pos_i − r`, `impulse` the one grain `i` received.
-    /// The grain on the −x side receives −impulse_x·(sign) and gives the
-    /// +x side the opposite, which is the momentum carried in +x.
+    /// What the grain on the −x side loses, the one on the +x side gains:
+    /// that is the momentum carried in +x.
     fn add_contact_to_planes(&self, i: usize, r: Vec2, impulse: Vec2, tally: &mut Tally) {
         let (xi, yi) = (self.g[i].pos.x, self.g[i].pos.y);
         let (xj, yj) = (xi - r.x, yi - r.y);
