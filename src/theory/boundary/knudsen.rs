@@ -1,8 +1,8 @@
-//! The intruders' Knudsen layers as a stress, and the force their overlap
-//! in the gap exerts (docs/model.md, section 11, "The Knudsen layers'
-//! force").
+//! The intruders' Knudsen layers as a stress, and the force they exert
+//! once added (docs/model.md, section 11, "The Knudsen layers' force"):
+//! none, in the continuum.
 //!
-//! Why: the measured wall stress (`observe.wall_profile`) shows that
+//! Why: the measured wall stress (`observe.wall_profile`) suggested that
 //! inelastic intruder walls weaken the force through the kinetic
 //! anisotropy of the fluid next to them: grains leave an inelastic wall
 //! slower along its normal than along it, so within a few mean free paths
@@ -14,14 +14,18 @@
 //!   π = ½ Π(s) (t̂t̂ − n̂n̂),    s = r − a,
 //!
 //! (n̂ the normal of its wall, t̂ the tangent, a = (D + d)/2, Π = P_θθ − P_rr
-//! in e0 d⁻²), the two intruders' layers are added (the gap's centre in the
-//! field maps is the sum of the two walls' layers, docs/model.md), and the
-//! mean state's answer to it gives the force through [`ForceForm`].
+//! in e0 d⁻²), the two intruders' layers are added (near the sum that the
+//! field maps measure at the gap's centre, docs/model.md), and the mean
+//! state's answer to it gives the force through [`ForceForm`].
 //!
 //! Two profiles Π(s): the field maps' measured one, as rings
-//! ([`Profile::Rings`]), which checks whether the mechanism holds the
-//! measured weakening, and the contact law ([`Profile::contact_law`]),
-//! which predicts it.
+//! ([`Profile::Rings`]), and the contact law's ([`Profile::contact_law`]),
+//! which needs no measurement. Whatever the profile, one disc's layer is
+//! balanced by a radial pressure and, continued into the other disc, is
+//! divergence-free there, so the added layers push neither intruder: on
+//! the grid their force is a discretisation error that falls as h² (the
+//! tests). The weakening that inelastic walls make has to come from what
+//! the narrow gap does that two lone layers do not.
 
 use super::Setup;
 use super::grid::{Grid, Obstacle};
