@@ -140,7 +140,8 @@ class Run:
             or None when the scene asked for no ``observe.plane_stress``.
         plane_force: plane_force.csv as {column: array}: F12 as the planes
             carry it, ∫ [P_xx(L/2) − P_xx(0)] dy (e0/d), by ``part`` (str:
-            kinetic, collisional, total), or None without a plane stress.
+            kinetic, collisional, total), or None without a plane stress or
+            without a pair split by the midline (one intruder in each half).
     """
 
     path: Path

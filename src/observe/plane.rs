@@ -25,7 +25,8 @@ use serde::Serialize;
 
 use super::blocks::{SeriesStats, pooled_stats};
 use super::tally::PLANE_PARTS;
-use crate::scene::Units;
+use super::wall::contact_radius;
+use crate::scene::{Intruder, Units};
 
 /// The planes, in the tally's order.
 pub const PLANES: [&str; 2] = ["midline", "edge"];
@@ -132,6 +133,24 @@ pub fn force(series: &[Vec<&[f64]>], ly: f64) -> Option<PlaneForce> {
     })
 }
 
+/// Whether the planes' difference is F12: two intruders, one in each half
+/// of the box, neither one's circle of closest approach reaching a plane
+/// (so that no contact with it is counted as a plane's collisional
+/// stress), in a box `lx` wide.
+pub fn splits_pair(intruders: &[Intruder], lx: f64) -> bool {
+    let half = |k: &Intruder| {
+        let a = contact_radius(k);
+        if k.x - a > 0.0 && k.x + a < 0.5 * lx {
+            Some(0)
+        } else if k.x - a > 0.5 * lx && k.x + a < lx {
+            Some(1)
+        } else {
+            None
+        }
+    };
+    matches!(intruders, [a, b] if matches!((half(a), half(b)), (Some(0), Some(1)) | (Some(1), Some(0))))
+}
+
 fn width(series: &[Vec<&[f64]>]) -> usize {
     series.iter().flatten().map(|w| w.len()).max().unwrap_or(0)
 }
@@ -139,6 +158,23 @@ fn width(series: &[Vec<&[f64]>]) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The paper's pair splits the box at its midline; a pair on one side,
+    /// an intruder across a plane or a lone intruder does not.
+    #[test]
+    fn only_a_pair_split_by_the_midline_has_its_force_on_the_planes() {
+        let at = |x: f64| Intruder {
+            x,
+            y: 30.0,
+            diameter: 8.0,
+        };
+        assert!(splits_pair(&[at(24.0), at(36.0)], 60.0));
+        assert!(splits_pair(&[at(40.0), at(10.0)], 60.0));
+        assert!(!splits_pair(&[at(10.0), at(20.0)], 60.0));
+        assert!(!splits_pair(&[at(27.0), at(40.0)], 60.0));
+        assert!(!splits_pair(&[at(2.0), at(40.0)], 60.0));
+        assert!(!splits_pair(&[at(24.0)], 60.0));
+    }
 
     /// Two windows of 2 bins: the force is the midline's integral less the
     /// edge's, part by part, and the profile keeps each block's bin.

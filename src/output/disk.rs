@@ -51,17 +51,17 @@ pub fn needed(scene: &Scene) -> f64 {
     // Each window record keeps its wall stress and plane stress bins (four
     // blocks of the plane's), and their tables a row of about 120
     // characters per bin.
-    let wall_bins = scene.observe.wall_profile.unwrap_or(0) as f64 * scene.intruders.len() as f64
+    let binned = scene.observe.wall_profile.unwrap_or(0) as f64 * scene.intruders.len() as f64
         + 4.0 * scene.observe.plane_stress.unwrap_or(0) as f64;
     let checkpoint = replicas
         * (scene.grains as f64 * STATE_PER_GRAIN
             + intervals * INTERVAL_BYTES
-            + windows * (64.0 + 16.0 * scene.intruders.len() as f64 + 8.0 * wall_bins));
+            + windows * (64.0 + 16.0 * scene.intruders.len() as f64 + 8.0 * binned));
     let fields = scene
         .observe
         .grid
         .map_or(0.0, |[nx, ny]| (nx * ny) as f64 * 200.0);
-    FIXED_BYTES + snapshots + rows + 2.0 * checkpoint + 2.0 * fields + 120.0 * wall_bins
+    FIXED_BYTES + snapshots + rows + 2.0 * checkpoint + 2.0 * fields + 120.0 * binned
 }
 
 /// Free bytes of the file system holding `dir` (or its nearest existing

@@ -64,7 +64,13 @@ pub fn write_run(dir: &Path, scene: &Scene, out: &RunOutcome, summary: &Summary)
     wall::write_wall_halves(dir, &halves)?;
     wall::write_wall_figure(dir, &profile, &halves)?;
     let plane_force = out.recorder.plane_force();
-    plane::write_plane_stress(dir, &out.recorder.plane_profile(), plane_force.as_ref())?;
+    let splits_pair = crate::observe::plane::splits_pair(&scene.intruders, scene.lx);
+    plane::write_plane_stress(
+        dir,
+        &out.recorder.plane_profile(),
+        plane_force.as_ref(),
+        splits_pair,
+    )?;
     Ok(())
 }
 

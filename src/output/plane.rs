@@ -19,12 +19,14 @@ pub const PLANE_OUTPUTS: [&str; 4] = [
     "plane_stress.png",
 ];
 
-/// Writes the profile, the force and the figure into `dir` (nothing
+/// Writes the profile and the figure into `dir`, and the force where the
+/// planes' difference is F12 (`observe::plane::splits_pair`; nothing
 /// without plane bins).
 pub fn write_plane_stress(
     dir: &Path,
     profile: &[PlaneBin],
     force: Option<&PlaneForce>,
+    splits_pair: bool,
 ) -> Result<()> {
     let Some(force) = force else {
         return Ok(());
@@ -55,6 +57,9 @@ pub fn write_plane_stress(
         w.write_record(&row).map_err(|e| csv_err(&path, e))?;
     }
     write_atomic(&path, &csv_bytes(&path, w)?)?;
+    if !splits_pair {
+        return write_plane_figure(dir, profile);
+    }
 
     let path = dir.join(PLANE_OUTPUTS[1]);
     let mut w = csv::Writer::from_writer(Vec::new());
