@@ -1,7 +1,8 @@
-"""Draws P_xx through the midline x = L/2 less the edge's mean, folded
-about the line of centres (|y − L/2|), for several runs, by part (total,
-kinetic, collisional), and below it each run's difference from the first;
-prints each run's plane_force.csv and the differences of its parts.
+"""Draws P_xx through the midline x = L/2 (or, with --plane edge, through
+the edge x = 0) less the edge's mean, folded about the line of centres
+(|y − L/2|), for several runs, by part (total, kinetic, collisional), and
+below it each run's difference from the first; prints each run's
+plane_force.csv and the differences of its parts.
 
     python3 scripts/plane-figure.py --title "L = 60 d, R = 12 d" \
         --series "elastic walls=docs/figures/plane-l60-r12-elastic" \
@@ -28,7 +29,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 PARTS = ("total", "kinetic", "collisional")
 
 
-def folded(prefix: str) -> dict:
+def folded(prefix: str, plane: str) -> dict:
     """Per part: (|y − L/2|, (P_mid − ⟨P_edge⟩)/p, error)."""
     summary = json.load(open(f"{prefix}.json"))
     p, ly = summary["pressure"], summary["box"][1]
@@ -39,7 +40,7 @@ def folded(prefix: str) -> dict:
         ref = sum(edge) / len(edge)
         bins = {}
         for r in rows:
-            if r["plane"] != "midline":
+            if r["plane"] != plane:
                 continue
             y = 0.5 * (float(r["y_from_d"]) + float(r["y_to_d"]))
             s, e = float(r[f"{part}_e0_per_d2"]), float(r[f"{part}_stderr_e0_per_d2"])
@@ -61,10 +62,11 @@ def main() -> None:
     ap.add_argument("--series", action="append", required=True)
     ap.add_argument("--title", default="")
     ap.add_argument("--ymax", type=float, default=12.0, help="largest |y − L/2| drawn (d)")
+    ap.add_argument("--plane", choices=("midline", "edge"), default="midline", help="the plane drawn")
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
     runs = [(s.rsplit("=", 1)[0], s.rsplit("=", 1)[1]) for s in a.series]
-    data = [(label, folded(prefix)) for label, prefix in runs]
+    data = [(label, folded(prefix, a.plane)) for label, prefix in runs]
     for label, prefix in runs:
         f = forces(prefix)
         print(label, {k: f"{v[0]:+.4f} ± {v[1]:.4f} e0/d" for k, v in f.items()})
@@ -95,9 +97,9 @@ def main() -> None:
         top.axhline(0.0, color="grey", lw=0.5)
         bottom.axhline(0.0, color="grey", lw=0.5)
         top.set_title(f"{a.title}: {part} P_xx" if a.title else f"{part} P_xx")
-        bottom.set_xlabel("|y − L/2| on the midline (d)")
+        bottom.set_xlabel(f"|y − L/2| on the {a.plane} (d)")
         if j == 0:
-            top.set_ylabel("(P_xx(midline) − ⟨P_xx(edge)⟩) / p")
+            top.set_ylabel(f"(P_xx({a.plane}) − ⟨P_xx(edge)⟩) / p")
             bottom.set_ylabel("difference / p")
             top.legend(fontsize=8)
             bottom.legend(fontsize=8)
