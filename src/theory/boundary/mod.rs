@@ -31,6 +31,7 @@ pub mod background;
 pub mod balance;
 pub mod cut;
 pub mod discrete;
+pub mod drift;
 pub mod grid;
 pub mod knudsen;
 pub mod langevin;

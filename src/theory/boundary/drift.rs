@@ -1,0 +1,204 @@
+//! The fluid's centre-of-mass drift past the fixed intruders
+//! (docs/model.md, section 11, "The centre-of-mass drift's share of the
+//! force").
+//!
+//! The bath's kicks do not conserve momentum. The fluid's mean velocity U
+//! takes Γ/N per component and unit time from them: the bath noise's
+//! uniform part, independent on every face at Γ/n0, summed over the box.
+//! The internal noise is the divergence of a stress and has no uniform
+//! part. The intruders take that momentum out through their drag,
+//! N m dU/dt = −ζ U. In the stationary state this gives
+//! ⟨U_i²⟩ = Γ/(2 m ζ_i) along each axis. The pair is mirror-symmetric
+//! about its line of centres, so the drag tensor is diagonal, with ζ_x
+//! along the line and ζ_y across it.
+//!
+//! The engines' `drift_energy` is ½ m (⟨U_x²⟩ + ⟨U_y²⟩) a grain:
+//! (Γ/4)(1/ζ_x + 1/ζ_y). Each ζ_i is the grid's steady response to a
+//! uniform acceleration g of the fluid along i: the force put in,
+//! M g, over the mean velocity of the fluid's mass. That is the
+//! force-free steady solve of [`super::mean`], whose Stokes drag the tests
+//! there check against Sangani and Acrivos. The drag is the wall
+//! condition's fingerprint, so the measured drift energy tells which wall
+//! the hard, smooth intruders are.
+
+use super::Setup;
+use super::grid::Grid;
+use super::langevin::{Coefficients, Wall};
+use super::mean::{STEADY_ITERATIONS, steady};
+use super::operator::Fields;
+use crate::error::Result;
+use crate::theory::hydro::Hydrodynamics;
+
+/// The steady solves reach 10⁻⁹ of the source.
+const TOLERANCE: f64 = 1e-9;
+
+/// The pair's drag and the drift energy it allows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drift {
+    /// Drag coefficient along the line of centres (m/t0): force on the
+    /// fluid over its centre-of-mass velocity.
+    pub drag_x: f64,
+    /// Drag coefficient across it (m/t0).
+    pub drag_y: f64,
+    /// ½ m ⟨U²⟩ a grain (e0), the engines' `drift_energy`.
+    pub energy: f64,
+}
+
+/// The drag of `setup`'s pair on a grid of spacing `h` with `wall`, and the
+/// drift energy the bath of `hydro` drives against it.
+pub fn drift(hydro: &Hydrodynamics, setup: &Setup, h: f64, wall: Wall) -> Result<Drift> {
+    setup.check_wall(h, wall)?;
+    let l = setup.box_size;
+    let grid = Grid::with_boundary(l, l, h, &setup.obstacles(), wall.boundary())?;
+    let coef = Coefficients::of(hydro, wall);
+    let drag_x = drag(&grid, &coef, Axis::X)?;
+    let drag_y = drag(&grid, &coef, Axis::Y)?;
+    let energy = 0.25 * coef.gamma * (1.0 / drag_x + 1.0 / drag_y);
+    Ok(Drift {
+        drag_x,
+        drag_y,
+        energy,
+    })
+}
+
+#[derive(Clone, Copy)]
+enum Axis {
+    X,
+    Y,
+}
+
+/// ζ along `axis`: a unit acceleration of the fluid, √a on each face in the
+/// face variables w = √a u (a face's mass is a h² n0), puts in the force
+/// n0 h² Σa; the fluid's mean velocity is Σ√a w / Σa.
+fn drag(grid: &Grid, coef: &Coefficients, axis: Axis) -> Result<f64> {
+    let apertures = match axis {
+        Axis::X => &grid.aperture_x,
+        Axis::Y => &grid.aperture_y,
+    };
+    let mut source = Fields::zeros(grid.cells());
+    let push = match axis {
+        Axis::X => &mut source.ux,
+        Axis::Y => &mut source.uy,
+    };
+    for (s, a) in push.iter_mut().zip(apertures) {
+        *s = a.sqrt();
+    }
+    let x = steady(grid, coef, &source, TOLERANCE, STEADY_ITERATIONS)?;
+    let w = match axis {
+        Axis::X => &x.ux,
+        Axis::Y => &x.uy,
+    };
+    let mass: f64 = apertures.iter().sum();
+    let momentum: f64 = apertures.iter().zip(w).map(|(a, w)| a.sqrt() * w).sum();
+    let h2 = grid.h * grid.h;
+    Ok(coef.n0 * h2 * mass / (momentum / mass))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::theory::boundary::Shape;
+    use crate::theory::boundary::grid::Obstacle;
+    use crate::theory::meanfield::HomogeneousState;
+
+    fn hydro() -> Hydrodynamics {
+        Hydrodynamics::new(HomogeneousState::driven(0.366, 0.8, 1.0))
+    }
+
+    /// One no-slip disc of radius 4.5 d in a periodic 40 d box is a square
+    /// array. Its drag per centre-of-mass velocity is 4πη(1 − c)/K, with
+    /// Sangani and Acrivos's K = (−½ ln c − 0.738 + c − 0.887c²)/(1 − c)
+    /// (Int. J. Multiphase Flow 8, 193 (1982); U the mean over the whole
+    /// cell, the force on the fluid alone, as in the tests of
+    /// [`super::super::mean`]). The staircase converges on it to first
+    /// order in h: within 3% at h = 0.5 d and closer than at h = 1 d (its
+    /// disc's area, which sets the fluid's mass here, is itself off by
+    /// O(h)). The drag is the same along x and y, whose grids are mirror
+    /// images.
+    #[test]
+    fn a_square_array_of_discs_drags_as_sangani_and_acrivos_say() {
+        let hydro = hydro();
+        let coef = Coefficients::of(&hydro, Wall::NoSlip);
+        let (l, a) = (40.0, 4.5);
+        let disc = Obstacle::Disc {
+            x: l / 2.0,
+            y: l / 2.0,
+            radius: a,
+        };
+        let c = std::f64::consts::PI * a * a / (l * l);
+        let k = (-0.5 * c.ln() - 0.738 + c - 0.887 * c * c) / (1.0 - c);
+        let want = 4.0 * std::f64::consts::PI * coef.eta * (1.0 - c) / k;
+        let drags = [1.0, 0.5].map(|h| {
+            let grid = Grid::new(l, l, h, &[disc]).unwrap();
+            (
+                drag(&grid, &coef, Axis::X).unwrap(),
+                drag(&grid, &coef, Axis::Y).unwrap(),
+            )
+        });
+        let [(coarse, _), (zx, zy)] = drags;
+        assert!(
+            (zx / zy - 1.0).abs() < 1e-6,
+            "drag {zx} along x, {zy} along y"
+        );
+        assert!(
+            (zx / want - 1.0).abs() < 0.03 && (zx - want).abs() < (coarse - want).abs(),
+            "drag {coarse} (h = 1 d), {zx} (h = 0.5 d) against Sangani and Acrivos's {want}"
+        );
+    }
+
+    /// The pair's drag is smaller along its line of centres, where each
+    /// disc shelters in the other's wake, than across it. Both fall, and
+    /// the drift energy rises, from no slip to free slip.
+    #[test]
+    fn the_pair_drags_less_along_its_line_and_with_free_slip() {
+        let hydro = hydro();
+        let setup = Setup {
+            box_size: 30.0,
+            diameter: 8.0,
+            separation: 12.0,
+            shape: Shape::Discs,
+        };
+        let no = drift(&hydro, &setup, 1.0, Wall::NoSlip).unwrap();
+        let free = drift(&hydro, &setup, 1.0, Wall::FreeSlip).unwrap();
+        assert!(
+            no.drag_x < no.drag_y && free.drag_x < free.drag_y,
+            "{no:?}, {free:?}"
+        );
+        assert!(free.drag_x < no.drag_x && free.drag_y < no.drag_y && free.energy > no.energy);
+    }
+
+    /// The force table's pairs (L = 60 d, D = 8 d) with elastic walls, the
+    /// like-for-like of an adiabatic wall. The exact engine's drift energy
+    /// is 0.0649 ± 0.0016 e0 at R = 12 d and 0.0578 ± 0.0014 e0 at
+    /// R = 20 d (docs/figures/plane-l60-r{12,20}-elastic.json; 7 000
+    /// windows). It lies between the two walls' Stokes drags: above no
+    /// slip's (h = 0.5 d: 0.0638 and 0.0516) and below free slip's (cut
+    /// cells, h = 1 d: 0.0923 and 0.0766; h = 0.5 d does not converge
+    /// here). It is nearer no slip, within a third of the way to free
+    /// slip, so the hard, smooth walls slip a little.
+    #[test]
+    fn the_measured_drift_energy_lies_between_no_slip_and_free_slip_nearer_no_slip() {
+        let hydro = hydro();
+        for (r, measured) in [(12.0, 0.0649), (20.0, 0.0578)] {
+            let setup = Setup {
+                box_size: 60.0,
+                diameter: 8.0,
+                separation: r,
+                shape: Shape::Discs,
+            };
+            let no = drift(&hydro, &setup, 0.5, Wall::NoSlip).unwrap();
+            let coarse = drift(&hydro, &setup, 1.0, Wall::NoSlip).unwrap();
+            let free = drift(&hydro, &setup, 1.0, Wall::FreeSlip).unwrap();
+            println!(
+                "R = {r} d: no slip h = 1 d {coarse:?}; h = 0.5 d {no:?}; free slip h = 1 d {free:?}; measured {measured}"
+            );
+            let way = (measured - no.energy) / (free.energy - no.energy);
+            assert!(
+                (0.0..1.0 / 3.0).contains(&way),
+                "R = {r} d: the measured {measured} e0 is {way:.2} of the way from no slip ({}) to free slip ({})",
+                no.energy,
+                free.energy
+            );
+        }
+    }
+}
