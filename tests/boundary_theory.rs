@@ -575,9 +575,119 @@ fn theory_force_method_momentum_writes_the_library_value() {
     }
 }
 
+/// `--remove-drift` samples both parts again with the centre-of-mass
+/// velocity removed, beside plain parts that stay bit for bit the same,
+/// and writes the library's drift-free force and the drift's share. With
+/// the plain mean (`--control none`) the share is exactly the plain force
+/// less the drift-free one, batch by batch on the same noise. It is
+/// refused beside `--intruder-restitution`, naming the flag.
+#[test]
+fn theory_force_remove_drift_writes_the_library_value() {
+    use casimir::cli::theory;
+    use casimir::error::Error;
+    use casimir::theory::boundary::balance;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d.csv");
+    let flags = [
+        "force",
+        "--method",
+        "momentum",
+        "--box",
+        "16",
+        "--diameter",
+        "4",
+        "--from",
+        "6",
+        "--to",
+        "6",
+        "--step",
+        "2",
+        "--threads",
+        "2",
+        "--duration",
+        "40",
+        "--control",
+        "none",
+        "--remove-drift",
+        "--out",
+        path.to_str().unwrap(),
+    ];
+    theory::run(&parse(&flags).unwrap()).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert!(lines.next().unwrap().ends_with(
+        "force_momentum_stderr,force_drift_free,force_drift_free_stderr,drift_share,drift_share_stderr"
+    ));
+    let row: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let setup = boundary::Setup {
+        box_size: 16.0,
+        diameter: 4.0,
+        separation: 6.0,
+        shape: boundary::Shape::Discs,
+    };
+    let plain = Settings {
+        duration: 40.0,
+        threads: 1,
+        control: boundary::Control::None,
+        ..Default::default()
+    };
+    let internal = Settings {
+        duration: 20.0,
+        replicas: 2,
+        ..plain
+    };
+    let free = Settings {
+        remove_drift: true,
+        ..plain
+    };
+    let want_plain = balance::reynolds_force(&hydro(), &setup, &plain, &internal).unwrap();
+    let want = balance::reynolds_force(&hydro(), &setup, &free, &internal).unwrap();
+    let f = want.drift_free.unwrap();
+    assert_eq!(want.force, want_plain.force);
+    assert!(want_plain.drift_free.is_none());
+    assert_eq!(
+        row[4..10],
+        [
+            want.force.mean,
+            want.force.stderr,
+            f.force.mean,
+            f.force.stderr,
+            f.share.mean,
+            f.share.stderr
+        ]
+    );
+    assert!(
+        (f.share.mean - (want.force.mean - f.force.mean)).abs()
+            < 1e-10 * (want.force.mean.abs() + f.force.mean.abs()),
+        "share {:?}, plain {:?}, drift-free {:?}",
+        f.share,
+        want.force,
+        f.force
+    );
+    assert!(f.force.mean != want.force.mean && f.share.stderr > 0.0);
+    let both = [&flags[..], &["--intruder-restitution", "0.7"]].concat();
+    match parse(&both).map(|a| theory::run(&a)) {
+        Ok(Err(Error::Input(e))) => assert_eq!(e.key, "--remove-drift"),
+        other => panic!("expected an input error, got {other:?}"),
+    }
+    let layered_free = Settings {
+        layers: Some(boundary::thermal::Sink::Kinetic { restitution: 0.7 }),
+        ..free
+    };
+    match balance::reynolds_force(&hydro(), &setup, &layered_free, &internal) {
+        Err(Error::Input(e)) => assert_eq!(e.key, "remove_drift"),
+        other => panic!("expected an input error, got {other:?}"),
+    }
+}
+
 /// No flag of `casimir theory force` is silently ignored: the sampled
 /// momentum balance's flags (`--duration`, `--control`, `--seed`,
-/// `--advection`) are refused with `--method boundary` and `ksum`, and the
+/// `--advection`, `--remove-drift`) are refused with `--method boundary` and `ksum`, and the
 /// grid's (`--spacing`, `--wall`, `--threads`) with `ksum`, each with an
 /// input error naming the flag; with the method that reads them they pass.
 #[test]
@@ -597,11 +707,12 @@ fn theory_force_refuses_a_flag_its_method_does_not_read() {
         "--step",
         "2",
     ];
-    let sampled: [&[&str]; 4] = [
+    let sampled: [&[&str]; 5] = [
         &["--duration", "40"],
         &["--control", "none"],
         &["--seed", "5"],
         &["--advection"],
+        &["--remove-drift"],
     ];
     let grid: [&[&str]; 3] = [
         &["--spacing", "1"],

@@ -237,6 +237,23 @@ def force_layers(
 ) -> list[NDArray[np.float64]]:
     """F2·D/T0 adiabatic and on the cold layers, and the layers' shift, each with its standard error."""
 
+def force_drift_free(
+    box_size: float,
+    diameter: float,
+    separations: NDArray[np.float64],
+    density: float,
+    restitution: float,
+    gamma: float,
+    spacing: float,
+    wall: str,
+    duration: float,
+    control: str,
+    seed: int,
+    advection: bool,
+    threads: int | None,
+) -> list[NDArray[np.float64]]:
+    """F2·D/T0 with and without the centre-of-mass drift, and the drift's share, each with its standard error."""
+
 def structure(k: NDArray[np.float64], density: float, restitution: float, gamma: float) -> list[NDArray[np.float64]]:
     """S_nn (d⁻²), S_nT (e0), S_TT (e0² d²), S_ll, S_tt (e0 d²/m) at |k| (d⁻¹)."""
 

@@ -27,6 +27,7 @@ __all__ = [
     "cold_layers",
     "force",
     "force_boundary",
+    "force_drift_free",
     "force_layers",
     "force_momentum",
     "mean_field",
@@ -321,6 +322,68 @@ def force_layers(
         "force_layers_stderr",
         "layers_shift",
         "layers_shift_stderr",
+    ]
+    return {name: c.reshape(shape) for name, c in zip(names, cols)}
+
+
+def force_drift_free(
+    box: float,
+    diameter: float,
+    separations: ArrayLike,
+    density: float = 0.366,
+    restitution: float = 0.8,
+    gamma: float = 1.0,
+    spacing: float = 1.0,
+    wall: str = "free-slip",
+    duration: float = 4000.0,
+    control: str = "symmetric",
+    seed: int = 2026,
+    advection: bool = True,
+    threads: int | None = None,
+) -> dict[str, NDArray[np.float64]]:
+    """The momentum balance sampled again with the fluid's centre-of-mass
+    velocity removed after every step (the theory's twin of the scene key
+    ``bath.remove_drift``), beside the plain one on the same noise, as
+    ``casimir theory force --method momentum --remove-drift`` computes it
+    (docs/model.md, section 11, "The centre-of-mass drift's share of the
+    force"). It costs about twice what :func:`force_momentum` costs.
+
+    Args:
+        box, diameter, separations, density, restitution, gamma, spacing,
+            wall, duration, control, seed, advection, threads: as for
+            :func:`force_momentum` (here the free-slip cut cells and the
+            advection by default, the force table's settings).
+
+    Returns:
+        {"force_momentum", "force_momentum_stderr", "force_drift_free",
+        "force_drift_free_stderr", "drift_share", "drift_share_stderr"}:
+        float64 arrays shaped like ``separations``, F2·D/T0 (dimensionless)
+        with and without the drift, and the drift's share (plain less
+        drift-free, batch by batch on the same noise).
+    """
+    shape, flat = _flat(separations)
+    cols = _casimir.force_drift_free(
+        float(box),
+        float(diameter),
+        flat,
+        float(density),
+        float(restitution),
+        float(gamma),
+        float(spacing),
+        str(wall),
+        float(duration),
+        str(control),
+        int(seed),
+        bool(advection),
+        _threads(threads),
+    )
+    names = [
+        "force_momentum",
+        "force_momentum_stderr",
+        "force_drift_free",
+        "force_drift_free_stderr",
+        "drift_share",
+        "drift_share_stderr",
     ]
     return {name: c.reshape(shape) for name, c in zip(names, cols)}
 

@@ -195,7 +195,8 @@ pub fn force_boundary<'py>(
 /// 4 replicas of `duration` t0, the internal part on 2 of half of it, with
 /// the `control` variate, the noise of `seed`, with `advection` the bath's
 /// flow advecting its own momentum and, with `layers`, the bath's part
-/// sampled again on the cold layers of that sink).
+/// sampled again on the cold layers of that sink; with `remove_drift`
+/// both parts sampled again without the centre-of-mass drift).
 #[allow(clippy::too_many_arguments)]
 fn momentum_forces(
     state: HomogeneousState,
@@ -209,6 +210,7 @@ fn momentum_forces(
     seed: u64,
     advection: bool,
     layers: Option<thermal::Sink>,
+    remove_drift: bool,
     threads: usize,
 ) -> casimir::error::Result<Vec<balance::ReynoldsForce>> {
     let (settings, setups) = boundary_plan(box_size, diameter, rs, spacing, wall, threads)?;
@@ -224,6 +226,7 @@ fn momentum_forces(
         seed,
         advection,
         layers,
+        remove_drift,
         ..settings
     };
     let internal = settings.internal_part();
@@ -258,7 +261,7 @@ pub fn force_momentum<'py>(
     let result = py.detach(move || -> casimir::error::Result<(Vec<f64>, Vec<f64>)> {
         let forces = momentum_forces(
             state, box_size, diameter, &rs, spacing, &wall, duration, &control, seed, advection,
-            None, threads,
+            None, false, threads,
         )?;
         Ok(forces
             .iter()
@@ -322,6 +325,7 @@ pub fn force_layers<'py>(
             seed,
             advection,
             Some(sink),
+            false,
             threads,
         )?;
         let mut cols: [Vec<f64>; 6] = Default::default();
@@ -336,6 +340,64 @@ pub fn force_layers<'py>(
                 l.force.stderr,
                 l.shift.estimate.mean,
                 l.shift.estimate.stderr,
+            ];
+            cols.iter_mut().zip(row).for_each(|(c, v)| c.push(v));
+        }
+        Ok(cols)
+    });
+    Ok(result
+        .map_err(|e| renamed(e, &BOUNDARY_NAMES))?
+        .into_iter()
+        .map(|c| c.into_pyarray(py))
+        .collect())
+}
+
+/// The momentum balance sampled again with the fluid's centre-of-mass
+/// velocity removed after every step ([`momentum_forces`]): at each
+/// separation the plain force, the drift-free force and the drift's share
+/// (plain less drift-free), each with its standard error, as the columns
+/// `force_momentum`, `force_drift_free` and `drift_share` of `casimir
+/// theory force --method momentum --remove-drift`.
+#[pyfunction]
+#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, wall, duration, control, seed, advection, threads))]
+#[allow(clippy::too_many_arguments)]
+pub fn force_drift_free<'py>(
+    py: Python<'py>,
+    box_size: f64,
+    diameter: f64,
+    separations: PyReadonlyArray1<'py, f64>,
+    density: f64,
+    restitution: f64,
+    gamma: f64,
+    spacing: f64,
+    wall: &str,
+    duration: f64,
+    control: &str,
+    seed: u64,
+    advection: bool,
+    threads: Option<usize>,
+) -> PyResult<Vec<Bound<'py, PyArray1<f64>>>> {
+    let state = state(density, restitution, gamma)?;
+    let threads = casimir::parallel::threads_flag(threads, "threads").map_err(to_py)?;
+    let rs: Vec<f64> = separations.as_array().to_vec();
+    let (wall, control) = (wall.to_string(), control.to_string());
+    let result = py.detach(move || -> casimir::error::Result<[Vec<f64>; 6]> {
+        let forces = momentum_forces(
+            state, box_size, diameter, &rs, spacing, &wall, duration, &control, seed, advection,
+            None, true, threads,
+        )?;
+        let mut cols: [Vec<f64>; 6] = Default::default();
+        for f in &forces {
+            let d = f
+                .drift_free
+                .ok_or_else(|| Error::Runtime("the drift-free balance was not sampled".into()))?;
+            let row = [
+                f.force.mean,
+                f.force.stderr,
+                d.force.mean,
+                d.force.stderr,
+                d.share.mean,
+                d.share.stderr,
             ];
             cols.iter_mut().zip(row).for_each(|(c, v)| c.push(v));
         }

@@ -106,6 +106,28 @@ def test_force_layers_is_casimir_theory_force_method_momentum_with_layers(cli: C
         theory.force_layers(16, 4, [6.0], intruder_restitution=1.5, duration=40)
 
 
+def test_force_drift_free_is_casimir_theory_force_method_momentum_without_drift(cli: Cli) -> None:
+    # The small box of the momentum balance's test, 40 t0, the staircase.
+    flags = [
+        "theory", "force", "--method", "momentum", "--box", 16, "--diameter", 4,
+        "--from", 6, "--to", 6, "--step", 2, "--duration", 40, "--wall", "no-slip",
+        "--remove-drift",
+    ]
+    want = _csv(cli(*flags).stdout)
+    got = theory.force_drift_free(
+        16, 4, want["separation"], wall="no-slip", duration=40, advection=False, threads=2,
+    )
+    for name, column in got.items():
+        assert column.dtype == np.float64
+        np.testing.assert_array_equal(column, want[name], err_msg=name)
+    # The plain column is the plain momentum balance's, on the same noise.
+    mean, _ = theory.force_momentum(16, 4, want["separation"], duration=40, threads=2)
+    np.testing.assert_array_equal(got["force_momentum"], mean)
+    assert got["drift_share"][0] != 0.0
+    with pytest.raises(SceneError, match="duration"):
+        theory.force_drift_free(16, 4, [6.0], duration=-1.0)
+
+
 def test_force_momentum_is_casimir_theory_force_method_momentum(cli: Cli) -> None:
     # A small box (16 d, intruders of 4 d) and 40 t0 keep it to seconds.
     want = _csv(

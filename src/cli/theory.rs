@@ -160,6 +160,16 @@ pub struct ForceArgs {
     /// the cold layers"; the bath's part costs about three times as much).
     #[arg(long, allow_negative_numbers = true)]
     pub intruder_restitution: Option<f64>,
+    /// Samples both parts of `--method momentum` a second time with the
+    /// fluid's centre-of-mass velocity removed after every step (the twin
+    /// of the scene key `bath.remove_drift`), in lockstep with the plain
+    /// ones on the same noise, and adds `force_drift_free`,
+    /// `drift_share` (plain less drift-free, F·D/T0) and their standard
+    /// errors (docs/model.md, section 11, "The centre-of-mass drift's
+    /// share of the force"; it costs about twice as much). Not with
+    /// --intruder-restitution.
+    #[arg(long)]
+    pub remove_drift: bool,
     /// Grid spacing h (d) of `--method boundary` and `momentum`; L and R
     /// must be whole numbers of it [default: 1].
     #[arg(long, allow_negative_numbers = true)]
@@ -578,6 +588,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             layers: args
                 .intruder_restitution
                 .map(|restitution| boundary::thermal::Sink::Kinetic { restitution }),
+            remove_drift: args.remove_drift,
             ..defaults
         }),
         other => {
@@ -601,6 +612,12 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
                 format!("must be in (0, 1], got {a}"),
             ));
         }
+    }
+    if args.remove_drift && args.intruder_restitution.is_some() {
+        return Err(Error::input(
+            "--remove-drift",
+            "is not sampled together with --intruder-restitution: ask for one",
+        ));
     }
     if momentum && !(duration > 0.0 && duration.is_finite()) {
         return Err(Error::input(
@@ -627,6 +644,14 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             "force_layers_stderr",
             "layers_shift",
             "layers_shift_stderr",
+        ]);
+    }
+    if args.remove_drift {
+        header.extend([
+            "force_drift_free",
+            "force_drift_free_stderr",
+            "drift_share",
+            "drift_share_stderr",
         ]);
     }
     writer
@@ -722,6 +747,24 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
                             l.force.stderr.to_string(),
                             l.shift.estimate.mean.to_string(),
                             l.shift.estimate.stderr.to_string(),
+                        ]);
+                    }
+                    if let Some(f) = &m.drift_free {
+                        eprintln!(
+                            "momentum balance without the drift: L = {} d, R = {r} d: F·D/T0 = {:.4} ± {:.4}; bath {}; internal {}; the drift's share {:.4} ± {:.4}",
+                            g.box_size,
+                            f.force.mean,
+                            f.force.stderr,
+                            part(&f.bath),
+                            part(&f.internal),
+                            f.share.mean,
+                            f.share.stderr
+                        );
+                        record.extend([
+                            f.force.mean.to_string(),
+                            f.force.stderr.to_string(),
+                            f.share.mean.to_string(),
+                            f.share.stderr.to_string(),
                         ]);
                     }
                     balanced.push((r, m.force.mean));
@@ -859,6 +902,7 @@ fn method_flags(args: &ForceArgs) -> Result<()> {
         ("--control", args.control.is_some()),
         ("--seed", args.seed.is_some()),
         ("--advection", args.advection),
+        ("--remove-drift", args.remove_drift),
     ];
     let grid = [
         ("--spacing", args.spacing.is_some()),

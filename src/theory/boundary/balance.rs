@@ -2,9 +2,10 @@
 //! stochastic equations ([`super::langevin`]), batch by batch, through the
 //! force form of the momentum-balanced mean state ([`super::mean`]), with
 //! a control variate, the bath's and the internal noise's parts apart, and
-//! optionally the bath's fluctuations on the cold layers
-//! ([`super::layered`]) (docs/model.md, section 11, "The momentum
-//! balance").
+//! optionally, in lockstep on the same noise, the bath's fluctuations on
+//! the cold layers ([`super::layered`]) or the fluid with its
+//! centre-of-mass drift removed ([`super::uniform`]) (docs/model.md,
+//! section 11, "The momentum balance").
 
 use super::grid::{Boundary, Grid};
 use super::langevin::{Coefficients, Integrator};
@@ -136,6 +137,38 @@ pub struct ReynoldsForce {
     pub courant: f64,
     /// The same on the cold layers, when `Settings::layers` asks for them.
     pub layered: Option<LayeredForce>,
+    /// The same without the centre-of-mass drift, when
+    /// `Settings::remove_drift` asks for it.
+    pub drift_free: Option<DriftFreeForce>,
+}
+
+/// The momentum balance with the fluid's centre-of-mass velocity removed
+/// after every step ([`super::uniform`]), both parts sampled in lockstep
+/// with the plain ones.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct DriftFreeForce {
+    /// F12·D/T0 without the drift, the two parts' errors added in
+    /// quadrature.
+    pub force: Estimate,
+    /// The bath's part without the drift.
+    pub bath: Controlled,
+    /// The internal noise's part without the drift.
+    pub internal: Controlled,
+    /// The drift's share of the force, plain less drift-free: each part's
+    /// difference batch by batch on the same noise, the two added, their
+    /// errors in quadrature.
+    pub share: Estimate,
+}
+
+/// The system each grid runs, beside the plain one, in lockstep on the same
+/// noise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Variant {
+    Plain,
+    /// The bath's fluctuations on the cold layers.
+    Layered,
+    /// The centre-of-mass drift removed.
+    DriftFree,
 }
 
 /// The momentum balance with the bath's fluctuations on the cold layers
@@ -213,6 +246,12 @@ pub fn reynolds_forces(
             "setups sampled together must share the box side and the intruder diameter",
         ));
     }
+    if settings.layers.is_some() && settings.remove_drift {
+        return Err(Error::input(
+            "remove_drift",
+            "the drift-free and the layered balance are not sampled together: ask for one",
+        ));
+    }
     let start = std::time::Instant::now();
     let l = first.box_size;
     let grid_of = |setup: &Setup| -> Result<Grid> {
@@ -274,12 +313,20 @@ pub fn reynolds_forces(
             .collect::<Result<_>>()?,
         None => Vec::new(),
     };
-    // Group g: grid g's adiabatic members; group G + g: its layered ones.
-    let group_count = grids.len() * if layers.is_empty() { 1 } else { 2 };
+    // The second system of each grid, if any.
+    let second = if !layers.is_empty() {
+        Some(Variant::Layered)
+    } else if settings.remove_drift {
+        Some(Variant::DriftFree)
+    } else {
+        None
+    };
+    // Group g: grid g's plain members; group G + g: its second ones.
+    let group_count = grids.len() * if second.is_some() { 2 } else { 1 };
     let weights: Vec<Option<&LayeredDrift>> = (0..group_count)
-        .map(|g| g.checked_sub(grids.len()).map(|i| &layers[i]))
+        .map(|g| g.checked_sub(grids.len()).and_then(|i| layers.get(i)))
         .collect();
-    let run = |members: &[(Coefficients, f64, bool)],
+    let run = |members: &[(Coefficients, f64, Variant)],
                settings: &Settings,
                offset: usize,
                advect| {
@@ -294,17 +341,22 @@ pub fn reynolds_forces(
             .iter()
             .enumerate()
             .flat_map(|(i, g): (usize, &Grid)| {
-                members.iter().map(move |&(coef, sign, layered)| Member {
+                members.iter().map(move |&(coef, sign, variant)| Member {
                     grid: g,
                     coef,
-                    group: if layered { count + i } else { i },
+                    group: if variant == Variant::Plain {
+                        i
+                    } else {
+                        count + i
+                    },
                     sign,
                     advect,
-                    layers: layered.then(|| &layers[i]),
+                    layers: (variant == Variant::Layered).then(|| &layers[i]),
+                    drift_free: variant == Variant::DriftFree,
                 })
             })
             .collect();
-        let groups = if members.iter().any(|m| m.2) {
+        let groups = if members.iter().any(|m| m.2 != Variant::Plain) {
             group_count
         } else {
             grids.len()
@@ -378,31 +430,74 @@ pub fn reynolds_forces(
             .map(|g| Controlled::of(&values[of(g)], control.as_deref()))
             .collect()
     };
-    let mut bath_members = vec![(bath, 1.0, false)];
-    if !layers.is_empty() {
-        bath_members.push((bath, 1.0, true));
-    }
+    let mut bath_members = vec![(bath, 1.0, Variant::Plain)];
+    bath_members.extend(second.map(|v| (bath, 1.0, v)));
     let (bath_values, courant) = run(&bath_members, settings, 0, settings.advection)?;
+    let mut internal_members = vec![
+        (internal, 1.0, Variant::Plain),
+        (twin, -1.0, Variant::Plain),
+    ];
+    if second == Some(Variant::DriftFree) {
+        internal_members.extend([
+            (internal, 1.0, Variant::DriftFree),
+            (twin, -1.0, Variant::DriftFree),
+        ]);
+    }
     let (internal_values, _) = run(
-        &[(internal, 1.0, false), (twin, -1.0, false)],
+        &internal_members,
         internal_settings,
         settings.replicas,
         false,
     )?;
     let bath = controlled(&bath_values, &|g| g);
     let internal = controlled(&internal_values, &|g| g);
-    let layered: Vec<Option<LayeredForce>> = if layers.is_empty() {
-        vec![None; actual]
-    } else {
-        let n = grids.len();
-        let shifts: Vec<Vec<f64>> = (0..n)
+    // Each grid's batch values of its plain members less those of its
+    // second ones, on the same noise.
+    let n = grids.len();
+    let differences = |values: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        (0..n)
             .map(|g| {
-                bath_values[n + g]
+                values[g]
                     .iter()
-                    .zip(&bath_values[g])
+                    .zip(&values[n + g])
                     .map(|(a, b)| a - b)
                     .collect()
             })
+            .collect()
+    };
+    let drift_free: Vec<Option<DriftFreeForce>> = if second == Some(Variant::DriftFree) {
+        let bath_share = controlled(&differences(&bath_values), &|g| g);
+        let internal_share = controlled(&differences(&internal_values), &|g| g);
+        let bath_free = controlled(&bath_values, &|g| n + g);
+        let internal_free = controlled(&internal_values, &|g| n + g);
+        (0..actual)
+            .map(|g| {
+                let (b, i) = (bath_free[g], internal_free[g]);
+                let (sb, si) = (bath_share[g].estimate, internal_share[g].estimate);
+                Some(DriftFreeForce {
+                    force: Estimate {
+                        mean: b.estimate.mean + i.estimate.mean,
+                        stderr: b.estimate.stderr.hypot(i.estimate.stderr),
+                    },
+                    bath: b,
+                    internal: i,
+                    share: Estimate {
+                        mean: sb.mean + si.mean,
+                        stderr: sb.stderr.hypot(si.stderr),
+                    },
+                })
+            })
+            .collect()
+    } else {
+        vec![None; actual]
+    };
+    let layered: Vec<Option<LayeredForce>> = if layers.is_empty() {
+        vec![None; actual]
+    } else {
+        // Layered less adiabatic.
+        let shifts: Vec<Vec<f64>> = differences(&bath_values)
+            .into_iter()
+            .map(|d| d.into_iter().map(|d| -d).collect())
             .collect();
         let on_layers = controlled(&bath_values, &|g| n + g);
         let shift = controlled(&shifts, &|g| g);
@@ -433,7 +528,8 @@ pub fn reynolds_forces(
         .into_iter()
         .zip(internal)
         .zip(layered)
-        .map(|((bath, internal), layered)| ReynoldsForce {
+        .zip(drift_free)
+        .map(|(((bath, internal), layered), drift_free)| ReynoldsForce {
             force: Estimate {
                 mean: bath.estimate.mean + internal.estimate.mean,
                 stderr: bath.estimate.stderr.hypot(internal.estimate.stderr),
@@ -443,6 +539,7 @@ pub fn reynolds_forces(
             cost,
             courant,
             layered,
+            drift_free,
         })
         .collect())
 }
@@ -469,7 +566,8 @@ pub fn equilibrium_twin(coef: &Coefficients) -> Coefficients {
 
 /// One system of a lockstep sample: a grid, its coefficients, the group
 /// whose stress it adds to and its sign there, whether its flow advects
-/// itself, and the cold layers its fluctuations live on, if any.
+/// itself, the cold layers its fluctuations live on, if any, and whether
+/// its centre-of-mass drift is removed.
 struct Member<'a> {
     grid: &'a Grid,
     coef: Coefficients,
@@ -477,6 +575,7 @@ struct Member<'a> {
     sign: f64,
     advect: bool,
     layers: Option<&'a LayeredDrift>,
+    drift_free: bool,
 }
 
 /// The batch means of the Reynolds stress of one replica of each member,
@@ -500,6 +599,9 @@ fn sample_stress(
                 it = it
                     .with_layers(l.clone())
                     .expect("the bath's part carries no internal noise");
+            }
+            if m.drift_free {
+                it = it.without_drift();
             }
             if m.advect { it.with_advection() } else { it }
         })

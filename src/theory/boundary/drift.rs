@@ -201,4 +201,63 @@ mod tests {
             );
         }
     }
+
+    /// The drift the grid's own stochastic equations make: sampled with
+    /// the bath's noise alone, the centre-of-mass velocity of a fluid
+    /// round one no-slip disc in a periodic 16 d box has
+    /// ⟨U_x²⟩ = ⟨U_y²⟩ = Γ/(2 m ζ), with ζ this module's steady drag: the
+    /// fluctuation–dissipation balance the drift energy rests on. Sampled
+    /// over 24 000 t0 (some 2 000 relaxation times N m/ζ), within 4
+    /// batch errors (about 10%). A noise of the wrong size on the faces,
+    /// or a drag with the wrong mass, fails it.
+    #[test]
+    fn the_sampled_drift_has_the_energy_the_drag_allows() {
+        use super::super::langevin::Integrator;
+        use super::super::uniform::UniformMode;
+        use crate::theory::boundary::sampled::Estimate;
+        let hydro = hydro();
+        let coef = Coefficients::of(&hydro, Wall::NoSlip);
+        let bath = Coefficients {
+            noise: coef.noise.part(true),
+            ..coef
+        };
+        let l = 16.0;
+        let disc = Obstacle::Disc {
+            x: l / 2.0,
+            y: l / 2.0,
+            radius: 3.5,
+        };
+        let grid = Grid::new(l, l, 1.0, &[disc]).unwrap();
+        let zeta = drag(&grid, &coef, Axis::X).unwrap();
+        let want = coef.gamma / (2.0 * zeta);
+        let dt = bath.stable_time_step(grid.h);
+        let mode = UniformMode::of(&grid);
+        let mut it = Integrator::new(grid, bath, dt, 2026, 0);
+        let every = (1.0 / dt).round() as usize;
+        let (warm, batches, per_batch) = (200, 24, 1000);
+        for _ in 0..warm * every {
+            it.step();
+        }
+        let means: Vec<f64> = (0..batches)
+            .map(|_| {
+                let mut sum = 0.0;
+                for _ in 0..per_batch {
+                    for _ in 0..every {
+                        it.step();
+                    }
+                    let (ux, uy) = mode.velocity(&it.fields);
+                    sum += 0.5 * (ux * ux + uy * uy);
+                }
+                sum / per_batch as f64
+            })
+            .collect();
+        let got = Estimate::of(&means);
+        println!("⟨U²⟩ per axis {got:?} against Γ/(2ζ) = {want} (ζ = {zeta} m/t0)");
+        assert!(
+            (got.mean - want).abs() < 4.0 * got.stderr && got.stderr < 0.05 * want,
+            "sampled ⟨U_i²⟩ = {} ± {} d²/t0², Γ/(2ζ) = {want}",
+            got.mean,
+            got.stderr
+        );
+    }
 }

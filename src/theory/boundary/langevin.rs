@@ -37,6 +37,7 @@ use super::cut;
 use super::grid::{Boundary, Grid};
 use super::layered::LayeredDrift;
 use super::operator::{Fields, Operator, Scratch, drift};
+use super::uniform::UniformMode;
 use crate::theory::hydro::{Hydrodynamics, NoiseModel};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -170,6 +171,9 @@ pub struct Integrator {
     op: Operator,
     /// The drift's work arrays and the terms added to it.
     terms: Terms,
+    /// The uniform mode taken out after every step, when the fluid's
+    /// centre-of-mass drift is removed.
+    drift_free: Option<UniformMode>,
 }
 
 /// What makes the rate of a state beyond the homogeneous drift, and the
@@ -221,6 +225,7 @@ impl Integrator {
                 layers: None,
                 advection: None,
             },
+            drift_free: None,
         }
     }
 
@@ -242,6 +247,15 @@ impl Integrator {
     /// no longer linear, and their noise's parts no longer add.
     pub fn with_advection(mut self) -> Self {
         self.terms.advection = Some(Advection::new(self.grid.cells()));
+        self
+    }
+
+    /// The same with the fluid's centre-of-mass velocity removed after
+    /// every step ([`super::uniform`]), the twin of the engines'
+    /// `bath.remove_drift`. It draws no variate, so it keeps the noise
+    /// stream of the same seed and replica.
+    pub fn without_drift(mut self) -> Self {
+        self.drift_free = Some(UniformMode::of(&self.grid));
         self
     }
 
@@ -386,6 +400,9 @@ impl Integrator {
             for (f, (r, z)) in f.iter_mut().zip(r.iter().zip(z)) {
                 *f += 0.5 * dt * r + z;
             }
+        }
+        if let Some(u) = &self.drift_free {
+            u.remove(&mut self.fields);
         }
     }
 }

@@ -41,6 +41,7 @@ pub mod operator;
 pub mod sampled;
 pub mod stress;
 pub mod thermal;
+pub mod uniform;
 
 pub use balance::Control;
 pub use langevin::Wall;
@@ -99,6 +100,13 @@ pub struct Settings {
     /// adiabatic one on the same noise, so that the layers' shift of the
     /// force is known better than either force.
     pub layers: Option<thermal::Sink>,
+    /// Whether the momentum balance samples both parts a second time with
+    /// the fluid's centre-of-mass velocity removed after every step
+    /// ([`uniform`], the twin of the engines' `bath.remove_drift`), in
+    /// lockstep with the plain ones on the same noise, so that the drift's
+    /// share of the force is known better than either force. Not with
+    /// `layers`.
+    pub remove_drift: bool,
 }
 
 impl Settings {
@@ -131,6 +139,7 @@ impl Default for Settings {
             control: Control::Symmetric,
             advection: false,
             layers: None,
+            remove_drift: false,
         }
     }
 }
