@@ -24,7 +24,7 @@
 use super::Setup;
 use super::grid::Grid;
 use super::langevin::{Coefficients, Wall};
-use super::mean::{STEADY_ITERATIONS, steady};
+use super::mean::{ForceForm, STEADY_ITERATIONS, Stress, steady};
 use super::operator::Fields;
 use crate::error::Result;
 use crate::theory::hydro::Hydrodynamics;
@@ -47,17 +47,82 @@ pub struct Drift {
 /// The drag of `setup`'s pair on a grid of spacing `h` with `wall`, and the
 /// drift energy the bath of `hydro` drives against it.
 pub fn drift(hydro: &Hydrodynamics, setup: &Setup, h: f64, wall: Wall) -> Result<Drift> {
+    Ok(share(hydro, setup, h, wall, false)?.drift)
+}
+
+/// The drift's share of the force, quasi-static: the drift and F12·D/T0
+/// of its flow's Reynolds stress.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriftShare {
+    /// The drag and the drift energy.
+    pub drift: Drift,
+    /// F12·D/T0 of the drift along the line of centres.
+    pub along: f64,
+    /// F12·D/T0 of the drift across it.
+    pub across: f64,
+    /// The two together.
+    pub force: f64,
+}
+
+/// The drift's quasi-static share of F12·D/T0 for `setup`'s pair (grid
+/// spacing `h`, `wall`), and the drift itself.
+///
+/// The drift turns over in N m/ζ, some 200 t0 at L = 60 d, slower than the
+/// flow round the discs settles, so at each instant the fluid carries the
+/// steady flow of the drift's velocity U: U_x φ_x + U_y φ_y, with φ_i the
+/// steady response to a uniform push along i scaled to a unit mean
+/// velocity. Its Reynolds stress, averaged with ⟨U_i²⟩ = Γ/(2 m ζ_i) and
+/// ⟨U_x U_y⟩ = 0, is n0 Σ_i ⟨U_i²⟩ φ_i φ_i. The mean state's momentum
+/// balance turns that stress into a force ([`ForceForm`]) as it does the
+/// sampled Reynolds stress of [`super::balance`]: this is the part of the
+/// sampled balance's force that the drift's slow, uniform flow carries,
+/// without the sampling error. (The drag's force on each disc is linear in
+/// U and averages out; the share is second order in U, the flow's inertia
+/// round the pair.)
+pub fn drift_share(hydro: &Hydrodynamics, setup: &Setup, h: f64, wall: Wall) -> Result<DriftShare> {
+    share(hydro, setup, h, wall, true)
+}
+
+/// The drift and, when `with_force`, its share of the force.
+fn share(
+    hydro: &Hydrodynamics,
+    setup: &Setup,
+    h: f64,
+    wall: Wall,
+    with_force: bool,
+) -> Result<DriftShare> {
     setup.check_wall(h, wall)?;
     let l = setup.box_size;
     let grid = Grid::with_boundary(l, l, h, &setup.obstacles(), wall.boundary())?;
     let coef = Coefficients::of(hydro, wall);
-    let drag_x = drag(&grid, &coef, Axis::X)?;
-    let drag_y = drag(&grid, &coef, Axis::Y)?;
+    let (drag_x, flow_x) = flow(&grid, &coef, Axis::X)?;
+    let (drag_y, flow_y) = flow(&grid, &coef, Axis::Y)?;
     let energy = 0.25 * coef.gamma * (1.0 / drag_x + 1.0 / drag_y);
-    Ok(Drift {
+    let drift = Drift {
         drag_x,
         drag_y,
         energy,
+    };
+    if !with_force {
+        return Ok(DriftShare {
+            drift,
+            along: f64::NAN,
+            across: f64::NAN,
+            force: f64::NAN,
+        });
+    }
+    let form = ForceForm::new(&grid, &coef, setup.diameter)?;
+    let part = |phi: &Fields, drag: f64| {
+        let mut sigma = Stress::zeros(grid.cells());
+        sigma.add_reynolds(&grid, coef.n0, phi, coef.gamma / (2.0 * drag));
+        form.force(&grid, &sigma)
+    };
+    let (along, across) = (part(&flow_x, drag_x), part(&flow_y, drag_y));
+    Ok(DriftShare {
+        drift,
+        along,
+        across,
+        force: along + across,
     })
 }
 
@@ -70,7 +135,14 @@ enum Axis {
 /// ζ along `axis`: a unit acceleration of the fluid, √a on each face in the
 /// face variables w = √a u (a face's mass is a h² n0), puts in the force
 /// n0 h² Σa; the fluid's mean velocity is Σ√a w / Σa.
+#[cfg(test)]
 fn drag(grid: &Grid, coef: &Coefficients, axis: Axis) -> Result<f64> {
+    Ok(flow(grid, coef, axis)?.0)
+}
+
+/// ζ along `axis` ([`drag`]) and the steady flow of a unit mean velocity
+/// along it.
+fn flow(grid: &Grid, coef: &Coefficients, axis: Axis) -> Result<(f64, Fields)> {
     let apertures = match axis {
         Axis::X => &grid.aperture_x,
         Axis::Y => &grid.aperture_y,
@@ -91,7 +163,8 @@ fn drag(grid: &Grid, coef: &Coefficients, axis: Axis) -> Result<f64> {
     let mass: f64 = apertures.iter().sum();
     let momentum: f64 = apertures.iter().zip(w).map(|(a, w)| a.sqrt() * w).sum();
     let h2 = grid.h * grid.h;
-    Ok(coef.n0 * h2 * mass / (momentum / mass))
+    let mean = momentum / mass;
+    Ok((coef.n0 * h2 * mass / mean, x.scaled(1.0 / mean)))
 }
 
 #[cfg(test)]
@@ -259,5 +332,31 @@ mod tests {
             got.mean,
             got.stderr
         );
+    }
+
+    /// With the intruders L/2 apart the box is symmetric under a shift
+    /// by L/2 and a mirror, which exchange them: F12 vanishes, so the
+    /// drift's share must vanish along and across the line, on a staircase
+    /// and on cut cells (to 10⁻⁹ of the share of the same pair 12 d
+    /// apart). A flow or a stress read on the wrong faces breaks the
+    /// symmetry and fails it.
+    #[test]
+    fn the_drift_carries_no_force_where_the_pair_is_symmetric() {
+        let hydro = hydro();
+        let pair = |separation| Setup {
+            box_size: 30.0,
+            diameter: 8.0,
+            separation,
+            shape: Shape::Discs,
+        };
+        for wall in [Wall::NoSlip, Wall::FreeSlip] {
+            let near = drift_share(&hydro, &pair(12.0), 1.0, wall).unwrap();
+            let even = drift_share(&hydro, &pair(15.0), 1.0, wall).unwrap();
+            let scale = near.along.abs().max(near.across.abs());
+            assert!(
+                scale > 0.01 && even.along.abs() < 1e-9 * scale && even.across.abs() < 1e-9 * scale,
+                "{wall:?}: 12 d apart {near:?}, L/2 apart {even:?}"
+            );
+        }
     }
 }
