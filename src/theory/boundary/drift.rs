@@ -359,4 +359,31 @@ mod tests {
             );
         }
     }
+
+    /// The quasi-static share is the sampled balance's: the advected
+    /// free-slip momentum balance of the force table (cut cells,
+    /// h = 1 d, L = 60 d, 4 replicas of 4 000 t0, seed 2026, symmetric
+    /// control) with `--remove-drift` gave the drift's share
+    /// +0.517 ± 0.154 at R = 12 d and +0.424 ± 0.092 at R = 20 d
+    /// (docs/model.md, section 11, "The drift in the theory"; 4 200 s on
+    /// 2 threads). The quasi-static share of the same grid lies within 2
+    /// of those errors: the drift turns over slowly enough for its flow to
+    /// be the steady one.
+    #[test]
+    fn documented_drift_share_is_the_quasi_static_one() {
+        let hydro = hydro();
+        for (r, sampled, stderr) in [(12.0, 0.517, 0.154), (20.0, 0.424, 0.092)] {
+            let setup = Setup {
+                box_size: 60.0,
+                diameter: 8.0,
+                separation: r,
+                shape: Shape::Discs,
+            };
+            let s = drift_share(&hydro, &setup, 1.0, Wall::FreeSlip).unwrap();
+            assert!(
+                (s.force - sampled).abs() < 2.0 * stderr,
+                "R = {r} d: quasi-static {s:?} against the sampled {sampled} ± {stderr}"
+            );
+        }
+    }
 }
