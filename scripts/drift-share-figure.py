@@ -1,0 +1,83 @@
+"""Draws the centre-of-mass drift's share of the force, F·D/T0 with the
+drift less without it, against the separation R: the exact engine's
+(bath.remove_drift, docs/force-table.md, last section), the sampled
+momentum balance's (`casimir theory force --method momentum --wall
+free-slip --advection --remove-drift`) and the quasi-static share of
+`theory::boundary::drift::drift_share` on three grids.
+
+    python3 scripts/drift-share-figure.py \
+        --data docs/figures/drift-share.csv --out docs/figures/drift-share.png
+
+The data file has one row per (box, separation); an empty cell is a
+point not computed (or a solve that did not converge). Needs matplotlib.
+"""
+
+import argparse
+import csv
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def column(rows, name):
+    """(R, value) of the rows where `name` is given."""
+    return [(float(r["separation"]), float(r[name])) for r in rows if r[name]]
+
+
+def with_errors(rows, name):
+    """(R, value, error) of the rows where `name` is given."""
+    return [
+        (float(r["separation"]), float(r[name]), float(r[f"{name}_stderr"]))
+        for r in rows
+        if r[name]
+    ]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", required=True)
+    parser.add_argument("--out", required=True)
+    args = parser.parse_args()
+    rows = list(csv.DictReader(open(args.data)))
+    boxes = sorted({float(r["box"]) for r in rows})
+    fig, axes = plt.subplots(1, len(boxes), figsize=(5.2 * len(boxes), 4.2), sharey=True)
+    if len(boxes) == 1:
+        axes = [axes]
+    for ax, box in zip(axes, boxes):
+        mine = [r for r in rows if float(r["box"]) == box]
+        for name, label, style in [
+            ("quasi_free_slip_h1", "quasi-static, free slip, h = 1 d", "-"),
+            ("quasi_no_slip_h05", "quasi-static, no slip, h = 0.5 d", "--"),
+            ("quasi_no_slip_h1", "quasi-static, no slip, h = 1 d", ":"),
+        ]:
+            pts = column(mine, name)
+            if pts:
+                ax.plot(*zip(*pts), style, color="tab:gray", marker=".", label=label)
+        for name, label, marker, colour, shift in [
+            ("sampled", "sampled balance, free slip, h = 1 d", "^", "tab:green", -0.3),
+            ("measured_elastic", "measured, elastic walls", "s", "tab:blue", 0.0),
+            ("measured_inelastic", "measured, α_w = 0.8", "o", "tab:red", 0.3),
+        ]:
+            pts = with_errors(mine, name)
+            if pts:
+                r, v, e = zip(*pts)
+                ax.errorbar(
+                    [x + shift for x in r], v, yerr=e, fmt=marker, color=colour,
+                    capsize=3, label=label,
+                )
+        ax.axhline(0.0, color="black", linewidth=0.6)
+        ax.set_title(f"L = {box:g} d, D = 8 d, n = 0.366 d⁻², α = 0.8")
+        ax.set_xlabel("R (d)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("the drift's share of F·D/T0")
+    # The first panel holds every series; the last has room for the legend.
+    handles, labels = axes[0].get_legend_handles_labels()
+    axes[-1].legend(handles, labels, fontsize=8, loc="lower center")
+    fig.tight_layout()
+    fig.savefig(args.out, dpi=130)
+
+
+if __name__ == "__main__":
+    main()
