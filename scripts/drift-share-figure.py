@@ -3,7 +3,9 @@ drift less without it, against the separation R: the exact engine's
 (bath.remove_drift, docs/force-table.md, last section), the sampled
 momentum balance's (`casimir theory force --method momentum --wall
 free-slip --advection --remove-drift`) and the quasi-static share of
-`theory::boundary::drift::drift_share` on three grids.
+`theory::boundary::drift::drift_share` on three grids (`casimir theory
+drift --box 60 --from 12 --to 24 --step 4 --wall free-slip`, and
+`--wall no-slip` with `--spacing 0.5` and 1; the same at L = 80 d).
 
     python3 scripts/drift-share-figure.py \
         --data docs/figures/drift-share.csv --out docs/figures/drift-share.png

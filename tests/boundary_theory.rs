@@ -685,6 +685,73 @@ fn theory_force_remove_drift_writes_the_library_value() {
     }
 }
 
+/// `casimir theory drift` writes the library's drag, drift energy and
+/// quasi-static share at each separation (and its figure), and names the
+/// flag of a bad range, spacing or diameter.
+#[test]
+fn theory_drift_writes_the_library_value() {
+    use casimir::cli::theory;
+    use casimir::error::Error;
+    use casimir::theory::boundary::drift;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("drift.csv");
+    let out = path.to_str().unwrap();
+    let flags = [
+        "drift", "--box", "30", "--from", "12", "--to", "15", "--step", "3", "--out", out,
+    ];
+    theory::run(&parse(&flags).unwrap()).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "separation_d,drag_x_m_per_t0,drag_y_m_per_t0,drift_energy_e0,share_along,share_across,drift_share"
+    );
+    for (line, r) in lines.zip([12.0, 15.0]) {
+        let row: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let setup = boundary::Setup {
+            box_size: 30.0,
+            diameter: 8.0,
+            separation: r,
+            shape: boundary::Shape::Discs,
+        };
+        let s = drift::drift_share(&hydro(), &setup, 1.0, boundary::Wall::NoSlip).unwrap();
+        assert_eq!(
+            row,
+            [
+                r,
+                s.drift.drag_x,
+                s.drift.drag_y,
+                s.drift.energy,
+                s.along,
+                s.across,
+                s.force
+            ]
+        );
+    }
+    assert!(dir.path().join("drift.svg").exists());
+    // Each flag once: the given value in place of the run's own.
+    let with = |flag: &'static str, value: &'static str| -> Vec<&str> {
+        let mut all: Vec<&str> = flags.to_vec();
+        match all.iter().position(|f| *f == flag) {
+            Some(i) => all[i + 1] = value,
+            None => all.extend([flag, value]),
+        }
+        all
+    };
+    for (flag, value) in [
+        ("--from", "8"),
+        ("--spacing", "0.7"),
+        ("--diameter", "-1"),
+        ("--step", "0"),
+    ] {
+        match parse(&with(flag, value)).map(|a| theory::run(&a)) {
+            Ok(Err(Error::Input(e))) => assert_eq!(e.key, flag, "{flag} {value}"),
+            other => panic!("{flag} {value}: expected an input error, got {other:?}"),
+        }
+    }
+    assert!(parse(&[&flags[..], &["--wall", "rough"]].concat()).is_err());
+}
+
 /// No flag of `casimir theory force` is silently ignored: the sampled
 /// momentum balance's flags (`--duration`, `--control`, `--seed`,
 /// `--advection`, `--remove-drift`) are refused with `--method boundary` and `ksum`, and the

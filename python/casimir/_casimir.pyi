@@ -254,6 +254,18 @@ def force_drift_free(
 ) -> list[NDArray[np.float64]]:
     """F2·D/T0 with and without the centre-of-mass drift, and the drift's share, each with its standard error."""
 
+def drift(
+    box_size: float,
+    diameter: float,
+    separations: NDArray[np.float64],
+    density: float,
+    restitution: float,
+    gamma: float,
+    spacing: float,
+    wall: str,
+) -> list[NDArray[np.float64]]:
+    """The drags (m/t0), the drift energy (e0 a grain) and the drift's quasi-static share of F·D/T0 along, across and together."""
+
 def structure(k: NDArray[np.float64], density: float, restitution: float, gamma: float) -> list[NDArray[np.float64]]:
     """S_nn (d⁻²), S_nT (e0), S_TT (e0² d²), S_ll, S_tt (e0 d²/m) at |k| (d⁻¹)."""
 

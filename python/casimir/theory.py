@@ -25,6 +25,7 @@ __all__ = [
     "ColdLayers",
     "ForcePrediction",
     "cold_layers",
+    "drift",
     "force",
     "force_boundary",
     "force_drift_free",
@@ -323,6 +324,49 @@ def force_layers(
         "layers_shift",
         "layers_shift_stderr",
     ]
+    return {name: c.reshape(shape) for name, c in zip(names, cols)}
+
+
+def drift(
+    box: float,
+    diameter: float,
+    separations: ArrayLike,
+    density: float = 0.366,
+    restitution: float = 0.8,
+    gamma: float = 1.0,
+    spacing: float = 1.0,
+    wall: str = "no-slip",
+) -> dict[str, NDArray[np.float64]]:
+    """The fluid's centre-of-mass drift past the fixed pair, as ``casimir
+    theory drift`` computes it (docs/model.md, section 11, "The drift in
+    the theory"): the pair's Stokes drags, the drift energy the bath drives
+    against them, and the drift's quasi-static share of the force. Seconds
+    a separation at L = 60 d.
+
+    Args:
+        box, diameter, separations, density, restitution, gamma, spacing:
+            as for :func:`force_boundary`.
+        wall: ``"no-slip"``, ``"slip"`` or ``"free-slip"`` (cut cells).
+
+    Returns:
+        {"drag_x", "drag_y", "drift_energy", "share_along", "share_across",
+        "drift_share"}: float64 arrays shaped like ``separations``; the
+        drags along and across the line of centres (m/t0), ½ m⟨U²⟩ a grain
+        (e0), and F·D/T0 (dimensionless) of the drift along the line,
+        across it and both.
+    """
+    shape, flat = _flat(separations)
+    cols = _casimir.drift(
+        float(box),
+        float(diameter),
+        flat,
+        float(density),
+        float(restitution),
+        float(gamma),
+        float(spacing),
+        str(wall),
+    )
+    names = ["drag_x", "drag_y", "drift_energy", "share_along", "share_across", "drift_share"]
     return {name: c.reshape(shape) for name, c in zip(names, cols)}
 
 

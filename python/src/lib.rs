@@ -76,6 +76,7 @@ fn _casimir(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(theory::force_momentum, m)?)?;
     m.add_function(wrap_pyfunction!(theory::force_layers, m)?)?;
     m.add_function(wrap_pyfunction!(theory::force_drift_free, m)?)?;
+    m.add_function(wrap_pyfunction!(theory::drift, m)?)?;
     m.add_function(wrap_pyfunction!(theory::structure, m)?)?;
     m.add_function(wrap_pyfunction!(theory::cold_layers, m)?)?;
     Ok(())

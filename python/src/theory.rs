@@ -190,6 +190,52 @@ pub fn force_boundary<'py>(
         .into_pyarray(py))
 }
 
+/// The centre-of-mass drift past the pair at each separation R (d) of
+/// `separations`, as `casimir theory drift` computes it: the drags along
+/// and across the line of centres (m/t0), the drift energy (e0 a grain)
+/// and its quasi-static share of F·D/T0, along, across and together.
+#[pyfunction]
+#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, wall))]
+#[allow(clippy::too_many_arguments)]
+pub fn drift<'py>(
+    py: Python<'py>,
+    box_size: f64,
+    diameter: f64,
+    separations: PyReadonlyArray1<'py, f64>,
+    density: f64,
+    restitution: f64,
+    gamma: f64,
+    spacing: f64,
+    wall: &str,
+) -> PyResult<Vec<Bound<'py, PyArray1<f64>>>> {
+    let state = state(density, restitution, gamma)?;
+    let rs: Vec<f64> = separations.as_array().to_vec();
+    let wall = wall.to_string();
+    let result = py.detach(move || -> casimir::error::Result<[Vec<f64>; 6]> {
+        let (settings, setups) = boundary_plan(box_size, diameter, &rs, spacing, &wall, 1)?;
+        let hydro = Hydrodynamics::new(state);
+        let mut cols: [Vec<f64>; 6] = Default::default();
+        for setup in &setups {
+            let s = boundary::drift::drift_share(&hydro, setup, settings.spacing, settings.wall)?;
+            let row = [
+                s.drift.drag_x,
+                s.drift.drag_y,
+                s.drift.energy,
+                s.along,
+                s.across,
+                s.force,
+            ];
+            cols.iter_mut().zip(row).for_each(|(c, v)| c.push(v));
+        }
+        Ok(cols)
+    });
+    Ok(result
+        .map_err(|e| renamed(e, &BOUNDARY_NAMES))?
+        .into_iter()
+        .map(|c| c.into_pyarray(py))
+        .collect())
+}
+
 /// The momentum balance at each separation R (d) of `separations`, as
 /// `casimir theory force --method momentum` samples it (the bath's part on
 /// 4 replicas of `duration` t0, the internal part on 2 of half of it, with

@@ -106,6 +106,24 @@ def test_force_layers_is_casimir_theory_force_method_momentum_with_layers(cli: C
         theory.force_layers(16, 4, [6.0], intruder_restitution=1.5, duration=40)
 
 
+def test_drift_is_casimir_theory_drift(cli: Cli) -> None:
+    want = _csv(cli("theory", "drift", "--box", 30, "--from", 12, "--to", 15, "--step", 3).stdout)
+    got = theory.drift(30, 8, want["separation_d"], wall="no-slip")
+    columns = {
+        "drag_x": "drag_x_m_per_t0",
+        "drag_y": "drag_y_m_per_t0",
+        "drift_energy": "drift_energy_e0",
+        "share_along": "share_along",
+        "share_across": "share_across",
+        "drift_share": "drift_share",
+    }
+    for name, column in got.items():
+        assert column.dtype == np.float64
+        np.testing.assert_array_equal(column, want[columns[name]], err_msg=name)
+    with pytest.raises(SceneError, match="spacing"):
+        theory.drift(30, 8, [12.0], spacing=0.7)
+
+
 def test_force_drift_free_is_casimir_theory_force_method_momentum_without_drift(cli: Cli) -> None:
     # The small box of the momentum balance's test, 40 t0, the staircase.
     flags = [

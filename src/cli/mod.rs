@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod compare;
+pub mod drift;
 pub mod layers;
 pub mod merge;
 pub mod render;

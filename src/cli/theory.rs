@@ -55,7 +55,7 @@ pub struct TheoryArgs {
     /// fluctuation correction of the temperature in each L × L box.
     #[arg(long = "box", value_delimiter = ',', allow_negative_numbers = true)]
     pub boxes: Vec<f64>,
-    /// `force` or `structure`; without one, the state summary.
+    /// `force`, `structure`, `layers` or `drift`; without one, the state summary.
     #[command(subcommand)]
     pub command: Option<TheoryCommand>,
 }
@@ -70,6 +70,9 @@ pub enum TheoryCommand {
     /// The cold layers of heat-sinking intruders in the mean state: the
     /// radial temperature and density profile, beside a measured field map.
     Layers(Box<super::layers::LayersArgs>),
+    /// The fluid's centre-of-mass drift past the fixed pair: its drag,
+    /// its energy and its quasi-static share of the force against R.
+    Drift(Box<super::drift::DriftArgs>),
 }
 
 /// Flags of `casimir theory force`.
@@ -213,6 +216,7 @@ pub fn run(args: &TheoryArgs) -> Result<()> {
         Some(TheoryCommand::Force(f)) => force_command(&state, f),
         Some(TheoryCommand::Structure(s)) => structure_command(&state, s),
         Some(TheoryCommand::Layers(l)) => super::layers::layers_command(&state, l),
+        Some(TheoryCommand::Drift(d)) => super::drift::drift_command(&state, d),
     }
 }
 
@@ -498,7 +502,7 @@ pub(super) fn csv_error(out: &Option<PathBuf>, e: csv::Error) -> Error {
 }
 
 /// The separations from, from + step, … ≤ to (with a 1e-9 step tolerance).
-fn separations(from: f64, to: f64, step: f64) -> Result<Vec<f64>> {
+pub(super) fn separations(from: f64, to: f64, step: f64) -> Result<Vec<f64>> {
     if !(step > 0.0 && step.is_finite()) {
         return Err(Error::input(
             "--step",

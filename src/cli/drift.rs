@@ -1,0 +1,140 @@
+//! `casimir theory drift`: the fluid's centre-of-mass drift past the fixed
+//! pair, its drag and energy, and its quasi-static share of the force
+//! against R (docs/model.md, section 11, "The drift in the theory").
+
+use std::path::PathBuf;
+
+use clap::builder::PossibleValuesParser;
+
+use super::theory::{csv_error, csv_writer, figure_path, separations, spacing_flag, wall_flag};
+use crate::error::{Error, Result};
+use crate::output::figure::{Plot, Series};
+use crate::theory::boundary::drift::drift_share;
+use crate::theory::boundary::langevin::Wall;
+use crate::theory::boundary::{Setup, Shape};
+use crate::theory::hydro::Hydrodynamics;
+use crate::theory::meanfield::HomogeneousState;
+
+/// Flags of `casimir theory drift`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct DriftArgs {
+    /// Box side L (d).
+    #[arg(long = "box", allow_negative_numbers = true)]
+    pub box_size: f64,
+    /// Intruder diameter D (d).
+    #[arg(long, default_value_t = 8.0, allow_negative_numbers = true)]
+    pub diameter: f64,
+    /// Smallest centre separation R (d).
+    #[arg(long, allow_negative_numbers = true)]
+    pub from: f64,
+    /// Largest centre separation R (d).
+    #[arg(long, allow_negative_numbers = true)]
+    pub to: f64,
+    /// Step in R (d).
+    #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
+    pub step: f64,
+    /// Grid spacing h (d); L and every R must be whole numbers of it.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub spacing: f64,
+    /// Velocity condition on the intruders (as for `casimir theory force`).
+    #[arg(long, default_value = "no-slip", value_parser = PossibleValuesParser::new(Wall::ALL.map(Wall::name)))]
+    pub wall: String,
+    /// CSV file to write (stdout without it); the figure goes beside it as .svg.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// SVG figure path (default: --out with the extension .svg; none without either).
+    #[arg(long)]
+    pub figure: Option<PathBuf>,
+}
+
+/// Runs `casimir theory drift` in the homogeneous `state`.
+pub fn drift_command(state: &HomogeneousState, args: &DriftArgs) -> Result<()> {
+    let positive = |key: &str, v: f64| {
+        if v > 0.0 && v.is_finite() {
+            Ok(v)
+        } else {
+            Err(Error::input(key, format!("must be in (0, ∞) d, got {v}")))
+        }
+    };
+    let (l, d) = (
+        positive("--box", args.box_size)?,
+        positive("--diameter", args.diameter)?,
+    );
+    let rs = separations(args.from, args.to, args.step)?;
+    let h = spacing_flag(args.spacing, &[l], &rs)?;
+    let wall = wall_flag(&args.wall)?;
+    let hydro = Hydrodynamics::new(*state);
+    let out = &args.out;
+    let err = |e: csv::Error| csv_error(out, e);
+    let mut w = csv_writer(out)?;
+    w.write_record([
+        "separation_d",
+        "drag_x_m_per_t0",
+        "drag_y_m_per_t0",
+        "drift_energy_e0",
+        "share_along",
+        "share_across",
+        "drift_share",
+    ])
+    .map_err(err)?;
+    let mut curves = [Vec::new(), Vec::new(), Vec::new()];
+    for &r in &rs {
+        let setup = Setup {
+            box_size: l,
+            diameter: d,
+            separation: r,
+            shape: Shape::Discs,
+        };
+        let start = std::time::Instant::now();
+        // A separation the grid cannot hold is the range's fault: name it.
+        let s = drift_share(&hydro, &setup, h, wall).map_err(|e| match e {
+            Error::Input(i) if i.key == "separation" => {
+                Error::input("--from", format!("R = {r} d: {}", i.message))
+            }
+            other => other,
+        })?;
+        eprintln!(
+            "drift: L = {l} d, R = {r} d, {} h = {h} d: ζ_x {:.4}, ζ_y {:.4} m/t0, drift energy {:.5} e0 a grain; share of F·D/T0 {:.4} (along {:.4}, across {:.4}); {:.1} s",
+            args.wall,
+            s.drift.drag_x,
+            s.drift.drag_y,
+            s.drift.energy,
+            s.force,
+            s.along,
+            s.across,
+            start.elapsed().as_secs_f64()
+        );
+        w.write_record(
+            [
+                r,
+                s.drift.drag_x,
+                s.drift.drag_y,
+                s.drift.energy,
+                s.along,
+                s.across,
+                s.force,
+            ]
+            .map(|v| v.to_string()),
+        )
+        .map_err(err)?;
+        for (c, v) in curves.iter_mut().zip([s.along, s.across, s.force]) {
+            c.push((r, v));
+        }
+    }
+    w.flush()
+        .map_err(|e| Error::io(out.clone().unwrap_or_default(), e))?;
+    if let Some(fig) = figure_path(out, &args.figure) {
+        let [along, across, total] = curves;
+        let series = vec![
+            Series::new("drift along the line of centres", along),
+            Series::new("drift across it", across),
+            Series::new("the drift's share", total),
+        ];
+        let title = format!(
+            "Centre-of-mass drift's share, quasi-static: L = {l} d, D = {d} d, {} h = {h} d",
+            args.wall
+        );
+        Plot::new(&title, "R / d", "F D / T0").draw(&fig, &series)?;
+    }
+    Ok(())
+}
