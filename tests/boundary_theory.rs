@@ -740,6 +740,7 @@ fn theory_drift_writes_the_library_value() {
     };
     for (flag, value) in [
         ("--from", "8"),
+        ("--to", "21"),
         ("--spacing", "0.7"),
         ("--diameter", "-1"),
         ("--step", "0"),

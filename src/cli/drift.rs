@@ -86,10 +86,13 @@ pub fn drift_command(state: &HomogeneousState, args: &DriftArgs) -> Result<()> {
             shape: Shape::Discs,
         };
         let start = std::time::Instant::now();
-        // A separation the grid cannot hold is the range's fault: name it.
+        // A separation the grid cannot hold is the range's fault: name its
+        // end, --from for pairs too close, --to for pairs too close to
+        // each other's periodic images.
         let s = drift_share(&hydro, &setup, h, wall).map_err(|e| match e {
             Error::Input(i) if i.key == "separation" => {
-                Error::input("--from", format!("R = {r} d: {}", i.message))
+                let end = if r > 0.5 * l { "--to" } else { "--from" };
+                Error::input(end, format!("R = {r} d: {}", i.message))
             }
             other => other,
         })?;
