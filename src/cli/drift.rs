@@ -6,7 +6,9 @@ use std::path::PathBuf;
 
 use clap::builder::PossibleValuesParser;
 
-use super::theory::{csv_error, csv_writer, figure_path, separations, spacing_flag, wall_flag};
+use super::theory::{
+    csv_error, csv_writer, figure_path, positive_length, separations, spacing_flag, wall_flag,
+};
 use crate::error::{Error, Result};
 use crate::output::figure::{Plot, Series};
 use crate::theory::boundary::drift::drift_share;
@@ -49,16 +51,9 @@ pub struct DriftArgs {
 
 /// Runs `casimir theory drift` in the homogeneous `state`.
 pub fn drift_command(state: &HomogeneousState, args: &DriftArgs) -> Result<()> {
-    let positive = |key: &str, v: f64| {
-        if v > 0.0 && v.is_finite() {
-            Ok(v)
-        } else {
-            Err(Error::input(key, format!("must be in (0, ∞) d, got {v}")))
-        }
-    };
     let (l, d) = (
-        positive("--box", args.box_size)?,
-        positive("--diameter", args.diameter)?,
+        positive_length("--box", args.box_size)?,
+        positive_length("--diameter", args.diameter)?,
     );
     let rs = separations(args.from, args.to, args.step)?;
     let h = spacing_flag(args.spacing, &[l], &rs)?;

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::theory::{csv_error, csv_writer, figure_path};
+use super::theory::{csv_error, csv_writer, figure_path, positive_length};
 use crate::error::{Error, Result};
 use crate::output::figure::{Plot, Series};
 use crate::theory::boundary::grid::{Boundary, Grid};
@@ -157,19 +157,12 @@ impl Profile {
 
 /// Runs `casimir theory layers` in the homogeneous `state`.
 pub fn layers_command(state: &HomogeneousState, args: &LayersArgs) -> Result<()> {
-    let positive = |key: &str, v: f64| {
-        if v > 0.0 && v.is_finite() {
-            Ok(v)
-        } else {
-            Err(Error::input(key, format!("must be in (0, ∞) d, got {v}")))
-        }
-    };
     let (l, d) = (
-        positive("--box", args.box_size)?,
-        positive("--diameter", args.diameter)?,
+        positive_length("--box", args.box_size)?,
+        positive_length("--diameter", args.diameter)?,
     );
-    let h = positive("--spacing", args.spacing)?;
-    let bin = positive("--bin", args.bin)?;
+    let h = positive_length("--spacing", args.spacing)?;
+    let bin = positive_length("--bin", args.bin)?;
     if bin < MIN_BIN {
         return Err(Error::input(
             "--bin",

@@ -501,6 +501,15 @@ pub(super) fn csv_error(out: &Option<PathBuf>, e: csv::Error) -> Error {
     }
 }
 
+/// Reads a length flag `key` (d) that must be positive and finite.
+pub(super) fn positive_length(key: &str, v: f64) -> Result<f64> {
+    if v > 0.0 && v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Error::input(key, format!("must be in (0, ∞) d, got {v}")))
+    }
+}
+
 /// The separations from, from + step, … ≤ to (with a 1e-9 step tolerance).
 pub(super) fn separations(from: f64, to: f64, step: f64) -> Result<Vec<f64>> {
     if !(step > 0.0 && step.is_finite()) {

@@ -475,16 +475,10 @@ pub fn reynolds_forces(
                 let (b, i) = (bath_free[g], internal_free[g]);
                 let (sb, si) = (bath_share[g].estimate, internal_share[g].estimate);
                 Some(DriftFreeForce {
-                    force: Estimate {
-                        mean: b.estimate.mean + i.estimate.mean,
-                        stderr: b.estimate.stderr.hypot(i.estimate.stderr),
-                    },
+                    force: b.estimate.plus(i.estimate),
                     bath: b,
                     internal: i,
-                    share: Estimate {
-                        mean: sb.mean + si.mean,
-                        stderr: sb.stderr.hypot(si.stderr),
-                    },
+                    share: sb.plus(si),
                 })
             })
             .collect()
@@ -507,10 +501,7 @@ pub fn reynolds_forces(
             .zip(&internal)
             .map(|((bath, shift), internal)| {
                 Some(LayeredForce {
-                    force: Estimate {
-                        mean: bath.estimate.mean + internal.estimate.mean,
-                        stderr: bath.estimate.stderr.hypot(internal.estimate.stderr),
-                    },
+                    force: bath.estimate.plus(internal.estimate),
                     bath,
                     shift,
                 })
@@ -530,10 +521,7 @@ pub fn reynolds_forces(
         .zip(layered)
         .zip(drift_free)
         .map(|(((bath, internal), layered), drift_free)| ReynoldsForce {
-            force: Estimate {
-                mean: bath.estimate.mean + internal.estimate.mean,
-                stderr: bath.estimate.stderr.hypot(internal.estimate.stderr),
-            },
+            force: bath.estimate.plus(internal.estimate),
             bath,
             internal,
             cost,

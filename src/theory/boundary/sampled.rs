@@ -29,6 +29,15 @@ impl Estimate {
             stderr: (var / n).sqrt(),
         }
     }
+
+    /// The sum of this estimate and `other`, whose errors are independent:
+    /// the means added, the errors in quadrature.
+    pub fn plus(self, other: Estimate) -> Self {
+        Estimate {
+            mean: self.mean + other.mean,
+            stderr: self.stderr.hypot(other.stderr),
+        }
+    }
 }
 
 /// What one batch of samples averaged.
