@@ -753,6 +753,87 @@ fn theory_drift_writes_the_library_value() {
     assert!(parse(&[&flags[..], &["--wall", "rough"]].concat()).is_err());
 }
 
+/// `casimir theory drift --inertia` adds the library's share with the
+/// drift flow's inertia and its drag ratios to the quasi-static columns,
+/// by the rule `--hermite` names; `--hermite` without `--inertia` and a
+/// rule it does not know are refused.
+#[test]
+fn theory_drift_inertia_writes_the_library_value() {
+    use casimir::cli::theory;
+    use casimir::theory::boundary::inertia::{Hermite, inertial_drift_share};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("inertia.csv");
+    let out = path.to_str().unwrap();
+    let flags = [
+        "drift",
+        "--box",
+        "30",
+        "--from",
+        "12",
+        "--to",
+        "12",
+        "--inertia",
+        "--hermite",
+        "3",
+        "--out",
+        out,
+    ];
+    theory::run(&parse(&flags).unwrap()).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .ends_with(",drift_share,share_inertial,drift_energy_inertial_e0,drag_ratio_along,drag_ratio_across,share_inertial_stokes_drift")
+    );
+    let row: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let setup = boundary::Setup {
+        box_size: 30.0,
+        diameter: 8.0,
+        separation: 12.0,
+        shape: boundary::Shape::Discs,
+    };
+    let s = inertial_drift_share(
+        &hydro(),
+        &setup,
+        1.0,
+        boundary::Wall::NoSlip,
+        Hermite::Three,
+    )
+    .unwrap();
+    assert_eq!(
+        row[7..],
+        [
+            s.force,
+            s.energy,
+            s.drag_ratio[0],
+            s.drag_ratio[1],
+            s.force_stokes_drift
+        ]
+    );
+    assert!(
+        parse(&[
+            "drift",
+            "--box",
+            "30",
+            "--from",
+            "12",
+            "--to",
+            "12",
+            "--hermite",
+            "3"
+        ])
+        .is_err()
+    );
+    assert!(parse(&[&flags[..7], &["--inertia", "--hermite", "5"]].concat()).is_err());
+}
+
 /// No flag of `casimir theory force` is silently ignored: the sampled
 /// momentum balance's flags (`--duration`, `--control`, `--seed`,
 /// `--advection`, `--remove-drift`) are refused with `--method boundary` and `ksum`, and the

@@ -263,8 +263,9 @@ def drift(
     gamma: float,
     spacing: float,
     wall: str,
+    hermite: int | None,
 ) -> list[NDArray[np.float64]]:
-    """The drags (m/t0), the drift energy (e0 a grain) and the drift's quasi-static share of F·D/T0 along, across and together."""
+    """The drags (m/t0), the drift energy (e0 a grain) and the drift's quasi-static share of F·D/T0 along, across and together; with `hermite` also the share with the drift's inertia and the drag ratios along and across."""
 
 def structure(k: NDArray[np.float64], density: float, restitution: float, gamma: float) -> list[NDArray[np.float64]]:
     """S_nn (d⁻²), S_nT (e0), S_TT (e0² d²), S_ll, S_tt (e0 d²/m) at |k| (d⁻¹)."""

@@ -336,6 +336,8 @@ def drift(
     gamma: float = 1.0,
     spacing: float = 1.0,
     wall: str = "no-slip",
+    inertia: bool = False,
+    hermite: int = 4,
 ) -> dict[str, NDArray[np.float64]]:
     """The fluid's centre-of-mass drift past the fixed pair, as ``casimir
     theory drift`` computes it (docs/model.md, section 11, "The drift in
@@ -347,13 +349,23 @@ def drift(
         box, diameter, separations, density, restitution, gamma, spacing:
             as for :func:`force_boundary`.
         wall: ``"no-slip"``, ``"slip"`` or ``"free-slip"`` (cut cells).
+        inertia: also the share with the drift flow's inertia, as
+            ``--inertia`` (docs/model.md, "The drift's inertia"; about 30 s
+            a separation at L = 60 d, h = 1 d, no slip).
+        hermite: Gauss–Hermite points in each component of the drift for
+            ``inertia``, 3 or 4 (``--hermite``).
 
     Returns:
         {"drag_x", "drag_y", "drift_energy", "share_along", "share_across",
         "drift_share"}: float64 arrays shaped like ``separations``; the
         drags along and across the line of centres (m/t0), ½ m⟨U²⟩ a grain
         (e0), and F·D/T0 (dimensionless) of the drift along the line,
-        across it and both.
+        across it and both. With ``inertia`` also "share_inertial" (F·D/T0
+        over the drift the inertial drag holds), "drift_energy_inertial"
+        (e0 a grain), "drag_ratio_along", "drag_ratio_across" (the drag
+        with inertia over the Stokes drag, as the drift's energy balance
+        weighs it) and "share_inertial_stokes_drift" (F·D/T0 over the
+        Stokes drag's drift).
     """
     shape, flat = _flat(separations)
     cols = _casimir.drift(
@@ -365,8 +377,17 @@ def drift(
         float(gamma),
         float(spacing),
         str(wall),
+        int(hermite) if inertia else None,
     )
     names = ["drag_x", "drag_y", "drift_energy", "share_along", "share_across", "drift_share"]
+    if inertia:
+        names += [
+            "share_inertial",
+            "drift_energy_inertial",
+            "drag_ratio_along",
+            "drag_ratio_across",
+            "share_inertial_stokes_drift",
+        ]
     return {name: c.reshape(shape) for name, c in zip(names, cols)}
 
 

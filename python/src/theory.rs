@@ -6,6 +6,7 @@ use casimir::cli::theory::{
     control_flag, kernel_flag, spacing_flag, state_from_flags, summary_json, wall_flag,
 };
 use casimir::error::{Error, InputError};
+use casimir::theory::boundary::inertia::{Hermite, inertial_drift_share};
 use casimir::theory::boundary::{self, balance, thermal};
 use casimir::theory::force::{Geometry, KernelModel, PressureKernel};
 use casimir::theory::hydro::Hydrodynamics;
@@ -193,9 +194,12 @@ pub fn force_boundary<'py>(
 /// The centre-of-mass drift past the pair at each separation R (d) of
 /// `separations`, as `casimir theory drift` computes it: the drags along
 /// and across the line of centres (m/t0), the drift energy (e0 a grain)
-/// and its quasi-static share of F·D/T0, along, across and together.
+/// and its quasi-static share of F·D/T0, along, across and together; with
+/// `hermite` (3 or 4 points, `--inertia --hermite`) also the share with the
+/// drift flow's inertia, its drift energy (e0 a grain), the drag ratios
+/// along and across and the share at the Stokes drag's drift.
 #[pyfunction]
-#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, wall))]
+#[pyo3(signature = (box_size, diameter, separations, density, restitution, gamma, spacing, wall, hermite))]
 #[allow(clippy::too_many_arguments)]
 pub fn drift<'py>(
     py: Python<'py>,
@@ -207,17 +211,30 @@ pub fn drift<'py>(
     gamma: f64,
     spacing: f64,
     wall: &str,
+    hermite: Option<u32>,
 ) -> PyResult<Vec<Bound<'py, PyArray1<f64>>>> {
     let state = state(density, restitution, gamma)?;
     let rs: Vec<f64> = separations.as_array().to_vec();
     let wall = wall.to_string();
-    let result = py.detach(move || -> casimir::error::Result<[Vec<f64>; 6]> {
+    let result = py.detach(move || -> casimir::error::Result<Vec<Vec<f64>>> {
+        let rule = match hermite {
+            None => None,
+            Some(3) => Some(Hermite::Three),
+            Some(4) => Some(Hermite::Four),
+            Some(n) => {
+                return Err(Error::input(
+                    "hermite",
+                    format!("{n} Gauss–Hermite points: 3 or 4"),
+                ));
+            }
+        };
         let (settings, setups) = boundary_plan(box_size, diameter, &rs, spacing, &wall, 1)?;
         let hydro = Hydrodynamics::new(state);
-        let mut cols: [Vec<f64>; 6] = Default::default();
+        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); if rule.is_some() { 11 } else { 6 }];
         for setup in &setups {
-            let s = boundary::drift::drift_share(&hydro, setup, settings.spacing, settings.wall)?;
-            let row = [
+            let (h, wall) = (settings.spacing, settings.wall);
+            let s = boundary::drift::drift_share(&hydro, setup, h, wall)?;
+            let mut row = vec![
                 s.drift.drag_x,
                 s.drift.drag_y,
                 s.drift.energy,
@@ -225,6 +242,16 @@ pub fn drift<'py>(
                 s.across,
                 s.force,
             ];
+            if let Some(rule) = rule {
+                let i = inertial_drift_share(&hydro, setup, h, wall, rule)?;
+                row.extend([
+                    i.force,
+                    i.energy,
+                    i.drag_ratio[0],
+                    i.drag_ratio[1],
+                    i.force_stokes_drift,
+                ]);
+            }
             cols.iter_mut().zip(row).for_each(|(c, v)| c.push(v));
         }
         Ok(cols)

@@ -124,6 +124,24 @@ def test_drift_is_casimir_theory_drift(cli: Cli) -> None:
         theory.drift(30, 8, [12.0], spacing=0.7)
 
 
+def test_drift_inertia_is_casimir_theory_drift_inertia(cli: Cli) -> None:
+    flags = ["theory", "drift", "--box", 30, "--from", 12, "--to", 12, "--inertia", "--hermite", 3]
+    want = _csv(cli(*flags).stdout)
+    got = theory.drift(30, 8, want["separation_d"], inertia=True, hermite=3)
+    columns = {
+        "drift_share": "drift_share",
+        "share_inertial": "share_inertial",
+        "drift_energy_inertial": "drift_energy_inertial_e0",
+        "drag_ratio_along": "drag_ratio_along",
+        "drag_ratio_across": "drag_ratio_across",
+        "share_inertial_stokes_drift": "share_inertial_stokes_drift",
+    }
+    for name, column in columns.items():
+        np.testing.assert_array_equal(got[name], want[column], err_msg=name)
+    with pytest.raises(SceneError, match="hermite"):
+        theory.drift(30, 8, [12.0], inertia=True, hermite=5)
+
+
 def test_force_drift_free_is_casimir_theory_force_method_momentum_without_drift(cli: Cli) -> None:
     # The small box of the momentum balance's test, 40 t0, the staircase.
     flags = [

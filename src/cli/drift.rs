@@ -12,6 +12,7 @@ use super::theory::{
 use crate::error::{Error, Result};
 use crate::output::figure::{Plot, Series};
 use crate::theory::boundary::drift::drift_share;
+use crate::theory::boundary::inertia::{Hermite, inertial_drift_share};
 use crate::theory::boundary::langevin::Wall;
 use crate::theory::boundary::{Setup, Shape};
 use crate::theory::hydro::Hydrodynamics;
@@ -41,6 +42,19 @@ pub struct DriftArgs {
     /// Velocity condition on the intruders (as for `casimir theory force`).
     #[arg(long, default_value = "no-slip", value_parser = PossibleValuesParser::new(Wall::ALL.map(Wall::name)))]
     pub wall: String,
+    /// Also the share with the drift flow's inertia, each Gauss–Hermite
+    /// node's steady flow solved with its own advection (docs/model.md,
+    /// "The drift's inertia"; about 30 s a point at L = 60 d, h = 1 d, no
+    /// slip, for each of the few rounds that balance the drift's energy
+    /// against the inertial drag): the columns share_inertial,
+    /// drift_energy_inertial_e0, drag_ratio_along, drag_ratio_across and
+    /// share_inertial_stokes_drift.
+    #[arg(long)]
+    pub inertia: bool,
+    /// Gauss–Hermite points in each component of the drift for --inertia
+    /// (3: exact to degree 5; 4: to degree 7).
+    #[arg(long, default_value = "4", requires = "inertia", value_parser = PossibleValuesParser::new(["3", "4"]))]
+    pub hermite: String,
     /// CSV file to write (stdout without it); the figure goes beside it as .svg.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -61,8 +75,12 @@ pub fn drift_command(state: &HomogeneousState, args: &DriftArgs) -> Result<()> {
     let hydro = Hydrodynamics::new(*state);
     let out = &args.out;
     let err = |e: csv::Error| csv_error(out, e);
+    let rule = match args.hermite.as_str() {
+        "3" => Hermite::Three,
+        _ => Hermite::Four,
+    };
     let mut w = csv_writer(out)?;
-    w.write_record([
+    let mut header = vec![
         "separation_d",
         "drag_x_m_per_t0",
         "drag_y_m_per_t0",
@@ -70,9 +88,18 @@ pub fn drift_command(state: &HomogeneousState, args: &DriftArgs) -> Result<()> {
         "share_along",
         "share_across",
         "drift_share",
-    ])
-    .map_err(err)?;
-    let mut curves = [Vec::new(), Vec::new(), Vec::new()];
+    ];
+    if args.inertia {
+        header.extend([
+            "share_inertial",
+            "drift_energy_inertial_e0",
+            "drag_ratio_along",
+            "drag_ratio_across",
+            "share_inertial_stokes_drift",
+        ]);
+    }
+    w.write_record(&header).map_err(err)?;
+    let mut curves = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
     for &r in &rs {
         let setup = Setup {
             box_size: l,
@@ -84,13 +111,19 @@ pub fn drift_command(state: &HomogeneousState, args: &DriftArgs) -> Result<()> {
         // A separation the grid cannot hold is the range's fault: name its
         // end, --from for pairs too close, --to for pairs too close to
         // each other's periodic images.
-        let s = drift_share(&hydro, &setup, h, wall).map_err(|e| match e {
+        let range_end = |e| match e {
             Error::Input(i) if i.key == "separation" => {
                 let end = if r > 0.5 * l { "--to" } else { "--from" };
                 Error::input(end, format!("R = {r} d: {}", i.message))
             }
             other => other,
-        })?;
+        };
+        let s = drift_share(&hydro, &setup, h, wall).map_err(range_end)?;
+        let inertial = if args.inertia {
+            Some(inertial_drift_share(&hydro, &setup, h, wall, rule).map_err(range_end)?)
+        } else {
+            None
+        };
         eprintln!(
             "drift: L = {l} d, R = {r} d, {} h = {h} d: ζ_x {:.4}, ζ_y {:.4} m/t0, drift energy {:.5} e0 a grain; share of F·D/T0 {:.4} (along {:.4}, across {:.4}); {:.1} s",
             args.wall,
@@ -102,32 +135,54 @@ pub fn drift_command(state: &HomogeneousState, args: &DriftArgs) -> Result<()> {
             s.across,
             start.elapsed().as_secs_f64()
         );
-        w.write_record(
-            [
-                r,
-                s.drift.drag_x,
-                s.drift.drag_y,
-                s.drift.energy,
-                s.along,
-                s.across,
-                s.force,
-            ]
-            .map(|v| v.to_string()),
-        )
-        .map_err(err)?;
+        let mut row = vec![
+            r,
+            s.drift.drag_x,
+            s.drift.drag_y,
+            s.drift.energy,
+            s.along,
+            s.across,
+            s.force,
+        ];
         for (c, v) in curves.iter_mut().zip([s.along, s.across, s.force]) {
             c.push((r, v));
         }
+        if let Some(i) = &inertial {
+            eprintln!(
+                "drift with its inertia ({}-point Gauss–Hermite, {} rounds): share of F·D/T0 {:.4} (at the Stokes drift {:.4}, first term {:.4}); drift energy {:.5} e0 a grain, drag over the Stokes drag {:.4} along, {:.4} across",
+                args.hermite,
+                i.rounds,
+                i.force,
+                i.force_stokes_drift,
+                i.quasi_static,
+                i.energy,
+                i.drag_ratio[0],
+                i.drag_ratio[1]
+            );
+            row.extend([
+                i.force,
+                i.energy,
+                i.drag_ratio[0],
+                i.drag_ratio[1],
+                i.force_stokes_drift,
+            ]);
+            curves[3].push((r, i.force));
+        }
+        w.write_record(row.iter().map(|v| v.to_string()))
+            .map_err(err)?;
     }
     w.flush()
         .map_err(|e| Error::io(out.clone().unwrap_or_default(), e))?;
     if let Some(fig) = figure_path(out, &args.figure) {
-        let [along, across, total] = curves;
-        let series = vec![
+        let [along, across, total, inertial] = curves;
+        let mut series = vec![
             Series::new("drift along the line of centres", along),
             Series::new("drift across it", across),
             Series::new("the drift's share", total),
         ];
+        if args.inertia {
+            series.push(Series::new("the drift's share with its inertia", inertial));
+        }
         let title = format!(
             "Centre-of-mass drift's share, quasi-static: L = {l} d, D = {d} d, {} h = {h} d",
             args.wall

@@ -91,18 +91,8 @@ fn share(
     wall: Wall,
     with_force: bool,
 ) -> Result<DriftShare> {
-    setup.check_wall(h, wall)?;
-    let l = setup.box_size;
-    let grid = Grid::with_boundary(l, l, h, &setup.obstacles(), wall.boundary())?;
-    let coef = Coefficients::of(hydro, wall);
-    let (drag_x, flow_x) = flow(&grid, &coef, Axis::X)?;
-    let (drag_y, flow_y) = flow(&grid, &coef, Axis::Y)?;
-    let energy = 0.25 * coef.gamma * (1.0 / drag_x + 1.0 / drag_y);
-    let drift = Drift {
-        drag_x,
-        drag_y,
-        energy,
-    };
+    let (grid, coef, drift, [flow_x, flow_y]) = unit_flows(hydro, setup, h, wall)?;
+    let (drag_x, drag_y) = (drift.drag_x, drift.drag_y);
     if !with_force {
         return Ok(DriftShare {
             drift,
@@ -124,6 +114,29 @@ fn share(
         across,
         force: along + across,
     })
+}
+
+/// The grid and coefficients of `setup`'s pair, its drag and drift, and the
+/// steady Stokes flows of unit mean velocity along x and y, φ_x and φ_y.
+pub(super) fn unit_flows(
+    hydro: &Hydrodynamics,
+    setup: &Setup,
+    h: f64,
+    wall: Wall,
+) -> Result<(Grid, Coefficients, Drift, [Fields; 2])> {
+    setup.check_wall(h, wall)?;
+    let l = setup.box_size;
+    let grid = Grid::with_boundary(l, l, h, &setup.obstacles(), wall.boundary())?;
+    let coef = Coefficients::of(hydro, wall);
+    let (drag_x, flow_x) = flow(&grid, &coef, Axis::X)?;
+    let (drag_y, flow_y) = flow(&grid, &coef, Axis::Y)?;
+    let energy = 0.25 * coef.gamma * (1.0 / drag_x + 1.0 / drag_y);
+    let drift = Drift {
+        drag_x,
+        drag_y,
+        energy,
+    };
+    Ok((grid, coef, drift, [flow_x, flow_y]))
 }
 
 #[derive(Clone, Copy)]

@@ -33,6 +33,7 @@ pub mod cut;
 pub mod discrete;
 pub mod drift;
 pub mod grid;
+pub mod inertia;
 pub mod knudsen;
 pub mod langevin;
 pub mod layered;
