@@ -4,6 +4,7 @@
 //! `docs/model.md`.
 
 pub mod boundary;
+pub mod dense;
 pub mod eos;
 pub mod force;
 pub mod hydro;

@@ -31,6 +31,7 @@ use super::langevin::{Coefficients, Wall};
 use super::mean::{STEADY_ITERATIONS, Stress, steady, wall_force};
 use super::operator::Fields;
 use crate::error::{Error, Result};
+use crate::theory::dense::gauss;
 use crate::theory::hydro::Hydrodynamics;
 
 /// The steady solves of each Picard step reach 10⁻⁹ of their source.
@@ -392,22 +393,17 @@ impl Anderson {
             self.df.push(df);
         }
         // γ minimises |f − ΔF γ|: the normal equations, small and
-        // regularised against nearly parallel differences.
-        let m = self.df.len();
-        let mut a = vec![vec![0.0; m]; m];
-        let mut b = vec![0.0; m];
-        for i in 0..m {
-            for j in 0..=i {
-                a[i][j] = self.df[i].dot(&self.df[j]);
-                a[j][i] = a[i][j];
-            }
-            b[i] = self.df[i].dot(&f);
-        }
-        let scale = (0..m).map(|i| a[i][i]).fold(0.0, f64::max);
+        // regularised against nearly parallel differences; a plain step
+        // where they are singular all the same.
+        let mut a: Vec<Vec<f64>> = (self.df.iter())
+            .map(|di| self.df.iter().map(|dj| di.dot(dj)).collect())
+            .collect();
+        let b: Vec<f64> = self.df.iter().map(|d| d.dot(&f)).collect();
+        let scale = (0..a.len()).map(|i| a[i][i]).fold(0.0, f64::max);
         for (i, row) in a.iter_mut().enumerate() {
             row[i] += 1e-12 * scale;
         }
-        let gamma = solve_dense(a, b);
+        let gamma = gauss(a, b).unwrap_or_default();
         let mut next = x.clone();
         next.axpy(1.0, &f);
         for (g, (dx, df)) in gamma.iter().zip(self.dx.iter().zip(&self.df)) {
@@ -417,37 +413,6 @@ impl Anderson {
         self.last = Some((x.clone(), f));
         next
     }
-}
-
-/// The solution of the small dense system a y = b by Gaussian elimination
-/// with partial pivoting (a zero pivot leaves its unknown at zero).
-fn solve_dense(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
-    let m = b.len();
-    for c in 0..m {
-        let p = (c..m)
-            .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
-            .unwrap_or(c);
-        a.swap(c, p);
-        b.swap(c, p);
-        if a[c][c] == 0.0 {
-            continue;
-        }
-        for r in c + 1..m {
-            let k = a[r][c] / a[c][c];
-            for j in c..m {
-                a[r][j] -= k * a[c][j];
-            }
-            b[r] -= k * b[c];
-        }
-    }
-    let mut y = vec![0.0; m];
-    for c in (0..m).rev() {
-        if a[c][c] != 0.0 {
-            let rest: f64 = (c + 1..m).map(|j| a[c][j] * y[j]).sum();
-            y[c] = (b[c] - rest) / a[c][c];
-        }
-    }
-    y
 }
 
 #[cfg(test)]
