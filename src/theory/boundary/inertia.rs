@@ -354,8 +354,10 @@ impl Problem {
     }
 }
 
-/// Anderson mixing keeps this many past steps.
-const MEMORY: usize = 8;
+/// Anderson mixing keeps this many past steps: with 8 or fewer it
+/// stagnates or diverges on the free-slip pair's fastest nodes (|U| near
+/// 1 d/t0 at L = 60 d); 16 and 30 converge there, 30 in the fewest steps.
+const MEMORY: usize = 30;
 
 /// Anderson acceleration of a fixed-point iteration x ← x + f(x): the next
 /// iterate is the step from the combination of the last few iterates whose
@@ -506,5 +508,22 @@ mod tests {
             half.abs() < 1e-6 * near.abs(),
             "{half} at R = L/2, {near} at R = 12 d"
         );
+    }
+
+    /// Each rule integrates the even moments of a standard normal exactly
+    /// to its degree: E Z² = 1, E Z⁴ = 3, E Z⁶ = 15 (the double factorials),
+    /// the 3-point rule to degree 5 (E Z⁶ is 9 there), the 4-point one to 7.
+    #[test]
+    fn the_hermite_rules_integrate_the_normal_moments_to_their_degree() {
+        let moment = |rule: Hermite, k: i32| -> f64 {
+            rule.nodes().iter().map(|(z, w)| w * z.powi(k)).sum()
+        };
+        for rule in [Hermite::Three, Hermite::Four] {
+            for (k, want) in [(0, 1.0), (2, 1.0), (4, 3.0)] {
+                assert!((moment(rule, k) - want).abs() < 1e-12, "{rule:?} E Z^{k}");
+            }
+        }
+        assert!((moment(Hermite::Four, 6) - 15.0).abs() < 1e-12);
+        assert!((moment(Hermite::Three, 6) - 9.0).abs() < 1e-12);
     }
 }
