@@ -5,7 +5,10 @@ momentum balance's (`casimir theory force --method momentum --wall
 free-slip --advection --remove-drift`) and the quasi-static share of
 `theory::boundary::drift::drift_share` on three grids (`casimir theory
 drift --box 60 --from 12 --to 24 --step 4 --wall free-slip`, and
-`--wall no-slip` with `--spacing 0.5` and 1; the same at L = 80 d).
+`--wall no-slip` with `--spacing 0.5` and 1; the same at L = 80 d), and
+the share with the drift flow's inertia (`--inertia`, free slip and no
+slip at h = 1 d). The lower row is the drift energy: measured, and the
+Stokes drag's and the inertial drag's on both walls.
 
     python3 scripts/drift-share-figure.py \
         --data docs/figures/drift-share.csv --out docs/figures/drift-share.png
@@ -44,9 +47,38 @@ def main() -> None:
     args = parser.parse_args()
     rows = list(csv.DictReader(open(args.data)))
     boxes = sorted({float(r["box"]) for r in rows})
-    fig, axes = plt.subplots(1, len(boxes), figsize=(5.2 * len(boxes), 4.2), sharey=True)
-    if len(boxes) == 1:
-        axes = [axes]
+    fig, grid = plt.subplots(
+        2, len(boxes), figsize=(5.2 * len(boxes), 8.0), sharey="row", sharex="col",
+        squeeze=False,
+    )
+    axes, lower = grid[0], grid[1]
+    for ax, box in zip(lower, boxes):
+        mine = [r for r in rows if float(r["box"]) == box]
+        for name, label, style, colour in [
+            ("energy_free_slip_stokes", "Stokes drag, free slip", "-", "tab:gray"),
+            ("energy_no_slip_stokes", "Stokes drag, no slip", ":", "tab:gray"),
+            ("energy_free_slip_inertial", "inertial drag, free slip", "-", "tab:purple"),
+            ("energy_no_slip_inertial", "inertial drag, no slip", ":", "tab:purple"),
+        ]:
+            pts = column(mine, name)
+            if pts:
+                ax.plot(*zip(*pts), style, color=colour, marker=".", label=label)
+        for name, label, marker, colour, shift in [
+            ("energy_elastic", "measured, elastic walls", "s", "tab:blue", 0.0),
+            ("energy_inelastic", "measured, α_w = 0.8", "o", "tab:red", 0.3),
+        ]:
+            pts = with_errors(mine, name)
+            if pts:
+                r, v, e = zip(*pts)
+                ax.errorbar(
+                    [x + shift for x in r], v, yerr=e, fmt=marker, color=colour,
+                    capsize=3, label=label,
+                )
+        ax.set_xlabel("R (d)")
+        ax.grid(alpha=0.3)
+    lower[0].set_ylabel("drift energy ½m⟨U²⟩ (e0 a grain)")
+    handles, labels = lower[0].get_legend_handles_labels()
+    lower[-1].legend(handles, labels, fontsize=8, loc="upper right")
     for ax, box in zip(axes, boxes):
         mine = [r for r in rows if float(r["box"]) == box]
         for name, label, style in [
@@ -57,6 +89,13 @@ def main() -> None:
             pts = column(mine, name)
             if pts:
                 ax.plot(*zip(*pts), style, color="tab:gray", marker=".", label=label)
+        for name, label, style in [
+            ("inertial_free_slip_h1", "with inertia, free slip, h = 1 d", "-"),
+            ("inertial_no_slip_h1", "with inertia, no slip, h = 1 d", ":"),
+        ]:
+            pts = column(mine, name)
+            if pts:
+                ax.plot(*zip(*pts), style, color="tab:purple", marker=".", label=label)
         for name, label, marker, colour, shift in [
             ("sampled", "sampled balance, free slip, h = 1 d", "^", "tab:green", -0.3),
             ("measured_elastic", "measured, elastic walls", "s", "tab:blue", 0.0),
@@ -71,7 +110,6 @@ def main() -> None:
                 )
         ax.axhline(0.0, color="black", linewidth=0.6)
         ax.set_title(f"L = {box:g} d, D = 8 d, n = 0.366 d⁻², α = 0.8")
-        ax.set_xlabel("R (d)")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("the drift's share of F·D/T0")
     # The first panel holds every series; the last has room for the legend.

@@ -261,7 +261,10 @@ mod tests {
     /// slip's (h = 0.5 d: 0.0638 and 0.0516) and below free slip's (cut
     /// cells, h = 1 d: 0.0923 and 0.0766; h = 0.5 d does not converge
     /// here). It is nearer no slip, within a third of the way to free
-    /// slip, so the hard, smooth walls slip a little.
+    /// slip. That reading of the walls holds for the Stokes drag alone:
+    /// with the drift flow's inertia the measured drift is the free-slip
+    /// wall's ([`super::super::inertia`]'s test
+    /// `the_measured_drift_energy_is_the_free_slip_walls_with_inertia`).
     #[test]
     fn the_measured_drift_energy_lies_between_no_slip_and_free_slip_nearer_no_slip() {
         let hydro = hydro();

@@ -526,4 +526,47 @@ mod tests {
         assert!((moment(Hermite::Four, 6) - 15.0).abs() < 1e-12);
         assert!((moment(Hermite::Three, 6) - 9.0).abs() < 1e-12);
     }
+
+    /// The exact engine's drift energy at L = 60 d with elastic walls,
+    /// 0.0649 ± 0.0016, 0.0616 ± 0.0014 and 0.0578 ± 0.0014 e0 a grain at
+    /// R = 12, 16 and 20 d (docs/figures/wall-l60-r{12,16,20}-elastic.json;
+    /// 7 000 windows), is the free-slip wall's with the drift flow's
+    /// inertia (cut cells, h = 1 d): within 5% and 2.5 measured errors at
+    /// each R. The no-slip wall with inertia holds the drift more than 5
+    /// errors too low, though its Stokes drag alone gave the measured
+    /// energy (the test `the_measured_drift_energy_lies_between_no_slip_and_free_slip_nearer_no_slip`
+    /// of [`super::super::drift`]). Smooth hard walls exchange no
+    /// tangential momentum with the grains, and the drift says so once its
+    /// inertia is in. About 10 minutes on one core.
+    #[test]
+    #[ignore]
+    fn the_measured_drift_energy_is_the_free_slip_walls_with_inertia() {
+        let hydro = hydro();
+        for (r, measured, error) in [
+            (12.0, 0.0649, 0.0016),
+            (16.0, 0.0616, 0.0014),
+            (20.0, 0.0578, 0.0014),
+        ] {
+            let setup = setup(60.0, r);
+            let free =
+                inertial_drift_share(&hydro, &setup, 1.0, Wall::FreeSlip, Hermite::Four).unwrap();
+            let no =
+                inertial_drift_share(&hydro, &setup, 1.0, Wall::NoSlip, Hermite::Four).unwrap();
+            println!(
+                "R = {r} d: measured {measured} ± {error}; free slip {:.5} (Stokes {:.5}), no slip {:.5} (Stokes {:.5}) e0",
+                free.energy, free.drift.energy, no.energy, no.drift.energy
+            );
+            let off = free.energy - measured;
+            assert!(
+                off.abs() < 0.05 * measured && off.abs() < 2.5 * error,
+                "R = {r} d: free slip {} against {measured} ± {error}",
+                free.energy
+            );
+            assert!(
+                measured - no.energy > 5.0 * error,
+                "R = {r} d: no slip {}",
+                no.energy
+            );
+        }
+    }
 }
