@@ -30,6 +30,20 @@ fn renamed(err: Error, names: &[(&str, &str)]) -> PyErr {
     }
 }
 
+/// One table's rows, one per separation or wavenumber, as one NumPy array
+/// per column: the shared tail of the functions that return several
+/// columns. `width` columns, so that no row still gives them all.
+fn arrays<'py>(py: Python<'py>, rows: &[Vec<f64>], width: usize) -> Vec<Bound<'py, PyArray1<f64>>> {
+    (0..width)
+        .map(|j| {
+            rows.iter()
+                .map(|r| r[j])
+                .collect::<Vec<f64>>()
+                .into_pyarray(py)
+        })
+        .collect()
+}
+
 const STATE_NAMES: [(&str, &str); 4] = [
     ("--density", "density"),
     ("--restitution", "restitution"),
@@ -216,6 +230,7 @@ pub fn drift<'py>(
     let state = state(density, restitution, gamma)?;
     let rs: Vec<f64> = separations.as_array().to_vec();
     let wall = wall.to_string();
+    let width = if hermite.is_some() { 11 } else { 6 };
     let result = py.detach(move || -> casimir::error::Result<Vec<Vec<f64>>> {
         let rule = match hermite {
             None => None,
@@ -230,7 +245,7 @@ pub fn drift<'py>(
         };
         let (settings, setups) = boundary_plan(box_size, diameter, &rs, spacing, &wall, 1)?;
         let hydro = Hydrodynamics::new(state);
-        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); if rule.is_some() { 11 } else { 6 }];
+        let mut rows = Vec::new();
         for setup in &setups {
             let (h, wall) = (settings.spacing, settings.wall);
             let s = boundary::drift::drift_share(&hydro, setup, h, wall)?;
@@ -252,15 +267,12 @@ pub fn drift<'py>(
                     i.force_stokes_drift,
                 ]);
             }
-            cols.iter_mut().zip(row).for_each(|(c, v)| c.push(v));
+            rows.push(row);
         }
-        Ok(cols)
+        Ok(rows)
     });
-    Ok(result
-        .map_err(|e| renamed(e, &BOUNDARY_NAMES))?
-        .into_iter()
-        .map(|c| c.into_pyarray(py))
-        .collect())
+    let rows = result.map_err(|e| renamed(e, &BOUNDARY_NAMES))?;
+    Ok(arrays(py, &rows, width))
 }
 
 /// The momentum balance at each separation R (d) of `separations`, as
@@ -385,7 +397,7 @@ pub fn force_layers<'py>(
     let sink = thermal::Sink::Kinetic {
         restitution: intruder_restitution,
     };
-    let result = py.detach(move || -> casimir::error::Result<[Vec<f64>; 6]> {
+    let result = py.detach(move || -> casimir::error::Result<Vec<Vec<f64>>> {
         let forces = momentum_forces(
             state,
             box_size,
@@ -401,28 +413,24 @@ pub fn force_layers<'py>(
             false,
             threads,
         )?;
-        let mut cols: [Vec<f64>; 6] = Default::default();
+        let mut rows = Vec::new();
         for f in &forces {
             let l = f
                 .layered
                 .ok_or_else(|| Error::Runtime("the layered balance was not sampled".into()))?;
-            let row = [
+            rows.push(vec![
                 f.force.mean,
                 f.force.stderr,
                 l.force.mean,
                 l.force.stderr,
                 l.shift.estimate.mean,
                 l.shift.estimate.stderr,
-            ];
-            cols.iter_mut().zip(row).for_each(|(c, v)| c.push(v));
+            ]);
         }
-        Ok(cols)
+        Ok(rows)
     });
-    Ok(result
-        .map_err(|e| renamed(e, &BOUNDARY_NAMES))?
-        .into_iter()
-        .map(|c| c.into_pyarray(py))
-        .collect())
+    let rows = result.map_err(|e| renamed(e, &BOUNDARY_NAMES))?;
+    Ok(arrays(py, &rows, 6))
 }
 
 /// The momentum balance sampled again with the fluid's centre-of-mass
@@ -454,33 +462,29 @@ pub fn force_drift_free<'py>(
     let threads = casimir::parallel::threads_flag(threads, "threads").map_err(to_py)?;
     let rs: Vec<f64> = separations.as_array().to_vec();
     let (wall, control) = (wall.to_string(), control.to_string());
-    let result = py.detach(move || -> casimir::error::Result<[Vec<f64>; 6]> {
+    let result = py.detach(move || -> casimir::error::Result<Vec<Vec<f64>>> {
         let forces = momentum_forces(
             state, box_size, diameter, &rs, spacing, &wall, duration, &control, seed, advection,
             None, true, threads,
         )?;
-        let mut cols: [Vec<f64>; 6] = Default::default();
+        let mut rows = Vec::new();
         for f in &forces {
             let d = f
                 .drift_free
                 .ok_or_else(|| Error::Runtime("the drift-free balance was not sampled".into()))?;
-            let row = [
+            rows.push(vec![
                 f.force.mean,
                 f.force.stderr,
                 d.force.mean,
                 d.force.stderr,
                 d.share.mean,
                 d.share.stderr,
-            ];
-            cols.iter_mut().zip(row).for_each(|(c, v)| c.push(v));
+            ]);
         }
-        Ok(cols)
+        Ok(rows)
     });
-    Ok(result
-        .map_err(|e| renamed(e, &BOUNDARY_NAMES))?
-        .into_iter()
-        .map(|c| c.into_pyarray(py))
-        .collect())
+    let rows = result.map_err(|e| renamed(e, &BOUNDARY_NAMES))?;
+    Ok(arrays(py, &rows, 6))
 }
 
 /// S_nn, S_nT, S_TT, S_ll, S_tt at each |k| (d⁻¹) of `k`, as `casimir
@@ -503,27 +507,18 @@ pub fn structure<'py>(
             format!("must be in (0, ∞) d⁻¹, got {bad}"),
         ));
     }
-    let columns = py.detach(move || -> casimir::error::Result<[Vec<f64>; 5]> {
+    let rows = py.detach(move || -> casimir::error::Result<Vec<Vec<f64>>> {
         let hydro = Hydrodynamics::new(state);
-        let mut cols: [Vec<f64>; 5] = Default::default();
-        for &k in &ks {
-            let s = hydro.structure(k).ok_or_else(|| {
-                Error::Runtime(format!("no stationary structure factor at k = {k}"))
-            })?;
-            for (c, v) in cols
-                .iter_mut()
-                .zip([s.nn, s.n_temp, s.temp_temp, s.long, s.trans])
-            {
-                c.push(v);
-            }
-        }
-        Ok(cols)
+        ks.iter()
+            .map(|&k| {
+                let s = hydro.structure(k).ok_or_else(|| {
+                    Error::Runtime(format!("no stationary structure factor at k = {k}"))
+                })?;
+                Ok(vec![s.nn, s.n_temp, s.temp_temp, s.long, s.trans])
+            })
+            .collect()
     });
-    Ok(columns
-        .map_err(to_py)?
-        .into_iter()
-        .map(|c| c.into_pyarray(py))
-        .collect())
+    Ok(arrays(py, &rows.map_err(to_py)?, 5))
 }
 
 /// The cold layers' fields and their sink, as `casimir theory layers`

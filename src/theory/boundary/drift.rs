@@ -380,15 +380,22 @@ mod tests {
     /// free-slip momentum balance of the force table (cut cells,
     /// h = 1 d, L = 60 d, 4 replicas of 4 000 t0, seed 2026, symmetric
     /// control) with `--remove-drift` gave the drift's share
-    /// +0.517 ± 0.154 at R = 12 d and +0.424 ± 0.092 at R = 20 d
-    /// (docs/model.md, section 11, "The drift in the theory"; 4 200 s on
-    /// 2 threads). The quasi-static share of the same grid lies within 2
+    /// +0.517 ± 0.154, +0.467 ± 0.118, +0.424 ± 0.092 and +0.290 ± 0.058 at
+    /// R = 12, 16, 20 and 24 d (docs/model.md, section 11, "The drift in
+    /// the theory"; docs/figures/theory-drift-free-l60.csv; 4 060–4 200 s
+    /// on 2 threads a pair of separations). The quasi-static share of the
+    /// same grid lies within 2
     /// of those errors: the drift turns over slowly enough for its flow to
     /// be the steady one.
     #[test]
     fn documented_drift_share_is_the_quasi_static_one() {
         let hydro = hydro();
-        for (r, sampled, stderr) in [(12.0, 0.517, 0.154), (20.0, 0.424, 0.092)] {
+        for (r, sampled, stderr) in [
+            (12.0, 0.517, 0.154),
+            (16.0, 0.467, 0.118),
+            (20.0, 0.424, 0.092),
+            (24.0, 0.290, 0.058),
+        ] {
             let setup = Setup {
                 box_size: 60.0,
                 diameter: 8.0,
