@@ -439,25 +439,28 @@ mod tests {
 
     /// The expansion's first term is the quasi-static share: at a drift a
     /// thousandth of the rms, F12 over U_i² is the quasi-static share of
-    /// [`drift_share`] over ⟨U_i²⟩, along and across, within 10⁻⁶. The two
+    /// [`drift_share`] over ⟨U_i²⟩, along and across, within 10⁻⁶, on the
+    /// staircase (no slip) and on cut cells (free slip). The two
     /// reach the force by different roads: here the wall force of the
     /// solved state, there the adjoint form of the mean state.
     #[test]
     fn without_inertia_the_flow_carries_the_quasi_static_share() {
         let hydro = hydro();
         let setup = setup(30.0, 12.0);
-        let q = drift_share(&hydro, &setup, 1.0, Wall::NoSlip).unwrap();
-        let spread = [q.drift.drag_x, q.drift.drag_y].map(|z| 1.0 / (2.0 * z));
-        let p = Problem::new(&hydro, &setup, 1.0, Wall::NoSlip).unwrap();
-        for (axis, share) in [(0, q.along), (1, q.across)] {
-            let mut u = [0.0; 2];
-            u[axis] = 1e-3 * spread[axis].sqrt();
-            let f = p.solve(u).unwrap().force / (u[axis] * u[axis]);
-            let want = share / spread[axis];
-            assert!(
-                (f / want - 1.0).abs() < 1e-6,
-                "axis {axis}: {f} against {want}"
-            );
+        for wall in [Wall::NoSlip, Wall::FreeSlip] {
+            let q = drift_share(&hydro, &setup, 1.0, wall).unwrap();
+            let spread = [q.drift.drag_x, q.drift.drag_y].map(|z| 1.0 / (2.0 * z));
+            let p = Problem::new(&hydro, &setup, 1.0, wall).unwrap();
+            for (axis, share) in [(0, q.along), (1, q.across)] {
+                let mut u = [0.0; 2];
+                u[axis] = 1e-3 * spread[axis].sqrt();
+                let f = p.solve(u).unwrap().force / (u[axis] * u[axis]);
+                let want = share / spread[axis];
+                assert!(
+                    (f / want - 1.0).abs() < 1e-6,
+                    "{wall:?}, axis {axis}: {f} against {want}"
+                );
+            }
         }
     }
 
