@@ -31,17 +31,19 @@
 
 use super::cut;
 use super::grid::{Boundary, Grid};
+use super::krylov;
 use super::langevin::{Coefficients, Wall};
-use super::operator::{Fields, Operator, Scratch, drift};
+use super::operator::{Fields, Operator};
 pub use super::stress::Stress;
 use crate::error::{Error, Result};
 
 /// The steady response x̄ of the drift of `coef` to the constant `source`:
-/// J x̄ = −s solved by BiCGSTAB (van der Vorst 1992) on the matrix-free
-/// drift, to a residual |J x̄ + s| of `tolerance` times |s|. The source
-/// carries no mass (its δn part is zero), so the system is consistent
-/// although J holds the conserved total mass as a null mode. Errs when
-/// `max_iterations` do not reach the tolerance.
+/// J x̄ = −s solved on the matrix-free drift ([`krylov`]: BiCGSTAB, van der
+/// Vorst 1992, and restarted GMRES where it fails), to a residual
+/// |J x̄ + s| of `tolerance` times |s|. The source carries no mass (its δn
+/// part is zero), so the system is consistent although J holds the
+/// conserved total mass as a null mode. Errs when `max_iterations` do not
+/// reach the tolerance.
 pub fn steady(
     grid: &Grid,
     coef: &Coefficients,
@@ -50,79 +52,11 @@ pub fn steady(
     max_iterations: usize,
 ) -> Result<Fields> {
     let op = Operator::forward(coef);
-    bicgstab(grid, &op, source, tolerance, max_iterations).map_err(|residual| {
+    krylov::solve(grid, &op, source, tolerance, max_iterations).map_err(|residual| {
         Error::Runtime(format!(
             "the second-order mean state did not converge in {max_iterations} iterations (residual {residual:.2e} of the source)"
         ))
     })
-}
-
-/// J y = −s for the drift `op` (forward or transposed) by BiCGSTAB, to a
-/// residual of `tolerance` times |s|; the relative residual reached when
-/// `max_iterations` run out.
-fn bicgstab(
-    grid: &Grid,
-    op: &Operator,
-    source: &Fields,
-    tolerance: f64,
-    max_iterations: usize,
-) -> std::result::Result<Fields, f64> {
-    let cells = grid.cells();
-    let mut scratch = Scratch::new(cells);
-    let mut apply = |v: &Fields, out: &mut Fields| drift(grid, op, v, out, &mut scratch);
-    let b = source.scaled(-1.0);
-    let target = tolerance * b.dot(&b).sqrt();
-    let mut x = Fields::zeros(cells);
-    let mut r = b.clone();
-    let mut v = Fields::zeros(cells);
-    let mut p = Fields::zeros(cells);
-    let mut t = Fields::zeros(cells);
-    let mut iterations = 0;
-    // BiCGSTAB can break down (ρ or ω → 0) before it converges, and its
-    // recursive residual drifts from the true one: it restarts from the
-    // present iterate with the true residual, which alone decides.
-    while iterations < max_iterations {
-        apply(&x, &mut t);
-        r.clone_from(&b);
-        r.axpy(-1.0, &t);
-        if r.dot(&r).sqrt() <= target {
-            return Ok(x);
-        }
-        let r0 = r.clone();
-        let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
-        v.parts_mut().into_iter().for_each(|f| f.fill(0.0));
-        p.parts_mut().into_iter().for_each(|f| f.fill(0.0));
-        while iterations < max_iterations {
-            iterations += 1;
-            let rho_next = r0.dot(&r);
-            let beta = (rho_next / rho) * (alpha / omega);
-            rho = rho_next;
-            // p = r + β (p − ω v)
-            p.combine(|p, r, v| r + beta * (p - omega * v), &r, &v);
-            apply(&p, &mut v);
-            alpha = rho / r0.dot(&v);
-            if !(alpha.is_finite() && beta.is_finite()) {
-                break;
-            }
-            // s = r − α v (kept in r)
-            r.axpy(-alpha, &v);
-            x.axpy(alpha, &p);
-            if r.dot(&r).sqrt() <= target {
-                break;
-            }
-            apply(&r, &mut t);
-            omega = t.dot(&r) / t.dot(&t);
-            if !(omega.is_finite() && omega != 0.0) {
-                break;
-            }
-            x.axpy(omega, &r);
-            r.axpy(-omega, &t);
-            if r.dot(&r).sqrt() <= target {
-                break;
-            }
-        }
-    }
-    Err(r.dot(&r).sqrt() / b.dot(&b).sqrt())
 }
 
 /// The steady solve's tolerance on the residual, relative to the source
@@ -283,7 +217,7 @@ impl ForceForm {
                 .for_each(|(a, b)| *a = reduce * (*a - b));
         }
         let op = Operator::forward(coef).transposed();
-        let adjoint = bicgstab(g, &op, &wx.scaled(-1.0), STEADY_TOLERANCE, STEADY_ITERATIONS)
+        let adjoint = krylov::solve(g, &op, &wx.scaled(-1.0), STEADY_TOLERANCE, STEADY_ITERATIONS)
             .map_err(|residual| {
                 Error::Runtime(format!(
                     "the adjoint of the second-order mean state did not converge in {STEADY_ITERATIONS} iterations (residual {residual:.2e} of the wall weights)"

@@ -35,6 +35,7 @@ pub mod drift;
 pub mod grid;
 pub mod inertia;
 pub mod knudsen;
+pub mod krylov;
 pub mod langevin;
 pub mod layered;
 pub mod mean;
