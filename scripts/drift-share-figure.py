@@ -48,7 +48,7 @@ def main() -> None:
     rows = list(csv.DictReader(open(args.data)))
     boxes = sorted({float(r["box"]) for r in rows})
     fig, grid = plt.subplots(
-        2, len(boxes), figsize=(5.2 * len(boxes), 8.0), sharey="row", sharex="col",
+        2, len(boxes), figsize=(5.2 * len(boxes) + 2.6, 8.0), sharey="row", sharex="col",
         squeeze=False,
     )
     axes, lower = grid[0], grid[1]
@@ -78,7 +78,7 @@ def main() -> None:
         ax.grid(alpha=0.3)
     lower[0].set_ylabel("drift energy ½m⟨U²⟩ (e0 a grain)")
     handles, labels = lower[0].get_legend_handles_labels()
-    lower[-1].legend(handles, labels, fontsize=8, loc="upper right")
+    lower[-1].legend(handles, labels, fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     for ax, box in zip(axes, boxes):
         mine = [r for r in rows if float(r["box"]) == box]
         for name, label, style in [
@@ -112,9 +112,10 @@ def main() -> None:
         ax.set_title(f"L = {box:g} d, D = 8 d, n = 0.366 d⁻², α = 0.8")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("the drift's share of F·D/T0")
-    # The first panel holds every series; the last has room for the legend.
+    # The first panel holds every series; the legends stand right of the
+    # rows, where no curve runs under them.
     handles, labels = axes[0].get_legend_handles_labels()
-    axes[-1].legend(handles, labels, fontsize=8, loc="lower center")
+    axes[-1].legend(handles, labels, fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     fig.tight_layout()
     fig.savefig(args.out, dpi=130)
 
