@@ -259,8 +259,8 @@ mod tests {
     /// R = 20 d (docs/figures/plane-l60-r{12,20}-elastic.json; 7 000
     /// windows). It lies between the two walls' Stokes drags: above no
     /// slip's (h = 0.5 d: 0.0638 and 0.0516) and below free slip's (cut
-    /// cells, h = 1 d: 0.0923 and 0.0766; h = 0.5 d does not converge
-    /// here). It is nearer no slip, within a third of the way to free
+    /// cells, h = 1 d: 0.0923 and 0.0766; at h = 0.5 d BiCGSTAB does not
+    /// converge here). It is nearer no slip, within a third of the way to free
     /// slip. That reading of the walls holds for the Stokes drag alone:
     /// with the drift flow's inertia the measured drift is the free-slip
     /// wall's ([`super::super::inertia`]'s test
