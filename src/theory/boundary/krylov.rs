@@ -105,8 +105,9 @@ const RESTART: usize = 200;
 
 /// J y = −s for the drift `op` by GMRES restarted every [`RESTART`] steps
 /// (Saad and Schultz, SIAM J. Sci. Stat. Comput. 7, 856 (1986)): Arnoldi
-/// with modified Gram–Schmidt, orthogonalised twice because J's cut-cell
-/// rows are badly scaled, and Givens rotations for the least-squares
+/// with modified Gram–Schmidt, run twice so that the 200 vectors stay
+/// orthogonal to round-off ("twice is enough", Giraud et al., Numer.
+/// Math. 101, 87 (2005)), and Givens rotations for the least-squares
 /// problem. Each restart starts from the true residual, which alone
 /// decides. The relative residual reached when `max_iterations` run out.
 pub(super) fn gmres(
