@@ -40,6 +40,20 @@ def with_errors(rows, name):
     ]
 
 
+def errorbars(ax, rows, series):
+    """Each (column, label, marker, colour, shift in R) of `series` that
+    `rows` give, with its standard error; the shift keeps the markers at
+    one R apart."""
+    for name, label, marker, colour, shift in series:
+        pts = with_errors(rows, name)
+        if pts:
+            r, v, e = zip(*pts)
+            ax.errorbar(
+                [x + shift for x in r], v, yerr=e, fmt=marker, color=colour,
+                capsize=3, label=label,
+            )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", required=True)
@@ -63,17 +77,10 @@ def main() -> None:
             pts = column(mine, name)
             if pts:
                 ax.plot(*zip(*pts), style, color=colour, marker=".", label=label)
-        for name, label, marker, colour, shift in [
+        errorbars(ax, mine, [
             ("energy_elastic", "measured, elastic walls", "s", "tab:blue", 0.0),
             ("energy_inelastic", "measured, α_w = 0.8", "o", "tab:red", 0.3),
-        ]:
-            pts = with_errors(mine, name)
-            if pts:
-                r, v, e = zip(*pts)
-                ax.errorbar(
-                    [x + shift for x in r], v, yerr=e, fmt=marker, color=colour,
-                    capsize=3, label=label,
-                )
+        ])
         ax.set_xlabel("R (d)")
         ax.grid(alpha=0.3)
     lower[0].set_ylabel("drift energy ½m⟨U²⟩ (e0 a grain)")
@@ -96,18 +103,11 @@ def main() -> None:
             pts = column(mine, name)
             if pts:
                 ax.plot(*zip(*pts), style, color="tab:purple", marker=".", label=label)
-        for name, label, marker, colour, shift in [
+        errorbars(ax, mine, [
             ("sampled", "sampled balance, free slip, h = 1 d", "^", "tab:green", -0.3),
             ("measured_elastic", "measured, elastic walls", "s", "tab:blue", 0.0),
             ("measured_inelastic", "measured, α_w = 0.8", "o", "tab:red", 0.3),
-        ]:
-            pts = with_errors(mine, name)
-            if pts:
-                r, v, e = zip(*pts)
-                ax.errorbar(
-                    [x + shift for x in r], v, yerr=e, fmt=marker, color=colour,
-                    capsize=3, label=label,
-                )
+        ])
         ax.axhline(0.0, color="black", linewidth=0.6)
         ax.set_title(f"L = {box:g} d, D = 8 d, n = 0.366 d⁻², α = 0.8")
         ax.grid(alpha=0.3)

@@ -249,23 +249,9 @@ pub fn drift<'py>(
         for setup in &setups {
             let (h, wall) = (settings.spacing, settings.wall);
             let s = boundary::drift::drift_share(&hydro, setup, h, wall)?;
-            let mut row = vec![
-                s.drift.drag_x,
-                s.drift.drag_y,
-                s.drift.energy,
-                s.along,
-                s.across,
-                s.force,
-            ];
+            let mut row = s.columns().to_vec();
             if let Some(rule) = rule {
-                let i = inertial_drift_share(&hydro, setup, h, wall, rule)?;
-                row.extend([
-                    i.force,
-                    i.energy,
-                    i.drag_ratio[0],
-                    i.drag_ratio[1],
-                    i.force_stokes_drift,
-                ]);
+                row.extend(inertial_drift_share(&hydro, setup, h, wall, rule)?.columns());
             }
             rows.push(row);
         }

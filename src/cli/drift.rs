@@ -135,15 +135,8 @@ pub fn drift_command(state: &HomogeneousState, args: &DriftArgs) -> Result<()> {
             s.across,
             start.elapsed().as_secs_f64()
         );
-        let mut row = vec![
-            r,
-            s.drift.drag_x,
-            s.drift.drag_y,
-            s.drift.energy,
-            s.along,
-            s.across,
-            s.force,
-        ];
+        let mut row = vec![r];
+        row.extend(s.columns());
         for (c, v) in curves.iter_mut().zip([s.along, s.across, s.force]) {
             c.push((r, v));
         }
@@ -159,13 +152,7 @@ pub fn drift_command(state: &HomogeneousState, args: &DriftArgs) -> Result<()> {
                 i.drag_ratio[0],
                 i.drag_ratio[1]
             );
-            row.extend([
-                i.force,
-                i.energy,
-                i.drag_ratio[0],
-                i.drag_ratio[1],
-                i.force_stokes_drift,
-            ]);
+            row.extend(i.columns());
             curves[3].push((r, i.force));
         }
         w.write_record(row.iter().map(|v| v.to_string()))

@@ -64,6 +64,22 @@ pub struct DriftShare {
     pub force: f64,
 }
 
+impl DriftShare {
+    /// ζ_x, ζ_y (m/t0), the drift energy (e0 a grain), and the share
+    /// along, across and together: the columns of `casimir theory drift`
+    /// and of Python's `casimir.theory.drift`, in their order.
+    pub fn columns(&self) -> [f64; 6] {
+        [
+            self.drift.drag_x,
+            self.drift.drag_y,
+            self.drift.energy,
+            self.along,
+            self.across,
+            self.force,
+        ]
+    }
+}
+
 /// The drift's quasi-static share of F12·D/T0 for `setup`'s pair (grid
 /// spacing `h`, `wall`), and the drift itself.
 ///

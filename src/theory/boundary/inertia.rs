@@ -113,6 +113,22 @@ pub struct InertialShare {
     pub nodes: Vec<InertialFlow>,
 }
 
+impl InertialShare {
+    /// The share, its drift energy (e0 a grain), the drag ratios along and
+    /// across, and the share at the Stokes drag's drift: the columns
+    /// `--inertia` adds to `casimir theory drift` (and `hermite` to
+    /// Python's `casimir.theory.drift`), in their order.
+    pub fn columns(&self) -> [f64; 5] {
+        [
+            self.force,
+            self.energy,
+            self.drag_ratio[0],
+            self.drag_ratio[1],
+            self.force_stokes_drift,
+        ]
+    }
+}
+
 /// The drift's spread stops when a round moves it by less than this.
 const SPREAD_CONVERGED: f64 = 1e-3;
 
