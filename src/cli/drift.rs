@@ -2,13 +2,10 @@
 //! pair, its drag and energy, and its quasi-static share of the force
 //! against R (docs/model.md, section 11, "The drift in the theory").
 
-use std::path::PathBuf;
-
 use clap::builder::PossibleValuesParser;
 
-use super::theory::{
-    csv_error, csv_writer, figure_path, positive_length, separations, spacing_flag, wall_flag,
-};
+use super::table::TableOut;
+use super::theory::{positive_length, separations, spacing_flag, wall_flag};
 use crate::error::{Error, Result};
 use crate::output::figure::{Plot, Series};
 use crate::theory::boundary::drift::drift_share;
@@ -55,12 +52,8 @@ pub struct DriftArgs {
     /// (3: exact to degree 5; 4: to degree 7).
     #[arg(long, default_value = "4", requires = "inertia", value_parser = PossibleValuesParser::new(["3", "4"]))]
     pub hermite: String,
-    /// CSV file to write (stdout without it); the figure goes beside it as .svg.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// SVG figure path (default: --out with the extension .svg; none without either).
-    #[arg(long)]
-    pub figure: Option<PathBuf>,
+    #[command(flatten)]
+    pub table: TableOut,
 }
 
 /// Runs `casimir theory drift` in the homogeneous `state`.
@@ -73,13 +66,13 @@ pub fn drift_command(state: &HomogeneousState, args: &DriftArgs) -> Result<()> {
     let h = spacing_flag(args.spacing, &[l], &rs)?;
     let wall = wall_flag(&args.wall)?;
     let hydro = Hydrodynamics::new(*state);
-    let out = &args.out;
-    let err = |e: csv::Error| csv_error(out, e);
+    let table = &args.table;
+    let err = |e: csv::Error| table.csv_error(e);
     let rule = match args.hermite.as_str() {
         "3" => Hermite::Three,
         _ => Hermite::Four,
     };
-    let mut w = csv_writer(out)?;
+    let mut w = table.writer()?;
     let mut header = vec![
         "separation_d",
         "drag_x_m_per_t0",
@@ -158,9 +151,8 @@ pub fn drift_command(state: &HomogeneousState, args: &DriftArgs) -> Result<()> {
         w.write_record(row.iter().map(|v| v.to_string()))
             .map_err(err)?;
     }
-    w.flush()
-        .map_err(|e| Error::io(out.clone().unwrap_or_default(), e))?;
-    if let Some(fig) = figure_path(out, &args.figure) {
+    table.finish(w)?;
+    if let Some(fig) = table.figure() {
         let [along, across, total, inertial] = curves;
         let mut series = vec![
             Series::new("drift along the line of centres", along),

@@ -5,7 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::theory::{csv_error, csv_writer, figure_path, positive_length};
+use super::table::TableOut;
+use super::theory::positive_length;
 use crate::error::{Error, Result};
 use crate::output::figure::{Plot, Series};
 use crate::theory::boundary::grid::{Boundary, Grid};
@@ -58,12 +59,8 @@ pub struct LayersArgs {
     /// Width of the radial bins (d).
     #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
     pub bin: f64,
-    /// CSV file to write (stdout without it); the figure goes beside it as .svg.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// SVG figure path (default: --out with the extension .svg; none without either).
-    #[arg(long)]
-    pub figure: Option<PathBuf>,
+    #[command(flatten)]
+    pub table: TableOut,
 }
 
 /// One radial bin of a profile: fluid-weighted temperature and density.
@@ -309,9 +306,9 @@ fn measured_profile(
 /// temperature (the theory's T0 is the mean-field one, the measured bulk
 /// about 8% warmer: docs/model.md).
 fn write_profile(args: &LayersArgs, theory: &Profile, measured: Option<&Profile>) -> Result<()> {
-    let out = &args.out;
-    let err = |e: csv::Error| csv_error(out, e);
-    let mut w = csv_writer(out)?;
+    let table = &args.table;
+    let err = |e: csv::Error| table.csv_error(e);
+    let mut w = table.writer()?;
     w.write_record([
         "r_d",
         "temperature_theory_e0",
@@ -345,9 +342,8 @@ fn write_profile(args: &LayersArgs, theory: &Profile, measured: Option<&Profile>
         curves[0].push((r, tt));
         curves[1].push((r, mt_bulk));
     }
-    w.flush()
-        .map_err(|e| Error::io(out.clone().unwrap_or_default(), e))?;
-    if let Some(fig) = figure_path(out, &args.figure) {
+    table.finish(w)?;
+    if let Some(fig) = table.figure() {
         let mut series = vec![Series::new("theory, first order", curves[0].clone())];
         if measured.is_some() {
             let points = curves[1]

@@ -9,6 +9,7 @@ pub mod merge;
 pub mod render;
 pub mod run;
 pub mod scan;
+pub mod table;
 pub mod theory;
 
 use crate::error::Result;

@@ -7,6 +7,7 @@ use clap::builder::PossibleValuesParser;
 use std::io::Write;
 use std::path::PathBuf;
 
+use super::table::TableOut;
 use crate::error::{Error, Result};
 use crate::output::figure::{Plot, Series};
 use crate::parallel;
@@ -98,12 +99,8 @@ pub struct ForceArgs {
     /// Step in R (d), > 0.
     #[arg(long, allow_negative_numbers = true)]
     pub step: f64,
-    /// CSV file to write (stdout without it); the figure goes beside it as .svg.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// SVG figure path (default: --out with the extension .svg; none without either).
-    #[arg(long)]
-    pub figure: Option<PathBuf>,
+    #[command(flatten)]
+    pub table: TableOut,
     /// Multiplies the cutoff k_c = 2π/max(d, l0).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub cutoff_scale: f64,
@@ -200,12 +197,8 @@ pub struct StructureArgs {
     /// Number of logarithmically spaced k values, ≥ 2.
     #[arg(long, default_value_t = 100)]
     pub points: usize,
-    /// CSV file to write (stdout without it); the figure goes beside it as .svg.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// SVG figure path (default: --out with the extension .svg; none without either).
-    #[arg(long)]
-    pub figure: Option<PathBuf>,
+    #[command(flatten)]
+    pub table: TableOut,
 }
 
 /// Runs `casimir theory` with `args`.
@@ -475,32 +468,6 @@ fn summary(state: &HomogeneousState, json: bool, boxes: &[f64]) -> Result<()> {
     Ok(())
 }
 
-/// Where the figure goes: `--figure`, else `--out` with the extension .svg.
-pub(super) fn figure_path(out: &Option<PathBuf>, figure: &Option<PathBuf>) -> Option<PathBuf> {
-    figure
-        .clone()
-        .or_else(|| out.as_ref().map(|p| p.with_extension("svg")))
-}
-
-/// A CSV writer on `--out` or on stdout.
-pub(super) fn csv_writer(out: &Option<PathBuf>) -> Result<csv::Writer<Box<dyn Write>>> {
-    let sink: Box<dyn Write> = match out {
-        Some(path) => Box::new(std::io::BufWriter::new(
-            std::fs::File::create(path).map_err(|e| Error::io(path, e))?,
-        )),
-        None => Box::new(std::io::stdout()),
-    };
-    Ok(csv::Writer::from_writer(sink))
-}
-
-pub(super) fn csv_error(out: &Option<PathBuf>, e: csv::Error) -> Error {
-    let path = out.clone().unwrap_or_else(|| PathBuf::from("<stdout>"));
-    match e.into_kind() {
-        csv::ErrorKind::Io(io) => Error::io(path, io),
-        other => Error::Runtime(format!("{}: {other:?}", path.display())),
-    }
-}
-
 /// Reads a length flag `key` (d) that must be positive and finite.
 pub(super) fn positive_length(key: &str, v: f64) -> Result<f64> {
     if v > 0.0 && v.is_finite() {
@@ -639,7 +606,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
         ));
     }
     let several = geometries.len() > 1;
-    let mut writer = csv_writer(&args.out)?;
+    let mut writer = args.table.writer()?;
     let mut header: Vec<&str> = if several {
         vec!["box", "separation", "force_full", "force_k2"]
     } else {
@@ -669,7 +636,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
     }
     writer
         .write_record(&header)
-        .map_err(|e| csv_error(&args.out, e))?;
+        .map_err(|e| args.table.csv_error(e))?;
     let mut series = Vec::new();
     for g in &geometries {
         let mut full = Vec::with_capacity(rs.len());
@@ -786,7 +753,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             }
             writer
                 .write_record(&record)
-                .map_err(|e| csv_error(&args.out, e))?;
+                .map_err(|e| args.table.csv_error(e))?;
             full.push((r, f));
             k2.push((r, f2));
         }
@@ -802,9 +769,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             );
         }
     }
-    writer
-        .flush()
-        .map_err(|e| Error::io(args.out.clone().unwrap_or_default(), e))?;
+    args.table.finish(writer)?;
     if let Some(path) = &args.measured {
         for g in &geometries {
             let rows = measured_force(path, g.box_size)?;
@@ -817,7 +782,7 @@ fn force_command(state: &HomogeneousState, args: &ForceArgs) -> Result<()> {
             );
         }
     }
-    if let Some(path) = figure_path(&args.out, &args.figure) {
+    if let Some(path) = args.table.figure() {
         let title = format!(
             "Predicted force ({} kernel), n = {}, α = {}, D = {d}",
             kernel.name(),
@@ -988,10 +953,10 @@ fn structure_command(state: &HomogeneousState, args: &StructureArgs) -> Result<(
     }
     let hydro = Hydrodynamics::new(*state);
     let ratio = (args.kmax / args.kmin).ln();
-    let mut writer = csv_writer(&args.out)?;
+    let mut writer = args.table.writer()?;
     writer
         .write_record(["k", "S_nn", "S_nT", "S_TT", "S_ll", "S_tt"])
-        .map_err(|e| csv_error(&args.out, e))?;
+        .map_err(|e| args.table.csv_error(e))?;
     let names = ["S_nn", "|S_nT|", "S_TT", "S_ll", "S_tt"];
     let mut curves: Vec<Vec<(f64, f64)>> = vec![Vec::new(); names.len()];
     for i in 0..args.points {
@@ -1004,15 +969,13 @@ fn structure_command(state: &HomogeneousState, args: &StructureArgs) -> Result<(
         record.extend(values.iter().map(|v| v.to_string()));
         writer
             .write_record(&record)
-            .map_err(|e| csv_error(&args.out, e))?;
+            .map_err(|e| args.table.csv_error(e))?;
         for (curve, v) in curves.iter_mut().zip(values) {
             curve.push((k, v.abs()));
         }
     }
-    writer
-        .flush()
-        .map_err(|e| Error::io(args.out.clone().unwrap_or_default(), e))?;
-    if let Some(path) = figure_path(&args.out, &args.figure) {
+    args.table.finish(writer)?;
+    if let Some(path) = args.table.figure() {
         let series: Vec<Series> = names
             .iter()
             .zip(curves)
