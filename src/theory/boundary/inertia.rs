@@ -560,32 +560,51 @@ mod tests {
     #[test]
     #[ignore]
     fn the_measured_drift_energy_is_the_free_slip_walls_with_inertia() {
-        let hydro = hydro();
         for (r, measured, error) in [
             (12.0, 0.0649, 0.0016),
             (16.0, 0.0616, 0.0014),
             (20.0, 0.0578, 0.0014),
         ] {
-            let setup = setup(60.0, r);
-            let free =
-                inertial_drift_share(&hydro, &setup, 1.0, Wall::FreeSlip, Hermite::Four).unwrap();
-            let no =
-                inertial_drift_share(&hydro, &setup, 1.0, Wall::NoSlip, Hermite::Four).unwrap();
-            println!(
-                "R = {r} d: measured {measured} ± {error}; free slip {:.5} (Stokes {:.5}), no slip {:.5} (Stokes {:.5}) e0",
-                free.energy, free.drift.energy, no.energy, no.drift.energy
-            );
-            let off = free.energy - measured;
-            assert!(
-                off.abs() < 0.05 * measured && off.abs() < 2.5 * error,
-                "R = {r} d: free slip {} against {measured} ± {error}",
-                free.energy
-            );
-            assert!(
-                measured - no.energy > 5.0 * error,
-                "R = {r} d: no slip {}",
-                no.energy
-            );
+            drift_energy_is_the_free_slip_walls(60.0, r, measured, error);
         }
+    }
+
+    /// The same in the larger box: the exact engine's drift energy at
+    /// L = 80 d, R = 20 d with elastic walls, 0.06119 ± 0.00246 e0 a grain
+    /// (docs/figures/drift-energy-l80-r20-elastic.json; 4 000 windows, its
+    /// force bit for bit the force table's), against free slip with
+    /// inertia, 0.0626 (no slip 0.0487, 5.1 errors below). About 45
+    /// minutes on one core.
+    #[test]
+    #[ignore]
+    fn the_drift_energy_at_l80_is_the_free_slip_walls_with_inertia() {
+        drift_energy_is_the_free_slip_walls(80.0, 20.0, 0.06119, 0.00246);
+    }
+
+    /// The free-slip wall with inertia gives the `measured` drift energy
+    /// (e0 a grain, standard error `error`) of the pair at L, R within 5%
+    /// and 2.5 errors, and the no-slip wall with inertia more than 5
+    /// errors below it.
+    fn drift_energy_is_the_free_slip_walls(l: f64, r: f64, measured: f64, error: f64) {
+        let hydro = hydro();
+        let setup = setup(l, r);
+        let free =
+            inertial_drift_share(&hydro, &setup, 1.0, Wall::FreeSlip, Hermite::Four).unwrap();
+        let no = inertial_drift_share(&hydro, &setup, 1.0, Wall::NoSlip, Hermite::Four).unwrap();
+        println!(
+            "L = {l} d, R = {r} d: measured {measured} ± {error}; free slip {:.5} (Stokes {:.5}), no slip {:.5} (Stokes {:.5}) e0",
+            free.energy, free.drift.energy, no.energy, no.drift.energy
+        );
+        let off = free.energy - measured;
+        assert!(
+            off.abs() < 0.05 * measured && off.abs() < 2.5 * error,
+            "L = {l} d, R = {r} d: free slip {} against {measured} ± {error}",
+            free.energy
+        );
+        assert!(
+            measured - no.energy > 5.0 * error,
+            "L = {l} d, R = {r} d: no slip {}",
+            no.energy
+        );
     }
 }
