@@ -572,7 +572,7 @@ mod tests {
     /// The same in the larger box: the exact engine's drift energy at
     /// L = 80 d, R = 20 d with elastic walls, 0.06119 ± 0.00246 e0 a grain
     /// (docs/figures/drift-energy-l80-r20-elastic.json; 4 000 windows, its
-    /// force bit for bit the force table's), against free slip with
+    /// force the force table's to its digits), against free slip with
     /// inertia, 0.0626 (no slip 0.0487, 5.1 errors below). About 45
     /// minutes on one core.
     #[test]
