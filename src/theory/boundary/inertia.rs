@@ -28,7 +28,7 @@ use super::Setup;
 use super::drift::{Drift, unit_flows};
 use super::grid::Grid;
 use super::langevin::{Coefficients, Wall};
-use super::mean::{STEADY_ITERATIONS, Stress, steady, wall_force};
+use super::mean::{STEADY_ITERATIONS, Stress, steady_from, wall_force};
 use super::operator::Fields;
 use crate::error::{Error, Result};
 use crate::theory::dense::gauss;
@@ -298,25 +298,30 @@ impl Problem {
     fn stokes_force(&self, velocity: [f64; 2]) -> Result<f64> {
         let x = self.stokes(velocity);
         let sigma = self.reynolds(&x);
-        let (mut second, _) = self.answer(&sigma)?;
+        let (mut second, _) = self.answer(&sigma, &mut None)?;
         second.axpy(1.0, &x);
         Ok(self.force(&second, &sigma))
     }
 
     /// The mean state's steady answer to the source of `sigma`, its mean
     /// velocity m taken out again by the unit flows (a push of −ζ m), and m.
-    fn answer(&self, sigma: &Stress) -> Result<(Fields, [f64; 2])> {
+    /// The steady solve starts from `last`, the previous answer of the same
+    /// iteration (none at its first step), and leaves its own there.
+    fn answer(&self, sigma: &Stress, last: &mut Option<Fields>) -> Result<(Fields, [f64; 2])> {
         let g = &self.grid;
-        let mut x = steady(
+        let raw = steady_from(
             g,
             &self.coef,
             &sigma.source(g, self.coef.n0),
+            last.as_ref(),
             TOLERANCE,
             STEADY_ITERATIONS,
         )?;
-        let m = self.mean_velocity(&x);
+        let m = self.mean_velocity(&raw);
+        let mut x = raw.clone();
         x.axpy(-m[0], &self.unit[0]);
         x.axpy(-m[1], &self.unit[1]);
+        *last = Some(raw);
         Ok((x, m))
     }
 
@@ -333,8 +338,12 @@ impl Problem {
     fn solve_state(&self, velocity: [f64; 2]) -> Result<(Fields, InertialFlow)> {
         let base = self.stokes(velocity);
         let size = base.dot(&base).sqrt().max(f64::MIN_POSITIVE);
-        let map = |x: &Fields| -> Result<(Fields, [f64; 2])> {
-            let (mut next, m) = self.answer(&self.reynolds(x))?;
+        // Each step's steady solve starts from the last one's answer: the
+        // sources converge with the iteration, so its later solves start
+        // near their answers.
+        let mut last = None;
+        let mut map = |x: &Fields| -> Result<(Fields, [f64; 2])> {
+            let (mut next, m) = self.answer(&self.reynolds(x), &mut last)?;
             next.axpy(1.0, &base);
             next.axpy(-1.0, x);
             Ok((next, m))

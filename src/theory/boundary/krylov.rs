@@ -24,8 +24,31 @@ pub fn solve(
     tolerance: f64,
     max_iterations: usize,
 ) -> std::result::Result<Fields, f64> {
-    bicgstab(grid, op, source, tolerance, max_iterations)
-        .or_else(|_| gmres(grid, op, source, tolerance, max_iterations))
+    solve_from(grid, op, source, None, tolerance, max_iterations)
+}
+
+/// [`solve`] started from `guess` (zero without one, which is [`solve`]
+/// bit for bit). In a fixed-point iteration whose sources converge, the
+/// last step's answer starts the next solve with a residual as small as
+/// the change of the source, so fewer steps reach the same tolerance; the
+/// tolerance stays relative to |s|, so the answer is the same within it.
+pub fn solve_from(
+    grid: &Grid,
+    op: &Operator,
+    source: &Fields,
+    guess: Option<&Fields>,
+    tolerance: f64,
+    max_iterations: usize,
+) -> std::result::Result<Fields, f64> {
+    bicgstab(grid, op, source, guess, tolerance, max_iterations)
+        .or_else(|_| gmres(grid, op, source, guess, tolerance, max_iterations))
+}
+
+/// `guess`, or zero fields for `grid`.
+fn start(grid: &Grid, guess: Option<&Fields>) -> Fields {
+    guess
+        .cloned()
+        .unwrap_or_else(|| Fields::zeros(grid.cells()))
 }
 
 /// J y = −s for the drift `op` (forward or transposed) by BiCGSTAB, to a
@@ -35,6 +58,7 @@ pub(super) fn bicgstab(
     grid: &Grid,
     op: &Operator,
     source: &Fields,
+    guess: Option<&Fields>,
     tolerance: f64,
     max_iterations: usize,
 ) -> std::result::Result<Fields, f64> {
@@ -43,7 +67,7 @@ pub(super) fn bicgstab(
     let mut apply = |v: &Fields, out: &mut Fields| drift(grid, op, v, out, &mut scratch);
     let b = source.scaled(-1.0);
     let target = tolerance * b.dot(&b).sqrt();
-    let mut x = Fields::zeros(cells);
+    let mut x = start(grid, guess);
     let mut r = b.clone();
     let mut v = Fields::zeros(cells);
     let mut p = Fields::zeros(cells);
@@ -114,6 +138,7 @@ pub(super) fn gmres(
     grid: &Grid,
     op: &Operator,
     source: &Fields,
+    guess: Option<&Fields>,
     tolerance: f64,
     max_iterations: usize,
 ) -> std::result::Result<Fields, f64> {
@@ -122,7 +147,7 @@ pub(super) fn gmres(
     let b = source.scaled(-1.0);
     let norm_b = b.dot(&b).sqrt();
     let target = tolerance * norm_b;
-    let mut x = Fields::zeros(cells);
+    let mut x = start(grid, guess);
     let mut w = Fields::zeros(cells);
     let mut iterations = 0;
     loop {
@@ -252,8 +277,8 @@ mod tests {
     fn gmres_and_bicgstab_give_the_same_steady_flow() {
         let (grid, op, source) = drag_problem(60.0, 12.0);
         let tol = 1e-9;
-        let by_bicgstab = bicgstab(&grid, &op, &source, tol, 20_000).unwrap();
-        let by_gmres = gmres(&grid, &op, &source, tol, 20_000).unwrap();
+        let by_bicgstab = bicgstab(&grid, &op, &source, None, tol, 20_000).unwrap();
+        let by_gmres = gmres(&grid, &op, &source, None, tol, 20_000).unwrap();
         for x in [&by_bicgstab, &by_gmres] {
             assert!(residual(&grid, &op, &source, x) <= 1.01 * tol);
         }
@@ -262,6 +287,32 @@ mod tests {
             mean_velocity(&grid, &by_gmres),
         );
         assert!((u_b - u_g).abs() <= 1e-7 * u_b.abs(), "{u_b} against {u_g}");
+    }
+
+    /// A solve started from an answer that meets the tolerance already
+    /// returns it as it is, and one started from a perturbed answer meets
+    /// the tolerance afresh and gives the cold solve's mean velocity to
+    /// 10⁻⁷, by either method: the guess is where the iteration starts,
+    /// not a bias of where it ends. (L = 60 d, R = 12 d, as above.)
+    #[test]
+    fn a_warm_started_solve_meets_the_cold_solves_tolerance_and_answer() {
+        let (grid, op, source) = drag_problem(60.0, 12.0);
+        let tol = 1e-9;
+        let cold = solve(&grid, &op, &source, tol, 20_000).unwrap();
+        let again = solve_from(&grid, &op, &source, Some(&cold), tol, 20_000).unwrap();
+        assert_eq!(
+            again, cold,
+            "a guess that meets the tolerance is the answer"
+        );
+        let mut perturbed = cold.scaled(1.05);
+        perturbed.axpy(1e-3, &source);
+        let u = mean_velocity(&grid, &cold);
+        for method in [bicgstab, gmres] {
+            let x = method(&grid, &op, &source, Some(&perturbed), tol, 20_000).unwrap();
+            assert!(residual(&grid, &op, &source, &x) <= 1.01 * tol);
+            let w = mean_velocity(&grid, &x);
+            assert!((w - u).abs() <= 1e-7 * u.abs(), "{w} against {u}");
+        }
     }
 
     /// The free-slip pair at L = 80 d, R = 29 d, where BiCGSTAB's iterate
@@ -275,7 +326,7 @@ mod tests {
         let tol = 1e-9;
         let (grid, op, source) = drag_problem(80.0, 29.0);
         assert!(
-            bicgstab(&grid, &op, &source, tol, 20_000).is_err(),
+            bicgstab(&grid, &op, &source, None, tol, 20_000).is_err(),
             "BiCGSTAB now solves the case this test is built on: pick another"
         );
         let x = solve(&grid, &op, &source, tol, 20_000).unwrap();
@@ -285,7 +336,7 @@ mod tests {
             .iter()
             .map(|&r| {
                 let (g, o, s) = drag_problem(80.0, r);
-                mean_velocity(&g, &bicgstab(&g, &o, &s, tol, 20_000).unwrap())
+                mean_velocity(&g, &bicgstab(&g, &o, &s, None, tol, 20_000).unwrap())
             })
             .collect();
         let mean = 0.5 * (neighbours[0] + neighbours[1]);

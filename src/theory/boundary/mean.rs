@@ -51,8 +51,21 @@ pub fn steady(
     tolerance: f64,
     max_iterations: usize,
 ) -> Result<Fields> {
+    steady_from(grid, coef, source, None, tolerance, max_iterations)
+}
+
+/// [`steady`] started from `guess` ([`krylov::solve_from`]): the same
+/// answer within the tolerance, in fewer steps when the guess is close.
+pub fn steady_from(
+    grid: &Grid,
+    coef: &Coefficients,
+    source: &Fields,
+    guess: Option<&Fields>,
+    tolerance: f64,
+    max_iterations: usize,
+) -> Result<Fields> {
     let op = Operator::forward(coef);
-    krylov::solve(grid, &op, source, tolerance, max_iterations).map_err(|residual| {
+    krylov::solve_from(grid, &op, source, guess, tolerance, max_iterations).map_err(|residual| {
         Error::Runtime(format!(
             "the second-order mean state did not converge in {max_iterations} iterations (residual {residual:.2e} of the source)"
         ))
