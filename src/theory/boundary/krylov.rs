@@ -13,26 +13,15 @@
 use super::grid::Grid;
 use super::operator::{Fields, Operator, Scratch, drift};
 
-/// J y = −s for the drift `op` to a residual of `tolerance` times |s|:
-/// BiCGSTAB first, restarted GMRES when BiCGSTAB does not reach the
-/// tolerance in `max_iterations`. Errs with the relative residual GMRES
-/// reached in its own `max_iterations`.
+/// J y = −s for the drift `op` to a residual of `tolerance` times |s|,
+/// from `guess` (zero without one): BiCGSTAB first, restarted GMRES when
+/// BiCGSTAB does not reach the tolerance in `max_iterations`. Errs with
+/// the relative residual GMRES reached in its own `max_iterations`. In a
+/// fixed-point iteration whose sources converge, the last step's answer
+/// starts the next solve with a residual as small as the change of the
+/// source, so fewer steps reach the same tolerance; the tolerance stays
+/// relative to |s|, so the answer is the same within it.
 pub fn solve(
-    grid: &Grid,
-    op: &Operator,
-    source: &Fields,
-    tolerance: f64,
-    max_iterations: usize,
-) -> std::result::Result<Fields, f64> {
-    solve_from(grid, op, source, None, tolerance, max_iterations)
-}
-
-/// [`solve`] started from `guess` (zero without one, which is [`solve`]
-/// bit for bit). In a fixed-point iteration whose sources converge, the
-/// last step's answer starts the next solve with a residual as small as
-/// the change of the source, so fewer steps reach the same tolerance; the
-/// tolerance stays relative to |s|, so the answer is the same within it.
-pub fn solve_from(
     grid: &Grid,
     op: &Operator,
     source: &Fields,
@@ -298,8 +287,8 @@ mod tests {
     fn a_warm_started_solve_meets_the_cold_solves_tolerance_and_answer() {
         let (grid, op, source) = drag_problem(60.0, 12.0);
         let tol = 1e-9;
-        let cold = solve(&grid, &op, &source, tol, 20_000).unwrap();
-        let again = solve_from(&grid, &op, &source, Some(&cold), tol, 20_000).unwrap();
+        let cold = solve(&grid, &op, &source, None, tol, 20_000).unwrap();
+        let again = solve(&grid, &op, &source, Some(&cold), tol, 20_000).unwrap();
         assert_eq!(
             again, cold,
             "a guess that meets the tolerance is the answer"
@@ -329,7 +318,7 @@ mod tests {
             bicgstab(&grid, &op, &source, None, tol, 20_000).is_err(),
             "BiCGSTAB now solves the case this test is built on: pick another"
         );
-        let x = solve(&grid, &op, &source, tol, 20_000).unwrap();
+        let x = solve(&grid, &op, &source, None, tol, 20_000).unwrap();
         assert!(residual(&grid, &op, &source, &x) <= 1.01 * tol);
         let u = mean_velocity(&grid, &x);
         let neighbours: Vec<f64> = [28.0, 31.0]

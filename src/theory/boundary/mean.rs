@@ -54,7 +54,7 @@ pub fn steady(
     steady_from(grid, coef, source, None, tolerance, max_iterations)
 }
 
-/// [`steady`] started from `guess` ([`krylov::solve_from`]): the same
+/// [`steady`] started from `guess` ([`krylov::solve`]): the same
 /// answer within the tolerance, in fewer steps when the guess is close.
 pub fn steady_from(
     grid: &Grid,
@@ -65,7 +65,7 @@ pub fn steady_from(
     max_iterations: usize,
 ) -> Result<Fields> {
     let op = Operator::forward(coef);
-    krylov::solve_from(grid, &op, source, guess, tolerance, max_iterations).map_err(|residual| {
+    krylov::solve(grid, &op, source, guess, tolerance, max_iterations).map_err(|residual| {
         Error::Runtime(format!(
             "the second-order mean state did not converge in {max_iterations} iterations (residual {residual:.2e} of the source)"
         ))
@@ -230,7 +230,7 @@ impl ForceForm {
                 .for_each(|(a, b)| *a = reduce * (*a - b));
         }
         let op = Operator::forward(coef).transposed();
-        let adjoint = krylov::solve(g, &op, &wx.scaled(-1.0), STEADY_TOLERANCE, STEADY_ITERATIONS)
+        let adjoint = krylov::solve(g, &op, &wx.scaled(-1.0), None, STEADY_TOLERANCE, STEADY_ITERATIONS)
             .map_err(|residual| {
                 Error::Runtime(format!(
                     "the adjoint of the second-order mean state did not converge in {STEADY_ITERATIONS} iterations (residual {residual:.2e} of the wall weights)"
